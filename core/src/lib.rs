@@ -12,6 +12,7 @@
 pub mod actuator;
 pub mod control;
 pub mod creep;
+pub mod discovery;
 pub mod fe;
 pub mod flexure;
 pub mod hysteresis;
@@ -23,5 +24,6 @@ pub mod params;
 pub mod reproduce;
 pub mod sensor;
 pub mod stages;
+pub mod timeseries;
 pub mod trajectory;
 pub mod urdf;
