@@ -12,6 +12,10 @@ stage_sim:
     encoder_resolution: 0.5e-6
     # Seed of the amplifier current noise (ChaCha8); same seed -> bit-identical runs.
     seed: 3
+    # Node set only (flexstage launch dfm_1dof): publication rate [Hz], /clock, sim speed.
+    rate_hz: 2000.0
+    publish_clock: false
+    real_time_factor: 1.0
 
 vcm_driver:
   ros__parameters:
@@ -26,12 +30,32 @@ vcm_driver:
     current_noise_rms: 1.0e-5 # [S] output current noise per 100 us sample [A]
     force_constant: 68.9      # [R] VCM force constant [N/A]
     back_emf_constant: 68.9   # [S] = K_f in SI for an ideal VCM [V s/m]
+    # Node set only: loop rate [Hz]; periods without a command before zero current.
+    rate_hz: 2000.0
+    watchdog_periods: 20
 
 controller:
   ros__parameters:
     sample_time: 1.0e-4       # [S] DS1104 loop at 10 kHz [s]
     loop_delay_samples: 1     # [S] command from sample k written to the DAC at k+1
     derivative_filter_ratio: 10.0  # [S] derivative low-pass T_d/N
+    # Node set only: the DDS node chain runs at rate_hz [Hz] and tunes itself by ZN at
+    # start-up with assumed_delay_periods of loop delay, unless kp/ki/kd are given
+    # ([N/m], [N/(m s)], [N s/m]); stale_periods without a pose -> hold.
+    rate_hz: 2000.0
+    assumed_delay_periods: 3
+    kp: 0.0
+    ki: 0.0
+    kd: 0.0
+    stale_periods: 20
+
+sensor_fusion:
+  ros__parameters:
+    rate_hz: 2000.0           # node set only: encoder -> pose [Hz]
+
+kinematics:
+  ros__parameters:
+    rate_hz: 2000.0           # node set only: force -> coil current [Hz]
 
 identification:
   ros__parameters:

@@ -295,11 +295,11 @@ fn launch(stage: Stage, embedded: bool, duration: f64, ros_args: &[String]) -> R
             s.store(true, Ordering::Relaxed);
         });
     }
-    // The planar node set reads its sections (stage_sim, controller) of params/planar_3dof.yaml
-    // when launched from the repository; otherwise the same file, compiled in, gives the values.
+    // The node sets read their sections of params/<stage>.yaml when launched from the
+    // repository; otherwise the same file, compiled in, gives the values.
     let mut args: Vec<String> = Vec::new();
     let file = format!("params/{id}.yaml");
-    if id == "planar_3dof" && std::path::Path::new(&file).exists() {
+    if matches!(id, "planar_3dof" | "dfm_1dof") && std::path::Path::new(&file).exists() {
         args.extend([
             "--ros-args".into(),
             "--params-file".into(),

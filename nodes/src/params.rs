@@ -129,7 +129,19 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
         let t: T =
             flexstage_core::params::from_mapping(m.clone(), "command line / params files", node)
                 .map_err(|e| NodeError::Params(e.to_string()))?;
-        validate(&t).map_err(|e| NodeError::Params(format!("node \"{node}\": {e}")))?;
+        validate(&t).map_err(|e| {
+            // Name where the values came from: the files, then the -p overrides.
+            let mut from: Vec<String> = args.params_files.clone();
+            if !args.params.is_empty() {
+                from.push("-p overrides".into());
+            }
+            let from = if from.is_empty() {
+                "defaults".to_string()
+            } else {
+                from.join(", ")
+            };
+            NodeError::Params(format!("{from}: node \"{node}\": {e}"))
+        })?;
         // Keep the complete mapping (defaults included) so that any declared name can be set.
         let full = match serde_yaml::to_value(&t) {
             Ok(Value::Mapping(full)) => full,

@@ -146,10 +146,13 @@ fn rclpy_peer_drives_the_planar_node_set() {
 fn rclpy_peer_drives_the_dfm_node_set() {
     let _one_at_a_time = serial();
     let dom = domain(4);
+    // The nodes read their sections of the shipped params file, as `flexstage launch` does.
+    let file = workspace().join("params/dfm_1dof.yaml");
     let dfm_args = |_: &str| {
-        ["--stage", "dfm_1dof", "--ros-args", "-r", "__ns:=/dfm_1dof"]
-            .map(String::from)
-            .to_vec()
+        let a = ["--stage", "dfm_1dof", "--ros-args", "-r", "__ns:=/dfm_1dof"];
+        let mut a: Vec<String> = a.map(String::from).to_vec();
+        a.extend(["--params-file".into(), file.to_str().unwrap().into()]);
+        a
     };
     let mut nodes = start(
         &dom,
@@ -231,6 +234,27 @@ fn params_file_with_unknown_key_or_bad_type_fails_at_start_naming_file_and_key()
             "message does not name file and key: {err}"
         );
     }
+    // A DFM node's section of the stage file: a value out of range names file, node and key.
+    let dfm = dir.join("dfm.yaml");
+    std::fs::write(
+        &dfm,
+        "vcm_driver:\n  ros__parameters:\n    current_limit: -1.0\n",
+    )
+    .unwrap();
+    let out = Command::new(bin("vcm_driver"))
+        .args(["--stage", "dfm_1dof", "--ros-args", "--params-file"])
+        .arg(&dfm)
+        .env("ROS_DOMAIN_ID", domain(2))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && err.contains(dfm.to_str().unwrap())
+            && err.contains("vcm_driver")
+            && err.contains("current_limit"),
+        "{err}"
+    );
     // A -p override out of range is refused with the reason.
     let out = Command::new(bin("controller"))
         .args(["--ros-args", "-p", "mode:=open"])

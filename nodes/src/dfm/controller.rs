@@ -8,65 +8,27 @@ use std::sync::Arc;
 
 use flexstage_core::control::pid::PidGains;
 use flexstage_core::stages::dfm_1dof::controller::{DfmController, Step};
+use flexstage_core::stages::dfm_1dof::params::ControllerParams;
 use flexstage_core::stages::dfm_1dof::ziegler_nichols::{classic_pid, find_ultimate_gain};
 use flexstage_msgs::{DiagnosticStatus, PoseStamped, TaskCommand};
-use serde::{Deserialize, Serialize};
 
 use crate::pose_axes::{from_pose, Axis};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
-/// Parameters of the DFM controller node.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DfmControllerParams {
-    /// Loop rate [Hz].
-    pub rate_hz: f64,
-    /// Loop delay assumed for the start-up ZN tuning [periods] (DDS hops of the node chain).
-    pub assumed_delay_periods: u32,
-    /// Proportional gain [N/m]; 0 with ki = kd = 0 → tune by ZN at start-up.
-    pub kp: f64,
-    /// Integral gain [N/(m·s)].
-    pub ki: f64,
-    /// Derivative gain [N·s/m].
-    pub kd: f64,
-    /// Periods without a new pose after which the controller holds [-].
-    pub stale_periods: u32,
-}
-
-impl Default for DfmControllerParams {
-    fn default() -> Self {
-        DfmControllerParams {
-            rate_hz: super::DEFAULT_RATE_HZ,
-            assumed_delay_periods: 3,
-            kp: 0.0,
-            ki: 0.0,
-            kd: 0.0,
-            stale_periods: 20,
-        }
-    }
-}
-
-fn validate(p: &DfmControllerParams) -> Result<(), String> {
-    super::check_rate(p.rate_hz)?;
-    for (n, v) in [("kp", p.kp), ("ki", p.ki), ("kd", p.kd)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(format!("{n} = {v} must be finite and ≥ 0"));
-        }
-    }
-    if p.stale_periods == 0 || p.assumed_delay_periods > 20 {
-        return Err("stale_periods must be > 0 and assumed_delay_periods ≤ 20".into());
-    }
-    Ok(())
+fn validate(p: &ControllerParams) -> Result<(), String> {
+    super::check_section(|all| all.controller = p.clone())
 }
 
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
-        Shell::start::<DfmControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
+        Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
     let (mut p, mut version) = params.get();
     let mut s = super::setup()?;
+    // ZN on the simulated loop as this node will run it: its rate and the assumed DDS delay.
     let ts = 1.0 / p.rate_hz;
+    s.params.controller = p.clone();
     s.params.controller.sample_time = ts;
     s.params.controller.loop_delay_samples = p.assumed_delay_periods;
     let gains = if p.kp == 0.0 && p.ki == 0.0 && p.kd == 0.0 {

@@ -23,6 +23,7 @@ pub mod sensor_fusion;
 pub mod stage_sim;
 pub mod vcm_driver;
 
+use flexstage_core::stages::dfm_1dof::params::{DfmParams, NODE_RATE_HZ};
 use flexstage_core::stages::dfm_1dof::DfmSetup;
 
 use crate::NodeError;
@@ -39,7 +40,20 @@ pub fn setup() -> Result<DfmSetup, NodeError> {
 }
 
 /// Default node rate [Hz].
-pub const DEFAULT_RATE_HZ: f64 = 2000.0;
+pub const DEFAULT_RATE_HZ: f64 = NODE_RATE_HZ;
+
+/// Validate a node's live section (`stage_sim`, `vcm_driver`, `controller` of
+/// params/dfm_1dof.yaml) with the core's rules: the message names the key and the reason.
+fn check_section(set: impl FnOnce(&mut DfmParams)) -> Result<(), String> {
+    let mut p = DfmParams::default();
+    set(&mut p);
+    // The core error reads "{source}: node …: parameter …"; the shell names source and node.
+    p.validate().map_err(|e| {
+        let m = e.to_string();
+        m.find("parameter ")
+            .map_or(m.clone(), |i| m[i..].to_string())
+    })
+}
 
 fn check_rate(r: f64) -> Result<(), String> {
     if r > 0.0 && r <= 20_000.0 {

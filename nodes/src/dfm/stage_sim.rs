@@ -6,55 +6,25 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use flexstage_core::stages::dfm_1dof::params::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
-use serde::{Deserialize, Serialize};
 
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
-/// Parameters of the DFM stage_sim node.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DfmSimNodeParams {
-    /// Publication rate [Hz]; the physics runs at the params file's sample time.
-    pub rate_hz: f64,
-    /// Publish /clock (rosgraph_msgs/Clock) with the simulated time.
-    pub publish_clock: bool,
-    /// Simulated seconds per wall second [-].
-    pub real_time_factor: f64,
-}
-
-impl Default for DfmSimNodeParams {
-    fn default() -> Self {
-        DfmSimNodeParams {
-            rate_hz: super::DEFAULT_RATE_HZ,
-            publish_clock: false,
-            real_time_factor: 1.0,
-        }
-    }
-}
-
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
-    let (mut sh, params) = Shell::start::<DfmSimNodeParams>(
+    let (mut sh, params) = Shell::start::<StageSimParams>(
         "stage_sim",
         super::NAMESPACE,
         argv,
-        |p| {
-            super::check_rate(p.rate_hz)?;
-            if p.real_time_factor > 0.0 && p.real_time_factor <= 100.0 {
-                Ok(())
-            } else {
-                Err(format!(
-                    "real_time_factor = {} must be in (0, 100]",
-                    p.real_time_factor
-                ))
-            }
-        },
+        |p| super::check_section(|all| all.stage_sim = p.clone()),
         stop,
     )?;
     let p = params.get().0;
-    let s = super::setup()?;
+    let mut s = super::setup()?;
+    // Damping, encoder and seed from this node's own section (params file + -p overrides).
+    s.params.stage_sim = p.clone();
     let mut plant = s.plant(0).map_err(|e| NodeError::Core(e.to_string()))?;
     let chain = s.chain();
     let substeps = ((1.0 / p.rate_hz) / plant.sample_time()).round().max(1.0) as usize;

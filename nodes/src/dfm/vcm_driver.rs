@@ -6,45 +6,23 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use flexstage_core::stages::dfm_1dof::params::VcmDriverParams;
 use flexstage_msgs::{ActuatorCommand, ActuatorState, DiagnosticStatus};
-use serde::{Deserialize, Serialize};
 
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
-/// Parameters of the VCM driver node.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct VcmDriverNodeParams {
-    /// Loop rate [Hz].
-    pub rate_hz: f64,
-    /// Periods without a command before zero current [-].
-    pub watchdog_periods: u32,
-}
-
-impl Default for VcmDriverNodeParams {
-    fn default() -> Self {
-        VcmDriverNodeParams {
-            rate_hz: super::DEFAULT_RATE_HZ,
-            watchdog_periods: 20,
-        }
-    }
-}
-
-fn validate(p: &VcmDriverNodeParams) -> Result<(), String> {
-    super::check_rate(p.rate_hz)?;
-    if p.watchdog_periods == 0 {
-        return Err("watchdog_periods must be > 0".into());
-    }
-    Ok(())
+fn validate(p: &VcmDriverParams) -> Result<(), String> {
+    super::check_section(|all| all.vcm_driver = p.clone())
 }
 
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
-        Shell::start::<VcmDriverNodeParams>("vcm_driver", super::NAMESPACE, argv, validate, stop)?;
+        Shell::start::<VcmDriverParams>("vcm_driver", super::NAMESPACE, argv, validate, stop)?;
     let p = params.get().0;
-    let chain = super::setup()?.chain();
+    // The chain comes from this node's own section (params file + -p overrides).
+    let chain = p.chain();
     let sub = sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos())?;
     let pub_ = sh.publisher::<ActuatorState>("actuator_state", &sensor_qos())?;
     let amps_per_gui_volt = chain.dac_gain * chain.amplifier_gain;

@@ -5,14 +5,18 @@
 //!
 //! Defaults are the values argued in docs/dfm_1dof.md; every value is checked by `validate`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::vcm::VcmChain;
 use super::{DfmError, STAGE_ID};
 use crate::params::node_params;
 
+/// Default loop rate of the DFM node set [Hz] (the paper's DS1104 ran 10 kHz in-process; the
+/// DDS node chain runs at 2 kHz).
+pub const NODE_RATE_HZ: f64 = 2000.0;
+
 /// `stage_sim`: mechanism damping, encoder, noise seed.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StageSimParams {
     /// Modal damping ratio of both mechanical modes with the VCM coil open-circuit [-]. The
@@ -22,6 +26,13 @@ pub struct StageSimParams {
     pub encoder_resolution: f64,
     /// Seed of the amplifier current noise (ChaCha8).
     pub seed: u64,
+    /// Node set only: publication rate of `sensors`/`joint_states` [Hz]; the physics steps at
+    /// `controller.sample_time` inside each period.
+    pub rate_hz: f64,
+    /// Node set only: publish /clock (rosgraph_msgs/Clock) with the simulated time.
+    pub publish_clock: bool,
+    /// Node set only: simulated seconds per wall second [-].
+    pub real_time_factor: f64,
 }
 
 impl Default for StageSimParams {
@@ -30,12 +41,15 @@ impl Default for StageSimParams {
             mechanical_damping_ratio: 0.034724,
             encoder_resolution: 0.5e-6,
             seed: 3,
+            rate_hz: NODE_RATE_HZ,
+            publish_clock: false,
+            real_time_factor: 1.0,
         }
     }
 }
 
 /// `vcm_driver`: DS1104 DAC → LCAM linear current amplifier → voice-coil motor.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VcmDriverParams {
     /// DAC scaling: output volts per ControlDesk (GUI) volt [V/V]; paper: 1 V → 10 V.
@@ -56,6 +70,11 @@ pub struct VcmDriverParams {
     pub force_constant: f64,
     /// VCM back-EMF constant K_b [V·s/m] (equal to K_f in SI for an ideal VCM).
     pub back_emf_constant: f64,
+    /// Node set only: driver loop rate [Hz].
+    pub rate_hz: f64,
+    /// Node set only: periods without a command before the coil current goes to zero (the
+    /// driver's safe state) [-].
+    pub watchdog_periods: u32,
 }
 
 impl Default for VcmDriverParams {
@@ -70,6 +89,8 @@ impl Default for VcmDriverParams {
             current_noise_rms: 1.0e-5,
             force_constant: 68.9,
             back_emf_constant: 68.9,
+            rate_hz: NODE_RATE_HZ,
+            watchdog_periods: 20,
         }
     }
 }
@@ -92,7 +113,7 @@ impl VcmDriverParams {
 }
 
 /// `controller`: the DS1104 loop.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerParams {
     /// Control (and simulation) sample time T_s [s].
@@ -101,6 +122,20 @@ pub struct ControllerParams {
     pub loop_delay_samples: u32,
     /// Derivative filter ratio N: filter time constant T_d/N [-].
     pub derivative_filter_ratio: f64,
+    /// Node set only: controller loop rate [Hz] (the node chain runs slower than the
+    /// in-process `sample_time` loop; the start-up ZN tuning uses this rate).
+    pub rate_hz: f64,
+    /// Node set only: loop delay assumed by the start-up ZN tuning [periods] (the DDS hops of
+    /// controller → kinematics → driver → stage_sim → fusion).
+    pub assumed_delay_periods: u32,
+    /// Node set only: proportional gain [N/m]; kp = ki = kd = 0 → Ziegler–Nichols at start-up.
+    pub kp: f64,
+    /// Node set only: integral gain [N/(m·s)].
+    pub ki: f64,
+    /// Node set only: derivative gain [N·s/m].
+    pub kd: f64,
+    /// Node set only: periods without a new pose after which the controller holds [-].
+    pub stale_periods: u32,
 }
 
 impl Default for ControllerParams {
@@ -109,12 +144,18 @@ impl Default for ControllerParams {
             sample_time: 1.0e-4,
             loop_delay_samples: 1,
             derivative_filter_ratio: 10.0,
+            rate_hz: NODE_RATE_HZ,
+            assumed_delay_periods: 3,
+            kp: 0.0,
+            ki: 0.0,
+            kd: 0.0,
+            stale_periods: 20,
         }
     }
 }
 
 /// `identification`: the paper's experiments as run in-process.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IdentificationParams {
     /// Table 1 force levels [N].
@@ -255,6 +296,27 @@ impl DfmParams {
             ));
         }
         pos("stage_sim", "encoder_resolution", s.encoder_resolution)?;
+        let rate = |node: &str, v: f64| -> Result<(), DfmError> {
+            if v.is_finite() && v > 0.0 && v <= 20_000.0 {
+                Ok(())
+            } else {
+                Err(bad(
+                    node,
+                    "rate_hz",
+                    v.to_string(),
+                    "must be in (0, 20000] Hz",
+                ))
+            }
+        };
+        rate("stage_sim", s.rate_hz)?;
+        if !(s.real_time_factor > 0.0 && s.real_time_factor <= 100.0) {
+            return Err(bad(
+                "stage_sim",
+                "real_time_factor",
+                s.real_time_factor.to_string(),
+                "must be in (0, 100]",
+            ));
+        }
         let v = &self.vcm_driver;
         pos("vcm_driver", "dac_gain", v.dac_gain)?;
         pos("vcm_driver", "dac_range", v.dac_range)?;
@@ -272,6 +334,15 @@ impl DfmParams {
         nonneg("vcm_driver", "current_noise_rms", v.current_noise_rms)?;
         pos("vcm_driver", "force_constant", v.force_constant)?;
         nonneg("vcm_driver", "back_emf_constant", v.back_emf_constant)?;
+        rate("vcm_driver", v.rate_hz)?;
+        if v.watchdog_periods == 0 {
+            return Err(bad(
+                "vcm_driver",
+                "watchdog_periods",
+                "0".into(),
+                "must be > 0",
+            ));
+        }
         let c = &self.controller;
         pos("controller", "sample_time", c.sample_time)?;
         if c.sample_time > 0.01 {
@@ -295,6 +366,27 @@ impl DfmParams {
             "derivative_filter_ratio",
             c.derivative_filter_ratio,
         )?;
+        rate("controller", c.rate_hz)?;
+        for (k, x) in [("kp", c.kp), ("ki", c.ki), ("kd", c.kd)] {
+            nonneg("controller", k, x)?;
+        }
+        if c.stale_periods == 0 {
+            return Err(bad(
+                "controller",
+                "stale_periods",
+                "0".into(),
+                "must be > 0",
+            ));
+        }
+        if c.assumed_delay_periods > 20 {
+            let v = c.assumed_delay_periods.to_string();
+            return Err(bad(
+                "controller",
+                "assumed_delay_periods",
+                v,
+                "must be <= 20",
+            ));
+        }
         let i = &self.identification;
         if i.static_forces.is_empty() || i.static_forces.iter().any(|f| !f.is_finite() || *f == 0.0)
         {
