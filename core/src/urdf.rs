@@ -383,65 +383,64 @@ impl StageUrdf {
             Ok(p)
         };
 
+        // A flexstage element names the URDF joint/link it describes: read that attribute and
+        // check that the referenced element exists; returns (name, element description).
+        let referenced = |n: &roxmltree::Node,
+                          tag: &str,
+                          kind: &str,
+                          exists: &dyn Fn(&str) -> bool|
+         -> Result<(String, String), UrdfError> {
+            let name = n.attribute(kind).ok_or_else(|| UrdfError::Missing {
+                source_name: src.into(),
+                element: format!("flexstage:{tag}"),
+                what: format!("attribute {kind}"),
+            })?;
+            let el = format!("flexstage:{tag} of {kind} \"{name}\"");
+            if !exists(name) {
+                return Err(UrdfError::UnknownReference {
+                    source_name: src.into(),
+                    element: el,
+                    kind: kind.into(),
+                    name: name.into(),
+                });
+            }
+            Ok((name.to_string(), el))
+        };
+        let joint_exists = |j: &str| joints.iter().any(|x| x.name == j);
+
         let mut flexures = BTreeMap::new();
         for n in root
             .children()
             .filter(|n| n.has_tag_name((NAMESPACE, "flexure")))
         {
-            let joint = n.attribute("joint").ok_or_else(|| UrdfError::Missing {
-                source_name: src.into(),
-                element: "flexstage:flexure".into(),
-                what: "attribute joint".into(),
-            })?;
-            let el = format!("flexstage:flexure of joint \"{joint}\"");
-            if !joints.iter().any(|j| j.name == joint) {
-                return Err(UrdfError::UnknownReference {
-                    source_name: src.into(),
-                    element: el,
-                    kind: "joint".into(),
-                    name: joint.into(),
-                });
-            }
+            let (joint, el) = referenced(&n, "flexure", "joint", &joint_exists)?;
             let kind = n.attribute("kind").ok_or_else(|| UrdfError::Missing {
                 source_name: src.into(),
                 element: el.clone(),
                 what: "attribute kind".into(),
             })?;
             let spec = FlexureSpec {
-                joint: joint.into(),
+                joint: joint.clone(),
                 kind: kind.into(),
                 material: material(&el, n.attribute("material"))?,
                 params: numeric(&n, &el)?,
                 place: format!("{src}: {el}"),
             };
-            flexures.insert(joint.to_string(), spec);
+            flexures.insert(joint, spec);
         }
         let mut beams = BTreeMap::new();
         for n in root
             .children()
             .filter(|n| n.has_tag_name((NAMESPACE, "beam")))
         {
-            let link = n.attribute("link").ok_or_else(|| UrdfError::Missing {
-                source_name: src.into(),
-                element: "flexstage:beam".into(),
-                what: "attribute link".into(),
-            })?;
-            let el = format!("flexstage:beam of link \"{link}\"");
-            if !link_exists(link) {
-                return Err(UrdfError::UnknownReference {
-                    source_name: src.into(),
-                    element: el,
-                    kind: "link".into(),
-                    name: link.into(),
-                });
-            }
+            let (link, el) = referenced(&n, "beam", "link", &link_exists)?;
             let spec = BeamSpec {
-                link: link.into(),
+                link: link.clone(),
                 material: material(&el, n.attribute("material"))?,
                 params: numeric(&n, &el)?,
                 place: format!("{src}: {el}"),
             };
-            beams.insert(link.to_string(), spec);
+            beams.insert(link, spec);
         }
         Ok(StageUrdf {
             source_name: src.into(),
