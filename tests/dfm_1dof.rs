@@ -4,6 +4,8 @@
 //!
 //! The full reproduction runs once (≈ 0.2 s in release) and is shared by the tests.
 
+mod common;
+
 use std::sync::OnceLock;
 
 use flexstage_core::stages::dfm_1dof::controller::{check_setpoint, DfmController, Step};
@@ -29,9 +31,7 @@ fn report() -> &'static DfmReport {
     R.get_or_init(|| repro::run(setup()).unwrap())
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use common::rel;
 
 // ---------------------------------------------------------------- model from the URDF
 

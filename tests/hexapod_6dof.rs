@@ -5,6 +5,8 @@
 //!
 //! The full reproduction runs once (≈ 1.5 s in release) and is shared by the tests.
 
+mod common;
+
 use std::sync::OnceLock;
 
 use flexstage_core::actuator::hydraulic_leg::{HydraulicLeg, PA_PER_BAR};
@@ -53,24 +55,13 @@ fn report() -> &'static HexapodReport {
     R.get_or_init(|| repro::run(setup()).unwrap())
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use common::rel;
 
 // ---------------------------------------------------------------- URDF and kinematics
 
 #[test]
 fn urdf_is_accepted_by_urdfdom_check_urdf() {
-    let out = std::process::Command::new("check_urdf")
-        .arg(URDF_PATH)
-        .output()
-        .expect("check_urdf is installed (liburdfdom-tools)");
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{text}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let text = common::check_urdf(URDF_PATH);
     assert!(
         text.contains("Successfully Parsed XML") && text.contains("root Link: base"),
         "{text}"
@@ -484,26 +475,4 @@ fn reproduce_gives_finite_rows_for_the_papers_tables() {
     assert_eq!(json.as_array().unwrap().len(), rows.len());
     // Same seeds → the same numbers (bit-identical).
     assert_eq!(rows, repro::rows(setup(), report()));
-}
-
-/// Writes docs/hexapod_6dof_roundness.svg and prints the polar table for the docs:
-/// `cargo test --release --test hexapod_6dof -- --ignored --nocapture write_docs_figures`.
-#[test]
-#[ignore]
-fn write_docs_figures() {
-    let r = report();
-    let svg = repro::polar_chart(r).unwrap();
-    std::fs::write(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/docs/hexapod_6dof_roundness.svg"
-        ),
-        svg,
-    )
-    .unwrap();
-    println!("{}", repro::polar_table(r, 15));
-    print!(
-        "{}",
-        flexstage_core::reproduce::to_markdown(&repro::rows(setup(), r))
-    );
 }

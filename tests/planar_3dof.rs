@@ -1,5 +1,7 @@
 //! Planar 3-DOF stage (paper 000): paper values with tolerances, invariants, bad input.
 
+mod common;
+
 use flexstage_core::stages::planar_3dof::calibration::{self, targets};
 use flexstage_core::stages::planar_3dof::circle_run::{run_circle, LoopMode};
 use flexstage_core::stages::planar_3dof::dynamics;
@@ -16,23 +18,11 @@ fn setup() -> PlanarSetup {
     PlanarSetup::embedded().expect("shipped stage loads")
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use common::rel;
 
 #[test]
 fn urdf_is_accepted_by_urdfdom_check_urdf() {
-    let out = std::process::Command::new("check_urdf")
-        .arg(URDF_PATH)
-        .output()
-        .expect("check_urdf is installed (liburdfdom-tools)");
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{text}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(text.contains("Successfully Parsed XML"), "{text}");
+    common::check_urdf(URDF_PATH);
 }
 
 #[test]

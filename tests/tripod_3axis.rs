@@ -4,6 +4,8 @@
 //!
 //! The full reproduction runs once (≈ 2 s in release) and is shared by the tests.
 
+mod common;
+
 use std::sync::OnceLock;
 
 use nalgebra::Vector3;
@@ -45,9 +47,7 @@ fn report() -> &'static TripodReport {
     R.get_or_init(|| repro::run(setup()).unwrap())
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+use common::rel;
 
 /// (z, θx, θy) order of our arrays for Table 3's modes 3, 2, 1.
 const TABLE3_MODEL: [f64; 3] = [211.0, 202.0, 185.0];

@@ -8,6 +8,7 @@
 
 pub mod dds;
 pub mod dfm;
+pub mod lockstep;
 pub mod messages;
 pub mod params;
 pub mod planar;

@@ -169,25 +169,33 @@ fn rclpy_peer_drives_the_dfm_node_set() {
     assert_alive(&mut nodes, "");
 }
 
-#[test]
-fn use_sim_time_nodes_follow_the_clock_of_stage_sim() {
+/// The planar set under `use_sim_time`, stage_sim owning /clock at `rtf` (a cap in lockstep);
+/// the peer checks the achieved factor is in `rtf_min..1.1·rtf` and the loop settles.
+fn sim_time_run(dom_offset: u32, rtf: &str, rtf_min: &str) {
     let _one_at_a_time = serial();
-    let dom = domain(5);
+    let dom = domain(dom_offset);
     let _nodes = start(&dom, &PLANAR, |n| {
-        let a: &[&str] = if n == "stage_sim" {
-            &[
-                "--ros-args",
-                "-p",
-                "publish_clock:=true",
-                "-p",
-                "real_time_factor:=0.5",
-            ]
+        let mut a: Vec<String> = ["--ros-args", "-p"].map(String::from).to_vec();
+        if n == "stage_sim" {
+            a.extend(["publish_clock:=true".into(), "-p".into()]);
+            a.push(format!("real_time_factor:={rtf}"));
         } else {
-            &["--ros-args", "-p", "use_sim_time:=true"]
-        };
-        a.iter().map(|s| s.to_string()).collect()
+            a.push("use_sim_time:=true".into());
+        }
+        a
     });
-    peer(&dom, "simtime_peer.py", &[]);
+    let env = [("FLEXSTAGE_RTF", rtf.into()), ("FLEXSTAGE_RTF_MIN", rtf_min.into())];
+    peer(&dom, "simtime_peer.py", &env);
+}
+
+#[test]
+fn use_sim_time_nodes_follow_a_clock_slower_than_real_time() {
+    sim_time_run(5, "0.5", "0.4");
+}
+
+#[test]
+fn use_sim_time_nodes_follow_a_clock_faster_than_real_time() {
+    sim_time_run(9, "2.0", "1.0");
 }
 
 #[test]

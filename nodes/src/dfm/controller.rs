@@ -12,6 +12,7 @@ use flexstage_core::stages::dfm_1dof::params::ControllerParams;
 use flexstage_core::stages::dfm_1dof::ziegler_nichols::{classic_pid, find_ultimate_gain};
 use flexstage_msgs::{DiagnosticStatus, PoseStamped, TaskCommand};
 
+use crate::lockstep::next_input;
 use crate::pose_axes::{from_pose, Axis};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
@@ -85,7 +86,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 setpoint = x;
             }
         }
-        match take_last(&pose_sub) {
+        let (pose_msg, _) = next_input(&sh, &pose_sub, &mut rate);
+        // Lockstep: the command answers the pose's step, so it carries the pose's stamp.
+        let stamp = match (&pose_msg, sh.use_sim_time()) {
+            (Some(m), true) => m.header.stamp.as_secs(),
+            _ => t,
+        };
+        match pose_msg {
             Some(m) => {
                 y = Some(from_pose(&[Axis::X], &m.pose)[0]);
                 since = 0;
@@ -97,12 +104,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         if y.is_some() {
             let _ = cmd.publish(TaskCommand {
-                header: header(t, "home"),
+                header: header(stamp, "home"),
                 axis: vec!["x".into()],
                 value: vec![last],
             });
         }
-        sh.tick(&mut rate);
         k += 1;
     }
     Ok(())

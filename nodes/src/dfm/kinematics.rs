@@ -7,7 +7,8 @@ use std::sync::Arc;
 use flexstage_msgs::{ActuatorCommand, DiagnosticStatus, TaskCommand};
 use serde::{Deserialize, Serialize};
 
-use crate::shell::{header, reliable_qos, take_last, Rate, Shell};
+use crate::lockstep::next_input;
+use crate::shell::{header, reliable_qos, Rate, Shell};
 use crate::NodeError;
 
 /// Parameters of the DFM kinematics node.
@@ -40,7 +41,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let pub_ = sh.publisher::<ActuatorCommand>("actuator_command", &reliable_qos())?;
     let mut rate = Rate::new(params.get().0.rate_hz);
     while !sh.stopping() {
-        if let Some(m) = take_last(&sub) {
+        if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
             match m.value.first() {
                 Some(f) if f.is_finite() => {
                     let _ = pub_.publish(ActuatorCommand {
@@ -57,7 +58,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 ),
             }
         }
-        sh.tick(&mut rate);
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use flexstage_core::stages::dfm_1dof::params::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 
+use crate::lockstep::{wait_for, WAIT_S};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
@@ -40,8 +41,18 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(p.rate_hz * p.real_time_factor);
     let mut k = 0u64;
     let mut warned = false;
+    // Owning /clock = lockstep (crate::lockstep): step k + 1 waits for the actuator state
+    // answering step k; real_time_factor is then a cap.
+    let lockstep = p.publish_clock;
     while !sh.stopping() {
-        if let Some(m) = take_last(&sub) {
+        let state = if lockstep && k > 0 {
+            // 1 µs tolerance: stamps pass through Time (ns) and back.
+            let t_prev = plant.time() - 1e-6;
+            wait_for(&sh, &sub, |m| m.header.stamp.as_secs() >= t_prev, WAIT_S)
+        } else {
+            take_last(&sub)
+        };
+        if let Some(m) = state {
             if m.output.len() == 1 && m.output[0].is_finite() {
                 force = m.output[0];
             }

@@ -9,7 +9,8 @@ use std::sync::Arc;
 use flexstage_core::stages::dfm_1dof::params::VcmDriverParams;
 use flexstage_msgs::{ActuatorCommand, ActuatorState, DiagnosticStatus};
 
-use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::lockstep::next_input;
+use crate::shell::{header, reliable_qos, sensor_qos, Rate, Shell};
 use crate::NodeError;
 
 fn validate(p: &VcmDriverParams) -> Result<(), String> {
@@ -29,8 +30,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut gui, mut silent, mut safe) = (0.0, 0u32, false);
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
-        let t = sh.now();
-        match take_last(&sub) {
+        let (cmd, _) = next_input(&sh, &sub, &mut rate);
+        // Lockstep: the state answers the command's step, so it carries the command's stamp.
+        let t = match (&cmd, sh.use_sim_time()) {
+            (Some(m), true) => m.header.stamp.as_secs(),
+            _ => sh.now(),
+        };
+        match cmd {
             Some(m) if m.setpoint.len() == 1 && m.setpoint[0].is_finite() => {
                 gui = m.setpoint[0] / amps_per_gui_volt;
                 silent = 0;
@@ -87,7 +93,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             drive: vec![current],
             status: vec![status],
         });
-        sh.tick(&mut rate);
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ use flexstage_core::stages::planar_3dof::controller::TaskController;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
 use flexstage_msgs::{DiagnosticStatus, PoseStamped, TaskCommand};
 
+use crate::lockstep::next_input;
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
@@ -74,7 +75,12 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(p.rate_hz);
     let (mut k, mut overruns, mut worst_late) = (0u64, 0u64, 0.0f64);
     while !sh.stopping() {
-        let t = sh.now();
+        // One period per pose (lockstep under sim time) or per wall-clock tick.
+        let (pose_msg, late) = next_input(&sh, &pose_sub, &mut rate);
+        let t = match (&pose_msg, sh.use_sim_time()) {
+            (Some(m), true) => m.header.stamp.as_secs(),
+            _ => sh.now(),
+        };
         let (np, nv) = params.get();
         if nv != version {
             ctrl.set_gains(gains(&np));
@@ -93,7 +99,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 None => setpoint = sp,
             }
         }
-        match take_last(&pose_sub) {
+        match pose_msg {
             Some(m) => {
                 pose = Some(super::from_pose(&m));
                 since_pose = 0;
@@ -127,7 +133,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 value: last_cmd.to_vec(),
             });
         }
-        let late = sh.tick(&mut rate);
         worst_late = worst_late.max(late);
         if late > 0.5 * dt {
             overruns += 1;

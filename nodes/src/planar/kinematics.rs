@@ -9,7 +9,8 @@ use flexstage_core::stages::planar_3dof::compensator::DlmCompensator;
 use flexstage_msgs::{ActuatorCommand, DiagnosticStatus, TaskCommand};
 use serde::{Deserialize, Serialize};
 
-use crate::shell::{header, reliable_qos, take_last, Rate, Shell};
+use crate::lockstep::next_input;
+use crate::shell::{header, reliable_qos, Rate, Shell};
 use crate::NodeError;
 
 /// Parameters of the compensator node.
@@ -58,7 +59,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let names: Vec<String> = (1..=3).map(|i| format!("ppca_{i}")).collect();
     let mut rate = Rate::new(params.get().0.rate_hz);
     while !sh.stopping() {
-        if let Some(m) = take_last(&sub) {
+        if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
             let t = m.header.stamp.as_secs();
             if m.value.len() != 3 {
                 sh.diagnose(
@@ -106,7 +107,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 }
             }
         }
-        sh.tick(&mut rate);
     }
     Ok(())
 }

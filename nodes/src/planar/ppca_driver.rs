@@ -11,7 +11,8 @@ use flexstage_core::actuator::ppca::{Ppca, PpcaParams};
 use flexstage_msgs::{ActuatorCommand, ActuatorState, DiagnosticStatus};
 use serde::{Deserialize, Serialize};
 
-use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::lockstep::next_input;
+use crate::shell::{header, reliable_qos, sensor_qos, Rate, Shell};
 use crate::NodeError;
 
 /// Parameters of the driver node.
@@ -85,9 +86,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut safe_from = [0.0; 3];
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
-        let t = sh.now();
+        let (cmd, _) = next_input(&sh, &cmd_sub, &mut rate);
+        // Under lockstep the state answers the command's step: same stamp.
+        let t = match (&cmd, sh.use_sim_time()) {
+            (Some(m), true) => m.header.stamp.as_secs(),
+            _ => sh.now(),
+        };
         let mut clamped = [false; 3];
-        match take_last(&cmd_sub) {
+        match cmd {
             Some(m) if m.setpoint.len() == 3 && m.setpoint.iter().all(|v| v.is_finite()) => {
                 for i in 0..3 {
                     setpoint[i] = m.setpoint[i].clamp(0.0, stroke);
@@ -152,7 +158,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             drive: out.iter().map(|o| o.voltage_v).collect(),
             status,
         });
-        sh.tick(&mut rate);
     }
     Ok(())
 }

@@ -8,7 +8,8 @@ use flexstage_core::stages::planar_3dof::fusion::ProbeLayout;
 use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
 use serde::{Deserialize, Serialize};
 
-use crate::shell::{sensor_qos, take_last, Rate, Shell};
+use crate::lockstep::next_input;
+use crate::shell::{sensor_qos, Rate, Shell};
 use crate::NodeError;
 
 /// Parameters of the fusion node.
@@ -49,7 +50,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let pose_pub = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(params.get().0.rate_hz);
     while !sh.stopping() {
-        if let Some(m) = take_last(&sub) {
+        if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
             if m.value.len() == 3 && m.value.iter().all(|v| v.is_finite()) {
                 let r = [m.value[0], m.value[1], m.value[2]];
                 let p = if params.get().0.small_angle {
@@ -70,7 +71,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 );
             }
         }
-        sh.tick(&mut rate);
     }
     Ok(())
 }

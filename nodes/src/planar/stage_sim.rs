@@ -8,6 +8,7 @@ use std::sync::Arc;
 use flexstage_core::stages::planar_3dof::setup::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 
+use crate::lockstep::{wait_for, WAIT_S};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
@@ -61,9 +62,26 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         None
     };
     let mut rate = Rate::new(rate_hz * s.sim.real_time_factor);
-    let (mut k, mut overruns) = (0u64, 0u64);
+    // Owning /clock = lockstep (crate::lockstep): step k + 1 waits for the actuator state
+    // answering step k; real_time_factor is then a cap.
+    let lockstep = s.sim.publish_clock;
+    let (mut k, mut overruns, mut misses) = (0u64, 0u64, 0u64);
     while !sh.stopping() {
-        if let Some(m) = take_last(&state_sub) {
+        let state = if lockstep && k > 0 {
+            // 1 µs tolerance: stamps pass through Time (ns) and back.
+            let t_prev = plant.time() - 1e-6;
+            let m = wait_for(
+                &sh,
+                &state_sub,
+                |m| m.header.stamp.as_secs() >= t_prev,
+                WAIT_S,
+            );
+            misses += u64::from(m.is_none());
+            m
+        } else {
+            take_last(&state_sub)
+        };
+        if let Some(m) = state {
             if m.output.len() == 3 && m.output.iter().all(|v| v.is_finite()) {
                 nominal.copy_from_slice(&m.output);
             }
@@ -113,6 +131,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 "running",
                 &[
                     ("overruns", overruns.to_string()),
+                    ("lockstep_misses", misses.to_string()),
                     ("sim_time_s", format!("{t:.3}")),
                 ],
             );

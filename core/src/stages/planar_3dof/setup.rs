@@ -31,9 +31,10 @@ pub struct StageSimParams {
     pub substeps: usize,
     /// Noise seed.
     pub seed: u64,
-    /// Node suite: publish /clock (rosgraph_msgs/Clock) with the simulated time.
+    /// Node suite: publish /clock (rosgraph_msgs/Clock) with the simulated time; the node
+    /// graph then runs in lockstep with `stage_sim` (nodes/src/lockstep.rs).
     pub publish_clock: bool,
-    /// Node suite: simulated seconds per wall second of `stage_sim` [-].
+    /// Node suite: simulated seconds per wall second of `stage_sim` [-] (a cap in lockstep).
     pub real_time_factor: f64,
     /// PPCA (P-841.30) model.
     pub ppca: PpcaParams,

@@ -1,0 +1,79 @@
+//! Lockstep under simulated time. With `use_sim_time`, the node graph runs event-driven: the
+//! stage_sim that owns /clock publishes its sensors for step k and waits for the actuator state
+//! answering step k before it takes step k + 1; every node in between wakes on its input and
+//! stamps its output with the input's stamp. The loop then has exactly one period of delay
+//! whatever the CPU load, and `real_time_factor` is a cap: faster or slower than real time,
+//! the simulated result does not depend on wall-clock timing.
+//!
+//! Waits are event-driven (ros2-client's async take, no polling) and bounded by [`WAIT_S`] of
+//! wall time, so a missing peer (a killed controller, a node still starting) degrades to the
+//! wall-clock behaviour (newest message, watchdogs count the misses) instead of hanging.
+
+use std::time::{Duration, Instant};
+
+use ros2_client::Subscription;
+use serde::de::DeserializeOwned;
+
+use crate::shell::{take_last, Rate, Shell};
+
+/// Longest wall-clock wait for a lockstep input before the node goes on without it [s].
+pub const WAIT_S: f64 = 0.05;
+
+/// The input that drives one period of a node: on the wall clock, sleep to the next tick of
+/// `rate` and take the newest message; under `use_sim_time`, wait for the next message (the
+/// chain is driven by stage_sim's steps). Returns the message, if any, and the lateness of the
+/// tick [s] (wall clock only).
+pub fn next_input<M: DeserializeOwned + 'static>(
+    sh: &Shell,
+    sub: &Subscription<M>,
+    rate: &mut Rate,
+) -> (Option<M>, f64) {
+    if !sh.use_sim_time() {
+        let late = rate.wait();
+        return (take_last(sub), late);
+    }
+    (wait_for(sh, sub, |_| true, WAIT_S), 0.0)
+}
+
+/// Wait at most `timeout_s` of wall time for a message on `sub` that `accept` takes; returns
+/// the newest accepted one (older or rejected messages are consumed). Returns early, with
+/// `None`, when the node is stopping.
+pub fn wait_for<M: DeserializeOwned + 'static>(
+    sh: &Shell,
+    sub: &Subscription<M>,
+    accept: impl Fn(&M) -> bool,
+    timeout_s: f64,
+) -> Option<M> {
+    let end = Instant::now() + Duration::from_secs_f64(timeout_s);
+    loop {
+        let mut got = None;
+        while let Ok(Some((m, _))) = sub.take() {
+            if accept(&m) {
+                got = Some(m);
+            }
+        }
+        if got.is_some() {
+            return got;
+        }
+        let now = Instant::now();
+        if now >= end || sh.stopping() {
+            return None;
+        }
+        // Sleep until a sample arrives (ros2-client wakes the future), at most 10 ms at a time
+        // so that a stop request is seen promptly.
+        let slice = (end - now).min(Duration::from_millis(10));
+        let arrived = smol::block_on(smol::future::or(
+            async { sub.async_take().await.ok().map(|(m, _)| m) },
+            async {
+                smol::Timer::after(slice).await;
+                None
+            },
+        ));
+        if let Some(m) = arrived {
+            if accept(&m) {
+                // Newer samples may already be queued behind it.
+                return take_last(sub).filter(&accept).or(Some(m));
+            }
+        }
+    }
+}
