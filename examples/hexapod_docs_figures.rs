@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let r = repro::run(&setup)?;
     std::fs::write(
         format!("{root}/docs/hexapod_6dof_roundness.svg"),
-        repro::polar_chart(&r)?,
+        repro::polar_chart(&r).ok_or("no roundness profile to draw")?,
     )?;
     println!("{}", repro::polar_table(&r, 15));
     print!(
