@@ -19,6 +19,9 @@ stage_sim:
     lvdt_noise_rms_m: 10.0e-9        # [S] Mahr 1301 + Militron 1202D, 0.01 um resolution class
     lvdt_range_m: 100.0e-6           # [S] -10 .. 90 um
     lvdt_bandwidth_hz: 300.0         # [S]
+    # node set (flexstage launch hexapod_6dof; nodes/src/hexapod), stepped at controller.sample_time_s:
+    publish_clock: false             # publish /clock with the simulated time
+    real_time_factor: 1.0            # simulated seconds per wall second
 
 hydraulic_valve_driver:
   ros__parameters:
@@ -36,6 +39,10 @@ hydraulic_valve_driver:
       falling_offset_m: -0.80e-6     # [R] leg 1 falling branch intercept
       transition_pa: 10.0e5          # [S] 10 bar to move onto the other branch after a reversal
       pressure_max_pa: 250.0e5       # [R] 0-250 bar; beyond is refused
+    # node set: the driver runs the leg loops (PI on the LVDTs) and its watchdog
+    watchdog_periods: 20             # [S] 20 ms without a leg reference -> safe state
+    hold_s: 0.5                      # [S] last pressure demand held
+    ramp_s: 2.0                      # [S] then ramped to 0 bar
 
 controller:
   ros__parameters:
@@ -45,6 +52,16 @@ controller:
     w_max_tracking_error: 0.5        # [S] w_max = frequency where the leg loop leaves half of a command uncorrected
     bias_pressure_pa: 125.0e5        # [S] legs work about mid-range so the platform can move both ways
     travel_margin_pa: 15.0e5         # [S] pressure kept free at each end of the range
+    # node set: outer pose loop on the six probes around the leg loops
+    pose_gain_per_s: 2.0             # [S] integral gain, well below the 11 rad/s leg crossover
+    stale_periods: 50                # no pose for 50 ms -> hold
+    max_translation_m: 5.0e-6        # [S] accepted set-points from home (legs at bias_pressure)
+    max_rotation_rad: 5.0e-5         # [S]
+    coarse_correction: false         # add the coarse axis' measured error (fine feed, Sec. 7)
+
+kinematics:
+  ros__parameters:
+    mapping: fe                      # pose -> legs: "fe" R_d,real = K^-1 R_d (Eq. 18) or "nominal" R_d
 
 cnc_coarse_axis:
   ros__parameters:
@@ -63,6 +80,8 @@ cnc_coarse_axis:
     scale_resolution_m: 0.1e-6                    # [S] linear scales measuring the table
     scale_noise_rms_m: 20.0e-9                    # [S]
     latency_s: 4.0e-3                             # [S] scale reading -> fine-stage controller
+    enabled: true                                 # node set: run the fine_feed circle, repeated
+    publish_every: 10                             # node set: publish every 10th 1 ms step
 
 fine_feed:
   ros__parameters:

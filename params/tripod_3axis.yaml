@@ -18,23 +18,34 @@ stage_sim:
       highpass_hz: 0.5               # [S] IEPE coupling
       range_m_per_s2: 490.0          # [S] +-50 g
       adc_bits: 24                   # [S] DS1103 channel with a 24-bit front end
+    # node set (flexstage launch tripod_3axis; nodes/src/tripod):
+    rate_hz: 1000.0                  # [S] sensor publication rate; the physics substeps inside
+    publish_clock: false             # publish /clock with the simulated time
+    real_time_factor: 1.0            # simulated seconds per wall second
 
 apa_driver:
   ros__parameters:
     # Cedrat APA 120ML behind its amplifier (docs/tripod_3axis.md, "APA 120ML").
-    stiffness_n_per_m: 2.0e6         # [S] k_p at constant charge, catalogue order (unverified)
-    charge_gain_m_per_c: 0.25016     # [C] alpha_pzt: Table 1 z root (1227 rad/s) + 120 um stroke
-    capacitance_f: 2.2978e-6         # [C] small-signal C (same two constraints)
-    resistance_ohm: 41.34            # [C] R_e: Table 1 electrical roots (mean -12696 1/s)
-    voltage_min_v: -20.0             # [R/S] Cedrat APA range
-    voltage_max_v: 150.0             # [R/S]
-    hysteresis_fraction: 0.12        # [S] major displacement-voltage loop width, 10-15 % for PZT
-    hysteresis_operators: 20         # [S] Prandtl-Ishlinskii play operators
-    sg_noise_rms_m: 1.5e-9           # [S] strain-gauge noise per sample (16-bit conditioner)
+    apa:
+      stiffness_n_per_m: 2.0e6         # [S] k_p at constant charge, catalogue order (unverified)
+      charge_gain_m_per_c: 0.25016     # [C] alpha_pzt: Table 1 z root (1227 rad/s) + 120 um stroke
+      capacitance_f: 2.2978e-6         # [C] small-signal C (same two constraints)
+      resistance_ohm: 41.34            # [C] R_e: Table 1 electrical roots (mean -12696 1/s)
+      voltage_min_v: -20.0             # [R/S] Cedrat APA range
+      voltage_max_v: 150.0             # [R/S]
+      hysteresis_fraction: 0.12        # [S] major displacement-voltage loop width, 10-15 % for PZT
+      hysteresis_operators: 20         # [S] Prandtl-Ishlinskii play operators
+      sg_noise_rms_m: 1.5e-9           # [S] strain-gauge noise per sample (16-bit conditioner)
+    # node set: the driver's loop and watchdog (safe state: hold, then ramp to 0 V)
+    rate_hz: 1000.0
+    watchdog_periods: 20             # [S] 20 ms without a command -> safe state
+    hold_s: 0.5                      # [S] last voltage held
+    ramp_s: 2.0                      # [S] then ramped to 0 V
 
 sensor_fusion:
   ros__parameters:
     observer_bandwidth_hz: 100.0     # [S] strain gauge below, accelerometers above
+    rate_hz: 1000.0                  # node set loop rate
 
 controller:
   ros__parameters:
@@ -47,6 +58,17 @@ controller:
     reference_smoother_hz: 50.0      # [S] C3 smoother for sampled setpoints
     reference_max_frequency_hz: 50.0 # [S] band a sampled setpoint may use to count as C3
     non_c3_policy: smooth            # reject | smooth (smoothed with a warning)
+    # node set: 1 kHz loop; K_fl lower than Table 1's 200 because the DDS chain delays the
+    # feedback by 5-20 ms on a shared machine (loop K_fl e^-st/s: 33 deg margin at 50 1/s, 20 ms)
+    rate_hz: 1000.0
+    node_k_fl_per_s: [50.0, 50.0, 50.0]
+    stale_periods: 20                # no state estimate for 20 ms -> hold
+    workspace_min: [-10.0e-6, -1.0e-3, -1.0e-3]   # [S] accepted set-points z, theta_x, theta_y
+    workspace_max: [80.0e-6, 1.0e-3, 1.0e-3]      # [S] (APA range -20..150 V about rest)
+
+kinematics:
+  ros__parameters:
+    rate_hz: 1000.0                  # node set: flat command -> APA voltages (Eq. 30)
 
 experiments:
   ros__parameters:

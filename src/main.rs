@@ -295,20 +295,7 @@ fn launch(stage: Stage, embedded: bool, duration: f64, ros_args: &[String]) -> R
             s.store(true, Ordering::Relaxed);
         });
     }
-    // The node sets read their sections of params/<stage>.yaml when launched from the
-    // repository; otherwise the same file, compiled in, gives the values.
-    let mut args: Vec<String> = Vec::new();
-    let file = format!("params/{id}.yaml");
-    if matches!(id, "planar_3dof" | "dfm_1dof") && std::path::Path::new(&file).exists() {
-        args.extend([
-            "--ros-args".into(),
-            "--params-file".into(),
-            file,
-            "--".into(),
-        ]);
-    }
-    args.extend(ros_args.iter().cloned());
-    let ros_args = &args[..];
+    // The launcher adds params/<stage>.yaml (nodes/src/launch.rs).
     let r = if embedded {
         flexstage_nodes::launch::embedded(id, ros_args, stop)
     } else {

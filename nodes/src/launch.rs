@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use crate::{dfm, planar, NodeError, NodeMain};
+use crate::{dfm, hexapod, planar, tripod, NodeError, NodeMain};
 
 /// The nodes of a stage: (name, entry point).
 pub fn stage_nodes(stage: &str) -> Result<Vec<(&'static str, NodeMain)>, NodeError> {
@@ -28,9 +28,43 @@ pub fn stage_nodes(stage: &str) -> Result<Vec<(&'static str, NodeMain)>, NodeErr
             ("controller", dfm::controller::run),
             ("trajectory", dfm::trajectory::run),
         ]),
+        "tripod_3axis" => Ok(vec![
+            ("stage_sim", tripod::stage_sim::run as NodeMain),
+            ("apa_driver", tripod::apa_driver::run),
+            ("sensor_fusion", tripod::sensor_fusion::run),
+            ("kinematics", tripod::kinematics::run),
+            ("controller", tripod::controller::run),
+            ("trajectory", tripod::trajectory::run),
+        ]),
+        "hexapod_6dof" => Ok(vec![
+            ("stage_sim", hexapod::stage_sim::run as NodeMain),
+            ("hydraulic_valve_driver", hexapod::hydraulic_valve_driver::run),
+            ("cnc_coarse_axis", hexapod::cnc_coarse_axis::run),
+            ("sensor_fusion", hexapod::sensor_fusion::run),
+            ("kinematics", hexapod::kinematics::run),
+            ("controller", hexapod::controller::run),
+            ("trajectory", hexapod::trajectory::run),
+        ]),
         other => Err(NodeError::Core(format!(
-            "no node set for stage {other:?} yet (available: planar_3dof, dfm_1dof)"
+            "no node set for stage {other:?} (available: planar_3dof, dfm_1dof, tripod_3axis, hexapod_6dof)"
         ))),
+    }
+}
+
+/// `--params-file params/<stage>.yaml` if that file exists (run from the repository): every
+/// node reads its section of the stage's file; otherwise the compiled-in copy gives the values.
+fn stage_params_file(stage: &str) -> Vec<String> {
+    let file = format!("params/{stage}.yaml");
+    if std::path::Path::new(&file).exists() {
+        [
+            "--ros-args".into(),
+            "--params-file".into(),
+            file,
+            "--".into(),
+        ]
+        .to_vec()
+    } else {
+        Vec::new()
     }
 }
 
@@ -41,8 +75,9 @@ pub fn embedded(
     stop: Arc<AtomicBool>,
 ) -> Result<(), NodeError> {
     let mut handles = Vec::new();
+    let extra_args = [stage_params_file(stage), extra_args.to_vec()].concat();
     for (name, run) in stage_nodes(stage)? {
-        let (s, args) = (stop.clone(), extra_args.to_vec());
+        let (s, args) = (stop.clone(), extra_args.clone());
         let h = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || run(&args, s).map_err(|e| format!("{name}: {e}")))
@@ -91,6 +126,7 @@ pub fn processes(
             format!("__ns:=/{stage}"),
             "--".into(),
         ];
+        args.extend(stage_params_file(stage));
         args.extend(extra_args.iter().cloned());
         let child = Command::new(&exe)
             .args(&args)

@@ -9,14 +9,19 @@
 pub mod dds;
 pub mod dfm;
 pub mod lockstep;
+pub mod hexapod;
+pub mod loop_stats;
 pub mod messages;
 pub mod params;
 pub mod planar;
 pub mod pose_axes;
 pub mod rate;
 pub mod ros_args;
+pub mod setpoint_guard;
 pub mod shell;
 pub mod trajectory;
+pub mod tripod;
+pub mod watchdog;
 
 use thiserror::Error;
 

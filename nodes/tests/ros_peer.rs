@@ -65,6 +65,9 @@ fn bin(name: &str) -> &'static str {
         "kinematics" => env!("CARGO_BIN_EXE_kinematics"),
         "controller" => env!("CARGO_BIN_EXE_controller"),
         "trajectory" => env!("CARGO_BIN_EXE_trajectory"),
+        "apa_driver" => env!("CARGO_BIN_EXE_apa_driver"),
+        "hydraulic_valve_driver" => env!("CARGO_BIN_EXE_hydraulic_valve_driver"),
+        "cnc_coarse_axis" => env!("CARGO_BIN_EXE_cnc_coarse_axis"),
         _ => unreachable!(),
     }
 }
@@ -271,4 +274,69 @@ fn params_file_with_unknown_key_or_bad_type_fails_at_start_naming_file_and_key()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("mode"), "{err}");
+}
+
+/// Arguments that put a role binary into `stage`'s node set.
+fn stage_args(stage: &'static str) -> impl Fn(&str) -> Vec<String> {
+    move |_| {
+        vec![
+            "--stage".into(),
+            stage.into(),
+            "--ros-args".into(),
+            "-r".into(),
+            format!("__ns:=/{stage}"),
+        ]
+    }
+}
+
+/// Issue 6 checks 1, 2, 5 and 4 against the tripod set (tests/peer/tripod_peer.py).
+#[test]
+fn rclpy_peer_drives_the_tripod_node_set() {
+    let _one_at_a_time = serial();
+    let dom = domain(7);
+    let roles = [
+        "stage_sim",
+        "apa_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+        "trajectory",
+    ];
+    let mut nodes = start(&dom, &roles, stage_args("tripod_3axis"));
+    peer(
+        &dom,
+        "tripod_peer.py",
+        &[(
+            "FLEXSTAGE_CONTROLLER_PID",
+            nodes.pid("controller").to_string(),
+        )],
+    );
+    assert_alive(&mut nodes, "controller");
+}
+
+/// Issue 6 checks 1, 2, 5 and 4 against the hexapod set with its CNC coarse axis
+/// (tests/peer/hexapod_peer.py).
+#[test]
+fn rclpy_peer_drives_the_hexapod_node_set() {
+    let _one_at_a_time = serial();
+    let dom = domain(8);
+    let roles = [
+        "stage_sim",
+        "hydraulic_valve_driver",
+        "cnc_coarse_axis",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+        "trajectory",
+    ];
+    let mut nodes = start(&dom, &roles, stage_args("hexapod_6dof"));
+    peer(
+        &dom,
+        "hexapod_peer.py",
+        &[(
+            "FLEXSTAGE_CONTROLLER_PID",
+            nodes.pid("controller").to_string(),
+        )],
+    );
+    assert_alive(&mut nodes, "controller");
 }

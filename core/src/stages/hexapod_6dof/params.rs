@@ -10,16 +10,17 @@
 //! - `identification`: the single-leg experiments and the prediction test.
 //!
 //! Defaults are the values argued in docs/hexapod_6dof.md; `validate` checks each and names
-//! the key.
+//! the key. The sections are also the ROS parameters of the node set (nodes/src/hexapod); the
+//! fields marked "node set" are read only there (clock, watchdog, outer pose loop, workspace).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::{HexapodError, STAGE_ID};
 use crate::actuator::hydraulic_leg::{HydraulicLegParams, PA_PER_BAR};
 use crate::params::node_params;
 
 /// `stage_sim`: the truth of the simulated platform.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StageSimParams {
     /// Seed of every random draw of the simulator (ChaCha8).
@@ -51,6 +52,10 @@ pub struct StageSimParams {
     pub lvdt_range_m: f64,
     /// Bandwidth of the LVDT electronics (Militron), first order [Hz].
     pub lvdt_bandwidth_hz: f64,
+    /// Node set: publish /clock (rosgraph_msgs/Clock) with the simulated time.
+    pub publish_clock: bool,
+    /// Node set: simulated seconds per wall second [-].
+    pub real_time_factor: f64,
 }
 
 impl Default for StageSimParams {
@@ -70,12 +75,14 @@ impl Default for StageSimParams {
             lvdt_noise_rms_m: 10e-9,
             lvdt_range_m: 100e-6,
             lvdt_bandwidth_hz: 300.0,
+            publish_clock: false,
+            real_time_factor: 1.0,
         }
     }
 }
 
 /// `hydraulic_valve_driver`: the electrical and hydraulic chain of each leg (nominal).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ValveDriverParams {
     /// DAC resolution [bit].
@@ -94,6 +101,12 @@ pub struct ValveDriverParams {
     pub relief_pressure_pa: f64,
     /// The nominal leg (the name is set per leg).
     pub leg: HydraulicLegParams,
+    /// Node set: periods T0 without a leg reference before the safe state [-].
+    pub watchdog_periods: u32,
+    /// Node set: safe state, time the last pressure demand is held before the ramp [s].
+    pub hold_s: f64,
+    /// Node set: safe state, ramp of the pressure demand to 0 Pa [s].
+    pub ramp_s: f64,
 }
 
 impl Default for ValveDriverParams {
@@ -107,12 +120,15 @@ impl Default for ValveDriverParams {
             valve_t2_s: 0.0,
             relief_pressure_pa: 250.0 * PA_PER_BAR,
             leg: HydraulicLegParams::default(),
+            watchdog_periods: 20,
+            hold_s: 0.5,
+            ramp_s: 2.0,
         }
     }
 }
 
 /// `controller`: the PC's leg loops.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerParams {
     /// Control (and simulation) period T0 [s].
@@ -127,6 +143,18 @@ pub struct ControllerParams {
     pub bias_pressure_pa: f64,
     /// Pressure kept free at each end of the range for the loops [Pa].
     pub travel_margin_pa: f64,
+    /// Node set: integral gain of the outer pose loop on the probes [1/s] (inside it, the leg
+    /// loops; well below their 11 rad/s crossover).
+    pub pose_gain_per_s: f64,
+    /// Node set: periods without a pose after which the controller holds [-].
+    pub stale_periods: u32,
+    /// Node set: largest accepted translation set-point from home, per axis [m].
+    pub max_translation_m: f64,
+    /// Node set: largest accepted rotation set-point from home, per axis [rad].
+    pub max_rotation_rad: f64,
+    /// Node set: add the coarse axis' measured error (topic `coarse_axis`) to the translation
+    /// set-point — the fine-feed correction of paper Sec. 7.
+    pub coarse_correction: bool,
 }
 
 impl Default for ControllerParams {
@@ -138,12 +166,17 @@ impl Default for ControllerParams {
             w_max_tracking_error: 0.5,
             bias_pressure_pa: 125.0 * PA_PER_BAR,
             travel_margin_pa: 15.0 * PA_PER_BAR,
+            pose_gain_per_s: 2.0,
+            stale_periods: 50,
+            max_translation_m: 5e-6,
+            max_rotation_rad: 5e-5,
+            coarse_correction: false,
         }
     }
 }
 
 /// `cnc_coarse_axis`: error model of the machine's X, Y, Z feed (each array is [x, y, z]).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CncParams {
     /// Seed of the non-repeatable error and the scale noise.
@@ -177,6 +210,10 @@ pub struct CncParams {
     pub scale_noise_rms_m: f64,
     /// Delay from the scale reading to the fine stage's controller [s].
     pub latency_s: f64,
+    /// Node set: run the fine-feed circle (section `fine_feed`) over and over.
+    pub enabled: bool,
+    /// Node set: publish every n-th step T0 [-].
+    pub publish_every: u32,
 }
 
 impl Default for CncParams {
@@ -197,6 +234,8 @@ impl Default for CncParams {
             scale_resolution_m: 0.1e-6,
             scale_noise_rms_m: 20e-9,
             latency_s: 4e-3,
+            enabled: true,
+            publish_every: 10,
         }
     }
 }
@@ -665,6 +704,85 @@ impl HexapodParams {
                 "prediction_min_share",
                 i.prediction_min_share.to_string(),
                 "must be in [0, 1)",
+            );
+        }
+        self.validate_node()
+    }
+
+    /// The node-set fields' ranges; the error names the file, node and key.
+    pub fn validate_node(&self) -> Result<(), HexapodError> {
+        let bad = |node: &str, key: &str, value: String, reason: &str| {
+            Err(HexapodError::BadParam {
+                source_name: self.source_name.clone(),
+                node: node.into(),
+                key: key.into(),
+                value,
+                reason: reason.into(),
+            })
+        };
+        let rtf = self.stage_sim.real_time_factor;
+        if !(rtf.is_finite() && rtf > 0.0 && rtf <= 100.0) {
+            return bad(
+                "stage_sim",
+                "real_time_factor",
+                rtf.to_string(),
+                "must be in (0, 100]",
+            );
+        }
+        let v = &self.valve_driver;
+        if v.watchdog_periods == 0 {
+            return bad(
+                "hydraulic_valve_driver",
+                "watchdog_periods",
+                "0".into(),
+                "must be ≥ 1",
+            );
+        }
+        if !(v.hold_s.is_finite() && v.hold_s >= 0.0) {
+            return bad(
+                "hydraulic_valve_driver",
+                "hold_s",
+                v.hold_s.to_string(),
+                "must be ≥ 0",
+            );
+        }
+        if !(v.ramp_s.is_finite() && v.ramp_s > 0.0) {
+            return bad(
+                "hydraulic_valve_driver",
+                "ramp_s",
+                v.ramp_s.to_string(),
+                "must be > 0",
+            );
+        }
+        let c = &self.controller;
+        if !(c.pose_gain_per_s.is_finite()
+            && c.pose_gain_per_s >= 0.0
+            && c.pose_gain_per_s < c.crossover_rad_s)
+        {
+            return bad(
+                "controller",
+                "pose_gain_per_s",
+                c.pose_gain_per_s.to_string(),
+                "must be ≥ 0 and below the leg-loop crossover_rad_s",
+            );
+        }
+        if c.stale_periods == 0 {
+            return bad("controller", "stale_periods", "0".into(), "must be ≥ 1");
+        }
+        for (key, x) in [
+            ("max_translation_m", c.max_translation_m),
+            ("max_rotation_rad", c.max_rotation_rad),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return bad("controller", key, x.to_string(), "must be finite and > 0");
+            }
+        }
+        if self.cnc.publish_every == 0 {
+            return bad(
+                "cnc_coarse_axis",
+                "publish_every",
+                "0".into(),
+                "must be ≥ 1",
             );
         }
         Ok(())

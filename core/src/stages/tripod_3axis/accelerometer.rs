@@ -10,13 +10,13 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::TripodError;
 use crate::sensor::SensorError;
 
 /// Parameters of one accelerometer channel.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AccelerometerParams {
     /// White noise of one sample, RMS [m/s²]. Default 2e-3 m/s² ≈ 0.2 mg: the broadband

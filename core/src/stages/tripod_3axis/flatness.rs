@@ -148,6 +148,36 @@ impl FlatnessController {
         Ok(self.gains.voltage(r))
     }
 
+    /// The law of Eq. 33 in task space: the flat-output derivatives the voltage must realise,
+    /// w = (y_ref + K_fl·∫e, ẏ_ref + K_fl·e, ÿ_ref + K_fl·ė, y⃛_ref + K_fl·ë), so that
+    /// V1 = K_m1·w.yddd + K_m2·w.ydd + K_m3·w.yd + K_m4·w.y ([`FlatnessGains::voltage`]) equals
+    /// V1,ff + V1,fb. This is the split of the node set: the controller node computes w, the
+    /// kinematics node inverts the model. Same arguments as [`FlatnessController::update`].
+    pub fn flat_command(
+        &mut self,
+        dt_s: f64,
+        r: &RefSample,
+        est: &StateEstimate,
+        integrate: bool,
+    ) -> Result<RefSample, TripodError> {
+        if !r.is_finite() {
+            return Err(TripodError::Reference(
+                "reference sample is not finite".into(),
+            ));
+        }
+        let e = r.y - est.x;
+        if integrate && dt_s.is_finite() && dt_s > 0.0 {
+            self.integral += e * dt_s;
+        }
+        let kf = &self.k_fl;
+        Ok(RefSample {
+            y: r.y + kf * self.integral,
+            yd: r.yd + kf * e,
+            ydd: r.ydd + kf * (r.yd - est.xd),
+            yddd: r.yddd + kf * (r.ydd - est.xdd),
+        })
+    }
+
     /// One update over `dt_s` [s]: reference `r`, estimate `est`. `integrate` = false freezes
     /// the error integral (anti-windup while the APA voltage is clamped).
     pub fn update(
@@ -275,6 +305,31 @@ mod tests {
             let (y, yd, ydd) = flat_from_state(&e, &x, &xd, &q);
             assert!((y - r.y).norm() == 0.0 && (yd - r.yd).norm() == 0.0);
             assert!((ydd - r.ydd).norm() <= 1e-12 * (r.ydd.norm() + e.h[1].norm() * r.y.norm()));
+        }
+    }
+
+    #[test]
+    fn flat_command_through_the_gains_is_the_control_voltage() {
+        let e = model();
+        let g = FlatnessGains::new(&e).unwrap();
+        let mut a = FlatnessController::new(g, [200.0, 150.0, 100.0]).unwrap();
+        let mut b = a.clone();
+        let r = RefSample {
+            y: Vector3::new(2e-5, 1e-4, -5e-5),
+            yd: Vector3::new(1e-4, 0.0, 2e-4),
+            ydd: Vector3::new(-3e-3, 1e-2, 0.0),
+            yddd: Vector3::new(0.1, -0.2, 0.05),
+        };
+        let est = StateEstimate {
+            x: Vector3::new(1.9e-5, 1.1e-4, -4e-5),
+            xd: Vector3::new(2e-4, -1e-4, 0.0),
+            xdd: Vector3::new(0.0, 2e-2, -1e-2),
+        };
+        for _ in 0..3 {
+            let v1 = a.update(1e-3, &r, &est, true).unwrap().v1;
+            let w = b.flat_command(1e-3, &r, &est, true).unwrap();
+            let v = b.gains().voltage(&w);
+            assert!((v - v1).norm() <= 1e-12 * v1.norm(), "{v} vs {v1}");
         }
     }
 

@@ -6,8 +6,12 @@
 //!
 //! Defaults are the values argued in docs/tripod_3axis.md; `validate` checks every range and
 //! names the file, node and key.
+//!
+//! The sections are also the ROS parameters of the node set (nodes/src/tripod): the fields
+//! marked "node set" are read only there (rates, watchdog, workspace), so one file serves
+//! `flexstage reproduce` and `flexstage launch`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::accelerometer::AccelerometerParams;
 use super::reference::NonSmoothPolicy;
@@ -16,7 +20,7 @@ use crate::actuator::apa::ApaParams;
 use crate::params::node_params;
 
 /// `stage_sim`: the simulated platform.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StageSimParams {
     /// Seed of all sensor noise (ChaCha8); experiments derive their streams from it.
@@ -32,6 +36,12 @@ pub struct StageSimParams {
     pub hysteresis: bool,
     /// The three platform accelerometers.
     pub accelerometer: AccelerometerParams,
+    /// Node set: publication rate of the sensors [Hz] (the physics substeps inside).
+    pub rate_hz: f64,
+    /// Node set: publish /clock (rosgraph_msgs/Clock) with the simulated time.
+    pub publish_clock: bool,
+    /// Node set: simulated seconds per wall second [-].
+    pub real_time_factor: f64,
 }
 
 impl Default for StageSimParams {
@@ -43,28 +53,34 @@ impl Default for StageSimParams {
             flexure5_coupling_nm_per_rad: 0.0,
             hysteresis: true,
             accelerometer: AccelerometerParams::default(),
+            rate_hz: NODE_RATE_HZ,
+            publish_clock: false,
+            real_time_factor: 1.0,
         }
     }
 }
 
 /// `sensor_fusion`: strain gauges + accelerometers → x, ẋ, ẍ.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FusionParams {
     /// Complementary observer error bandwidth [Hz].
     pub observer_bandwidth_hz: f64,
+    /// Node set: loop rate [Hz].
+    pub rate_hz: f64,
 }
 
 impl Default for FusionParams {
     fn default() -> Self {
         FusionParams {
             observer_bandwidth_hz: 100.0,
+            rate_hz: NODE_RATE_HZ,
         }
     }
 }
 
 /// `controller`: flatness feedforward/feedback and the hysteresis compensator.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerParams {
     /// Control sample time δt [s] (DS1103 at 10 kHz).
@@ -82,6 +98,18 @@ pub struct ControllerParams {
     pub reference_max_frequency_hz: f64,
     /// What to do with a sampled reference that is not C³: `reject` or `smooth`.
     pub non_c3_policy: NonSmoothPolicy,
+    /// Node set: loop rate [Hz] (the node's δt; `sample_time_s` is the in-process loop's).
+    pub rate_hz: f64,
+    /// Node set: diagonal of K_fl [1/s] for the node loop. Lower than Table 1's 200: with an
+    /// exact model inversion the loop is K_fl·e^{−sτ}/s, and on a shared machine the DDS
+    /// chain's delay τ reaches 10–20 ms (phase margin 90° − K_fl·τ: 33° at K_fl = 50, τ = 20 ms).
+    pub node_k_fl_per_s: [f64; 3],
+    /// Node set: periods without a state estimate after which the controller holds [-].
+    pub stale_periods: u32,
+    /// Node set: lowest accepted set-point (z, θx, θy) [m, rad, rad].
+    pub workspace_min: [f64; 3],
+    /// Node set: highest accepted set-point (z, θx, θy) [m, rad, rad].
+    pub workspace_max: [f64; 3],
 }
 
 impl Default for ControllerParams {
@@ -94,6 +122,44 @@ impl Default for ControllerParams {
             reference_smoother_hz: 50.0,
             reference_max_frequency_hz: 50.0,
             non_c3_policy: NonSmoothPolicy::Smooth,
+            rate_hz: NODE_RATE_HZ,
+            node_k_fl_per_s: [50.0; 3],
+            stale_periods: 20,
+            workspace_min: [-10e-6, -1e-3, -1e-3],
+            workspace_max: [80e-6, 1e-3, 1e-3],
+        }
+    }
+}
+
+/// Default rate of the node set [Hz]: the DDS chain cannot carry the in-process 10 kHz on a
+/// shared machine. At 1 kHz and with [`ControllerParams::node_k_fl_per_s`] the flatness loop
+/// keeps its margin with the chain's delay.
+pub const NODE_RATE_HZ: f64 = 1000.0;
+
+/// `apa_driver`: the APA 120ML with its amplifier (`apa`) and the node's watchdog.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ApaDriverParams {
+    /// The actuator and amplifier.
+    pub apa: ApaParams,
+    /// Node set: loop rate [Hz].
+    pub rate_hz: f64,
+    /// Node set: periods without a command before the safe state [-].
+    pub watchdog_periods: u32,
+    /// Node set: safe state, time the last voltage is held before the ramp [s].
+    pub hold_s: f64,
+    /// Node set: safe state, ramp of the voltage to 0 V [s].
+    pub ramp_s: f64,
+}
+
+impl Default for ApaDriverParams {
+    fn default() -> Self {
+        ApaDriverParams {
+            apa: ApaParams::default(),
+            rate_hz: NODE_RATE_HZ,
+            watchdog_periods: 20,
+            hold_s: 0.5,
+            ramp_s: 2.0,
         }
     }
 }
@@ -169,6 +235,91 @@ impl Default for ExperimentParams {
     }
 }
 
+/// A rule broken by a node-set field: (key, value, reason).
+pub type NodeFieldError = (&'static str, String, &'static str);
+
+fn rate(key: &'static str, hz: f64) -> Result<(), NodeFieldError> {
+    if hz.is_finite() && hz > 0.0 && hz <= 20_000.0 {
+        Ok(())
+    } else {
+        Err((key, hz.to_string(), "must be in (0, 20000] Hz"))
+    }
+}
+
+impl StageSimParams {
+    /// The node-set fields' ranges.
+    pub fn validate_node(&self) -> Result<(), NodeFieldError> {
+        rate("rate_hz", self.rate_hz)?;
+        if !(self.real_time_factor.is_finite()
+            && self.real_time_factor > 0.0
+            && self.real_time_factor <= 100.0)
+        {
+            return Err((
+                "real_time_factor",
+                self.real_time_factor.to_string(),
+                "must be in (0, 100]",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl ControllerParams {
+    /// The node-set fields' ranges.
+    pub fn validate_node(&self) -> Result<(), NodeFieldError> {
+        rate("rate_hz", self.rate_hz)?;
+        if 1.0 / self.rate_hz > 1e-3 {
+            return Err((
+                "rate_hz",
+                self.rate_hz.to_string(),
+                "must be ≥ 1000 Hz (the electrical pole is at ≈ 2 kHz)",
+            ));
+        }
+        if self.stale_periods == 0 {
+            return Err(("stale_periods", "0".into(), "must be ≥ 1"));
+        }
+        if self
+            .node_k_fl_per_s
+            .iter()
+            .any(|k| !(k.is_finite() && *k > 0.0))
+        {
+            return Err((
+                "node_k_fl_per_s",
+                format!("{:?}", self.node_k_fl_per_s),
+                "must be finite and > 0",
+            ));
+        }
+        for i in 0..3 {
+            let (lo, hi) = (self.workspace_min[i], self.workspace_max[i]);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err((
+                    "workspace_min/workspace_max",
+                    format!("[{lo}, {hi}]"),
+                    "must be finite with min < max on every axis",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl ApaDriverParams {
+    /// The node-set fields' ranges (the APA's own in [`ApaParams::validate`]).
+    pub fn validate_node(&self) -> Result<(), NodeFieldError> {
+        rate("rate_hz", self.rate_hz)?;
+        if self.watchdog_periods == 0 {
+            return Err(("watchdog_periods", "0".into(), "must be ≥ 1"));
+        }
+        if !(self.hold_s.is_finite() && self.hold_s >= 0.0) {
+            return Err(("hold_s", self.hold_s.to_string(), "must be finite and ≥ 0"));
+        }
+        if !(self.ramp_s.is_finite() && self.ramp_s > 0.0) {
+            return Err(("ramp_s", self.ramp_s.to_string(), "must be finite and > 0"));
+        }
+        Ok(())
+    }
+}
+
 /// All parameters of the stage.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TripodParams {
@@ -176,8 +327,10 @@ pub struct TripodParams {
     pub source_name: String,
     /// `stage_sim`.
     pub stage_sim: StageSimParams,
-    /// `apa_driver`.
+    /// `apa_driver` (its `apa` subsection; the node's own fields in `apa_driver_node`).
     pub apa_driver: ApaParams,
+    /// `apa_driver`, the whole section.
+    pub apa_driver_node: ApaDriverParams,
     /// `sensor_fusion`.
     pub sensor_fusion: FusionParams,
     /// `controller`.
@@ -190,10 +343,12 @@ impl TripodParams {
     /// Parse the params file text (`source_name` appears in errors) and validate.
     pub fn load(text: &str, source_name: &str) -> Result<Self, TripodError> {
         let ns = format!("/{STAGE_ID}");
+        let apa_driver_node: ApaDriverParams = node_params(text, source_name, "apa_driver", &ns)?;
         let p = TripodParams {
             source_name: source_name.into(),
             stage_sim: node_params(text, source_name, "stage_sim", &ns)?,
-            apa_driver: node_params(text, source_name, "apa_driver", &ns)?,
+            apa_driver: apa_driver_node.apa.clone(),
+            apa_driver_node,
             sensor_fusion: node_params(text, source_name, "sensor_fusion", &ns)?,
             controller: node_params(text, source_name, "controller", &ns)?,
             experiments: node_params(text, source_name, "experiments", &ns)?,
@@ -249,6 +404,13 @@ impl TripodParams {
             .validate("accelerometer")
             .map_err(|e| bad("stage_sim", "accelerometer", String::new(), &e.to_string()))?;
         self.apa_driver.validate()?;
+        let node = |n: &str, r: Result<(), NodeFieldError>| {
+            r.map_err(|(key, value, reason)| bad(n, key, value, reason))
+        };
+        node("stage_sim", s.validate_node())?;
+        node("apa_driver", self.apa_driver_node.validate_node())?;
+        node("controller", self.controller.validate_node())?;
+        node("sensor_fusion", rate("rate_hz", self.sensor_fusion.rate_hz))?;
         positive(
             "sensor_fusion",
             "observer_bandwidth_hz",
@@ -398,7 +560,7 @@ mod tests {
         .to_string();
         assert!(e.contains("k_fl_per_s") && e.contains("> 0"), "{e}");
         let e = TripodParams::load(
-            "apa_driver:\n  ros__parameters: {voltage_max_v: -5}\n",
+            "apa_driver:\n  ros__parameters: {apa: {voltage_max_v: -5}}\n",
             "p.yaml",
         )
         .unwrap_err()

@@ -185,7 +185,7 @@ pub fn find_non_c3(points: &[Vector3<f64>], dt_s: f64, max_frequency_hz: f64) ->
 }
 
 /// What to do with a sampled reference that is not C³.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NonSmoothPolicy {
     /// Refuse it, naming the first offending sample.

@@ -1,0 +1,5 @@
+//! The `apa_driver` role of a stage's node set; the stage comes from `--stage ID` or
+//! `--ros-args -r __ns:=/ID` (default planar_3dof). See flexstage_nodes::launch.
+fn main() -> std::process::ExitCode {
+    flexstage_nodes::role_main("apa_driver")
+}

@@ -1,0 +1,102 @@
+//! `stage_sim`: the real hexapod ([`flexstage_core::stages::hexapod_6dof::plant`]: valves W1
+//! with their characteristic errors, hysteretic legs, welded-leg platform dynamics, LVDTs,
+//! probes, pressure gauges), stepped every T0 with the valve coil currents from
+//! `actuator_state`; the readings on `sensors`, the leg elongations on `joint_states`.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use flexstage_core::stages::hexapod_6dof::geometry::LEGS;
+use flexstage_core::stages::hexapod_6dof::params::StageSimParams;
+use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
+
+use crate::loop_stats::LoopStats;
+use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::NodeError;
+
+pub(crate) fn validate(p: &StageSimParams) -> Result<(), String> {
+    super::validate_in(|h| h.stage_sim = p.clone())
+}
+
+/// Run until `stop`.
+pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
+    let (mut sh, params) =
+        Shell::start::<StageSimParams>("stage_sim", super::NAMESPACE, argv, validate, stop)?;
+    let p = params.get().0;
+    let mut s = super::setup()?;
+    s.params.stage_sim = p.clone();
+    let mut plant = s.plant(0).map_err(|e| NodeError::Core(e.to_string()))?;
+    let rate_hz = 1.0 / s.dt_s();
+    let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
+    let sensors = sh.publisher::<SensorReadings>("sensors", &sensor_qos())?;
+    let joints = sh.publisher::<JointState>("joint_states", &sensor_qos())?;
+    let clock_pub = if p.publish_clock {
+        Some(sh.publisher::<Clock>("/clock", &reliable_qos())?)
+    } else {
+        None
+    };
+    let mut names = Vec::new();
+    for kind in ["lvdt", "probe", "gauge"] {
+        names.extend((1..=LEGS).map(|i| format!("{kind}_{i}")));
+    }
+    let joint_names: Vec<String> = (0..LEGS).map(super::leg_joint).collect();
+    let mut current = [0.0; LEGS];
+    let mut rate = Rate::new(rate_hz * p.real_time_factor);
+    let mut stats = LoopStats::new(rate_hz * p.real_time_factor);
+    let (mut k, mut fault) = (0u64, false);
+    while !sh.stopping() {
+        if let Some(m) = take_last(&sub) {
+            if m.output.len() == LEGS && m.output.iter().all(|v| v.is_finite()) {
+                current.copy_from_slice(&m.output);
+            }
+        }
+        let t = plant.t_s() + s.dt_s();
+        match plant.step(&current) {
+            Ok(smp) => {
+                let mut value: Vec<f64> = smp
+                    .lvdt_m
+                    .iter()
+                    .chain(smp.probes_m.iter())
+                    .copied()
+                    .collect();
+                value.extend(smp.gauge_pa);
+                let _ = sensors.publish(SensorReadings {
+                    header: header(t, "base"),
+                    name: names.clone(),
+                    value,
+                });
+                if k % 10 == 0 {
+                    let _ = joints.publish(JointState {
+                        header: header(t, ""),
+                        name: joint_names.clone(),
+                        position: smp.elongation_m.iter().copied().collect(),
+                        velocity: vec![],
+                        effort: vec![],
+                    });
+                }
+                fault = false;
+            }
+            Err(e) if !fault => {
+                fault = true;
+                sh.diagnose(
+                    t,
+                    DiagnosticStatus::ERROR,
+                    &format!("sensor or leg fault: {e}"),
+                    &[],
+                );
+            }
+            Err(_) => {}
+        }
+        if let Some(c) = &clock_pub {
+            let _ = c.publish(Clock {
+                clock: Time::from_secs(plant.t_s()),
+            });
+        }
+        if let Some(mut values) = stats.record(rate.wait()) {
+            values.push(("sim_time_s", format!("{:.3}", plant.t_s())));
+            sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
+        }
+        k += 1;
+    }
+    Ok(())
+}

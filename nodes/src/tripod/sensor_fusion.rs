@@ -1,0 +1,103 @@
+//! `sensor_fusion`: strain gauges + accelerometers → platform position, velocity and
+//! acceleration (paper 001 §5.3, [`flexstage_core::stages::tripod_3axis::fusion`]), from
+//! `sensors` to `pose` (z, θx, θy) and `state_estimate` (all nine, for the controller). The
+//! observer steps by the time between two sensor stamps, so a dropped sample costs accuracy,
+//! not consistency.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use flexstage_core::stages::tripod_3axis::params::FusionParams;
+use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
+use nalgebra::Vector3;
+
+use crate::pose_axes::to_pose;
+use crate::shell::{header, sensor_qos, take_last, Rate, Shell};
+use crate::NodeError;
+
+/// Names of the `state_estimate` values, in order.
+pub const STATE_NAMES: [&str; 9] = [
+    "z",
+    "theta_x",
+    "theta_y",
+    "z_dot",
+    "theta_x_dot",
+    "theta_y_dot",
+    "z_ddot",
+    "theta_x_ddot",
+    "theta_y_ddot",
+];
+
+pub(crate) fn validate(p: &FusionParams) -> Result<(), String> {
+    if !(p.observer_bandwidth_hz.is_finite() && p.observer_bandwidth_hz > 0.0) {
+        return Err(format!(
+            "observer_bandwidth_hz = {} must be finite and > 0",
+            p.observer_bandwidth_hz
+        ));
+    }
+    if p.rate_hz > 0.0 && p.rate_hz <= 20_000.0 {
+        Ok(())
+    } else {
+        Err(format!("rate_hz = {} must be in (0, 20000]", p.rate_hz))
+    }
+}
+
+/// Run until `stop`.
+pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
+    let (mut sh, params) =
+        Shell::start::<FusionParams>("sensor_fusion", super::NAMESPACE, argv, validate, stop)?;
+    let p = params.get().0;
+    let s = super::setup()?;
+    let mut fusion = flexstage_core::stages::tripod_3axis::fusion::SensorFusion::new(
+        &s.model,
+        p.observer_bandwidth_hz,
+    )
+    .map_err(|e| NodeError::Core(e.to_string()))?;
+    let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
+    let pose = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
+    let state = sh.publisher::<SensorReadings>("state_estimate", &sensor_qos())?;
+    let names: Vec<String> = STATE_NAMES.iter().map(|n| n.to_string()).collect();
+    let mut last_stamp: Option<f64> = None;
+    let mut rate = Rate::new(p.rate_hz);
+    while !sh.stopping() {
+        if let Some(m) = take_last(&sub) {
+            let ts = m.header.stamp.as_secs();
+            if m.value.len() == 6 && m.value.iter().all(|v| v.is_finite()) {
+                let sg = Vector3::new(m.value[0], m.value[1], m.value[2]);
+                let acc = Vector3::new(m.value[3], m.value[4], m.value[5]);
+                let dt = last_stamp.map(|t0| ts - t0).unwrap_or(0.0);
+                last_stamp = Some(ts);
+                let est = fusion.update(dt, &sg, &acc);
+                let x = [est.x[0], est.x[1], est.x[2]];
+                let mut out = PoseStamped {
+                    header: header(ts, super::FRAME),
+                    pose: to_pose(&super::AXES, &x),
+                };
+                out.header.stamp = m.header.stamp;
+                let _ = pose.publish(out);
+                let mut st = SensorReadings {
+                    header: header(ts, super::FRAME),
+                    name: names.clone(),
+                    value: est
+                        .x
+                        .iter()
+                        .chain(est.xd.iter())
+                        .chain(est.xdd.iter())
+                        .copied()
+                        .collect(),
+                };
+                st.header.stamp = m.header.stamp;
+                let _ = state.publish(st);
+            } else {
+                sh.diagnose(
+                    ts,
+                    DiagnosticStatus::WARN,
+                    "sensor readings malformed (need 3 gauges + 3 accelerometers, finite); estimate not updated",
+                    &[],
+                );
+            }
+        }
+        sh.tick(&mut rate);
+    }
+    Ok(())
+}

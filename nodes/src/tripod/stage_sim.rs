@@ -1,0 +1,113 @@
+//! `stage_sim`: the tripod simulator (model (27) integrated exactly, APA hysteresis, strain
+//! gauges, accelerometers; [`flexstage_core::stages::tripod_3axis::TripodPlant`]). Takes the
+//! applied APA voltages from `actuator_state`, publishes the sensors on `sensors` every node
+//! period and the platform and APA joints on `joint_states`. The physics keeps the in-process
+//! step (controller.sample_time_s / physics_substeps of the params file, 50 µs) by substepping.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use flexstage_core::stages::tripod_3axis::params::StageSimParams;
+use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
+use nalgebra::Vector3;
+
+use crate::loop_stats::LoopStats;
+use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::NodeError;
+
+pub(crate) fn validate(p: &StageSimParams) -> Result<(), String> {
+    p.validate_node().map_err(super::reason)?;
+    p.accelerometer
+        .validate("accelerometer")
+        .map_err(|e| e.to_string())?;
+    if p.physics_substeps == 0 || p.physics_substeps > 100 {
+        return Err(format!(
+            "physics_substeps = {} must be 1…100",
+            p.physics_substeps
+        ));
+    }
+    Ok(())
+}
+
+/// Run until `stop`.
+pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
+    let (mut sh, params) =
+        Shell::start::<StageSimParams>("stage_sim", super::NAMESPACE, argv, validate, stop)?;
+    let p = params.get().0;
+    let mut s = super::setup()?;
+    // The in-process physics step, kept at the node's longer period by more substeps.
+    let h = s.params.controller.sample_time_s / s.params.stage_sim.physics_substeps as f64;
+    let dt = 1.0 / p.rate_hz;
+    s.params.stage_sim = StageSimParams {
+        physics_substeps: (dt / h).round().max(1.0) as u32,
+        ..p.clone()
+    };
+    s.params.controller.sample_time_s = dt;
+    let mut plant = s.plant(0).map_err(|e| NodeError::Core(e.to_string()))?;
+    let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
+    let sensors = sh.publisher::<SensorReadings>("sensors", &sensor_qos())?;
+    let joints = sh.publisher::<JointState>("joint_states", &sensor_qos())?;
+    let clock_pub = if p.publish_clock {
+        Some(sh.publisher::<Clock>("/clock", &reliable_qos())?)
+    } else {
+        None
+    };
+    let names: Vec<String> = ["sg_a", "sg_b", "sg_c", "accel_a", "accel_b", "accel_c"]
+        .map(String::from)
+        .to_vec();
+    let joint_names: Vec<String> = super::PLATFORM_JOINTS
+        .iter()
+        .chain(&super::APA_JOINTS)
+        .map(|n| n.to_string())
+        .collect();
+    let mut v = Vector3::zeros();
+    let mut rate = Rate::new(p.rate_hz * p.real_time_factor);
+    let mut stats = LoopStats::new(p.rate_hz * p.real_time_factor);
+    let (mut k, mut sensor_fault) = (0u64, false);
+    while !sh.stopping() {
+        if let Some(m) = take_last(&sub) {
+            if m.output.len() == 3 && m.output.iter().all(|x| x.is_finite()) {
+                v = Vector3::new(m.output[0], m.output[1], m.output[2]);
+            }
+        }
+        plant.step(&v, &Vector3::zeros());
+        let t = plant.time_s();
+        if let Some(c) = &clock_pub {
+            let _ = c.publish(Clock {
+                clock: Time::from_secs(t),
+            });
+        }
+        match plant.measure() {
+            Ok(m) => {
+                let _ = sensors.publish(SensorReadings {
+                    header: header(t, "base"),
+                    name: names.clone(),
+                    value: m.sg.iter().chain(m.accel.iter()).copied().collect(),
+                });
+            }
+            Err(e) if !sensor_fault => {
+                sensor_fault = true;
+                sh.diagnose(t, DiagnosticStatus::ERROR, &e.to_string(), &[]);
+            }
+            Err(_) => {}
+        }
+        if k % 10 == 0 {
+            let truth = plant.truth();
+            let apa = plant.model().apa_elongations(&truth.x, &truth.q);
+            let _ = joints.publish(JointState {
+                header: header(t, ""),
+                name: joint_names.clone(),
+                position: truth.x.iter().chain(apa.iter()).copied().collect(),
+                velocity: vec![],
+                effort: vec![],
+            });
+        }
+        if let Some(values) = stats.record(rate.wait()) {
+            let mut values = values;
+            values.push(("sim_time_s", format!("{t:.3}")));
+            sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
+        }
+        k += 1;
+    }
+    Ok(())
+}
