@@ -3,6 +3,7 @@
 
 pub mod circle;
 pub mod ellipse;
+pub mod multisine;
 pub mod program;
 pub mod sine_scan;
 pub mod tanh_steps;

@@ -4,11 +4,14 @@
 //! Kinds: `hold` (a fixed offset), `circle` (paper 000: diameter, speed), `sine` (paper 003:
 //! amplitude, frequency, periods, on `axis_a`), `tanh_pyramid` (paper 001: peak on `axis_a`
 //! and `axis_b`, steps, duration), `ellipse` (paper 002 shape: radii on `axis_a`/`axis_b`,
-//! tangential speed). Offsets are relative to the stage's home.
+//! tangential speed), `random` (paper 001 §5.3: band-limited random multisine of RMS
+//! `amplitude` in `band_hz` on `axis_a`, and on `axis_b` too if `random_axes` is 2, for
+//! `duration_s`, seeded by `seed`). Offsets are relative to the stage's home.
 
 use serde::{Deserialize, Serialize};
 
 use super::circle::CircleTrajectory;
+use super::multisine::{MultisineSpec, RandomMultisine};
 use super::sine_scan::SineScan;
 use super::tanh_steps::TanhSteps;
 use super::{Trajectory, TrajectoryError};
@@ -17,7 +20,7 @@ use super::{Trajectory, TrajectoryError};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProgramParams {
-    /// hold | circle | sine | tanh_pyramid | ellipse.
+    /// hold | circle | sine | tanh_pyramid | ellipse | random.
     pub kind: String,
     /// Index of the first task axis the program drives [-].
     pub axis_a: usize,
@@ -31,7 +34,7 @@ pub struct ProgramParams {
     pub speed_m_per_s: f64,
     /// Ellipse semi-axes along axis_a, axis_b [m].
     pub radii_m: Vec<f64>,
-    /// Sine amplitude [m or rad].
+    /// Sine amplitude; RMS of `random` [m or rad].
     pub amplitude: f64,
     /// Sine frequency [Hz].
     pub frequency_hz: f64,
@@ -41,12 +44,18 @@ pub struct ProgramParams {
     pub peaks: Vec<f64>,
     /// Pyramid steps up [-].
     pub steps_up: usize,
-    /// Pyramid duration [s].
+    /// Pyramid and `random` duration [s].
     pub duration_s: f64,
     /// tanh slope λ [1/s].
     pub lambda_per_s: f64,
     /// Cosine approach from home to the program's start [s].
     pub approach_s: f64,
+    /// `random`: lowest and highest component [Hz] (grid step = lowest).
+    pub band_hz: Vec<f64>,
+    /// `random`: number of axes driven, 1 (axis_a) or 2 (axis_a, axis_b) [-].
+    pub random_axes: usize,
+    /// `random`: noise seed.
+    pub seed: u64,
 }
 
 impl Default for ProgramParams {
@@ -67,6 +76,9 @@ impl Default for ProgramParams {
             duration_s: 7.0,
             lambda_per_s: 20.0,
             approach_s: 1.0,
+            band_hz: vec![0.5, 20.0],
+            random_axes: 1,
+            seed: 1,
         }
     }
 }
@@ -130,7 +142,8 @@ impl Program {
     /// Build for a stage with `dof` task axes.
     pub fn new(p: &ProgramParams, dof: usize) -> Result<Self, TrajectoryError> {
         let two_d = matches!(p.kind.as_str(), "circle" | "ellipse")
-            || (p.kind == "tanh_pyramid" && p.peaks.len() > 1);
+            || (p.kind == "tanh_pyramid" && p.peaks.len() > 1)
+            || (p.kind == "random" && p.random_axes == 2);
         if p.axis_a >= dof || (two_d && (p.axis_b >= dof || p.axis_b == p.axis_a)) {
             return Err(bad(
                 "axis_a/axis_b",
@@ -189,12 +202,29 @@ impl Program {
                 let omega = 2.0 * std::f64::consts::PI * p.speed_m_per_s / perimeter;
                 (Box::new(Ellipse { a, b, omega }), two)
             }
-            other => {
-                let _ = other;
+            "random" => {
+                if !(1..=2).contains(&p.random_axes) {
+                    return Err(bad("random_axes", p.random_axes as f64, "must be 1 or 2"));
+                }
+                if p.band_hz.len() != 2 {
+                    return Err(bad("band_hz", f64::NAN, "needs [lowest, highest] in Hz"));
+                }
+                let r = RandomMultisine::new(&MultisineSpec {
+                    seed: p.seed,
+                    f_min_hz: p.band_hz[0],
+                    f_max_hz: p.band_hz[1],
+                    f_step_hz: p.band_hz[0],
+                    rolloff_hz: p.band_hz[1],
+                    rms: vec![p.amplitude; p.random_axes],
+                    duration_s: p.duration_s,
+                })?;
+                (Box::new(r), two[..p.random_axes].to_vec())
+            }
+            _ => {
                 return Err(bad(
                     "kind",
                     f64::NAN,
-                    "must be hold, circle, sine, tanh_pyramid or ellipse",
+                    "must be hold, circle, sine, tanh_pyramid, ellipse or random",
                 ));
             }
         };
@@ -285,6 +315,29 @@ mod tests {
         .unwrap()
         .to_string();
         assert!(e.contains("frequency"), "{e}");
+    }
+
+    #[test]
+    fn random_program_has_its_rms_on_its_axes_only() {
+        let p = ProgramParams {
+            kind: "random".into(),
+            amplitude: 2e-6,
+            band_hz: vec![0.5, 10.0],
+            duration_s: 8.0,
+            axis_a: 1,
+            approach_s: 0.5,
+            ..Default::default()
+        };
+        let g = Program::new(&p, 3).unwrap();
+        assert_eq!(g.setpoint(0.0), vec![0.0; 3]);
+        // One whole period (1 / 0.5 Hz = 2 s) after the approach.
+        let n = 20_000;
+        let v: Vec<Vec<f64>> = (0..n).map(|k| g.setpoint(0.5 + 2.0 * k as f64 / n as f64)).collect();
+        let rms = (v.iter().map(|s| s[1] * s[1]).sum::<f64>() / n as f64).sqrt();
+        assert!((rms / 2e-6 - 1.0).abs() < 1e-6, "rms {rms}");
+        assert!(v.iter().all(|s| s[0] == 0.0 && s[2] == 0.0));
+        let e = Program::new(&ProgramParams { random_axes: 3, ..p }, 3).err().unwrap().to_string();
+        assert!(e.contains("random_axes"), "{e}");
     }
 
     #[test]

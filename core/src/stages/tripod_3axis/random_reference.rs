@@ -13,21 +13,17 @@
 //! derivatives up to the third. An offset (the operating point, e.g. mid-stroke: the APA
 //! range −20…150 V is not symmetric about rest) fades in with it.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use crate::trajectory::multisine::{MultisineSpec, RandomMultisine};
 
 use super::reference::{FlatReference, RefSample};
 use super::TripodError;
 
-/// Random-phase multisine per component with a C³ fade-in.
+/// Random-phase multisine (crate::trajectory::multisine) on z, θx, θy with a C³ fade-in and
+/// an operating point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandLimitedRandom {
-    /// Component frequencies [Hz].
-    frequencies: Vec<f64>,
-    /// Amplitude of each frequency per axis [m or rad].
-    amplitudes: [Vec<f64>; 3],
-    /// Phase of each frequency per axis [rad].
-    phases: [Vec<f64>; 3],
+    /// The multisine on the three axes.
+    sine: RandomMultisine,
     /// Operating point [m, rad, rad].
     offset: [f64; 3],
     /// Fade-in time [s].
@@ -80,46 +76,23 @@ impl BandLimitedRandom {
     /// Build from `spec`; frequencies must satisfy 0 < f_min ≤ f_max, f_step > 0.
     pub fn new(spec: &RandomSpec) -> Result<Self, TripodError> {
         let s = spec;
-        let ok = |v: f64| v.is_finite() && v > 0.0;
-        if !(ok(s.f_min_hz)
-            && ok(s.f_step_hz)
-            && ok(s.rolloff_hz)
-            && ok(s.fade_s)
-            && ok(s.duration_s))
-            || s.f_max_hz < s.f_min_hz
-            || s.rms.iter().any(|r| !(r.is_finite() && *r >= 0.0))
-            || s.offset.iter().any(|o| !o.is_finite())
-        {
+        if !(s.fade_s.is_finite() && s.fade_s > 0.0) || s.offset.iter().any(|o| !o.is_finite()) {
             return Err(TripodError::Reference(format!(
-                "band-limited random: need 0 < f_min ≤ f_max, f_step, rolloff, fade, duration > 0 \
-                 and RMS ≥ 0 (got {s:?})"
+                "band-limited random: need fade > 0 and a finite offset (got {s:?})"
             )));
         }
-        let n = ((s.f_max_hz - s.f_min_hz) / s.f_step_hz + 1e-9).floor() as usize + 1;
-        let frequencies: Vec<f64> = (0..n)
-            .map(|k| s.f_min_hz + k as f64 * s.f_step_hz)
-            .collect();
-        let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-        let mut amplitudes: [Vec<f64>; 3] = Default::default();
-        let mut phases: [Vec<f64>; 3] = Default::default();
-        for axis in 0..3 {
-            let raw: Vec<f64> = frequencies
-                .iter()
-                .map(|f| {
-                    let shape = 1.0 / (1.0 + (f / s.rolloff_hz).powi(4)).sqrt();
-                    shape * rng.gen_range(0.5..1.5)
-                })
-                .collect();
-            let rms_raw = (raw.iter().map(|a| a * a).sum::<f64>() / 2.0).sqrt();
-            amplitudes[axis] = raw.iter().map(|a| a * s.rms[axis] / rms_raw).collect();
-            phases[axis] = (0..n)
-                .map(|_| rng.gen_range(0.0..std::f64::consts::TAU))
-                .collect();
-        }
+        let sine = RandomMultisine::new(&MultisineSpec {
+            seed: s.seed,
+            f_min_hz: s.f_min_hz,
+            f_max_hz: s.f_max_hz,
+            f_step_hz: s.f_step_hz,
+            rolloff_hz: s.rolloff_hz,
+            rms: s.rms.to_vec(),
+            duration_s: s.duration_s,
+        })
+        .map_err(|e| TripodError::Reference(format!("band-limited random: {e}")))?;
         Ok(BandLimitedRandom {
-            frequencies,
-            amplitudes,
-            phases,
+            sine,
             offset: s.offset,
             fade_s: s.fade_s,
             duration_s: s.duration_s,
@@ -128,12 +101,12 @@ impl BandLimitedRandom {
 
     /// The component frequencies [Hz].
     pub fn frequencies(&self) -> &[f64] {
-        &self.frequencies
+        self.sine.frequencies()
     }
 
     /// Amplitude of component `k` of `axis` [m or rad].
     pub fn amplitude(&self, axis: usize, k: usize) -> f64 {
-        self.amplitudes[axis][k]
+        self.sine.amplitude(axis, k)
     }
 }
 
@@ -149,23 +122,8 @@ impl FlatReference for BandLimitedRandom {
         let mut out = RefSample::default();
         for axis in 0..3 {
             // m, ṁ, m̈, m⃛ of offset + multisine.
-            let mut m = [self.offset[axis], 0.0, 0.0, 0.0];
-            for ((f, a), p) in self
-                .frequencies
-                .iter()
-                .zip(&self.amplitudes[axis])
-                .zip(&self.phases[axis])
-            {
-                if *a == 0.0 {
-                    continue;
-                }
-                let om = std::f64::consts::TAU * f;
-                let (s, c) = (om * t_s + p).sin_cos();
-                m[0] += a * s;
-                m[1] += a * om * c;
-                m[2] -= a * om * om * s;
-                m[3] -= a * om.powi(3) * c;
-            }
+            let mut m = self.sine.derivatives(axis, t_s);
+            m[0] += self.offset[axis];
             // Leibniz: (w·m)^(k).
             out.y[axis] = wd[0] * m[0];
             out.yd[axis] = wd[1] * m[0] + wd[0] * m[1];
