@@ -50,6 +50,9 @@ pub struct ProgramParams {
     pub lambda_per_s: f64,
     /// Cosine approach from home to the program's start [s].
     pub approach_s: f64,
+    /// Dwell on the start point after the approach and on the end point after the program
+    /// [s] (paper 000's homing windows need it: 6 s).
+    pub dwell_s: f64,
     /// `random`: lowest and highest component [Hz] (grid step = lowest).
     pub band_hz: Vec<f64>,
     /// `random`: number of axes driven, 1 (axis_a) or 2 (axis_a, axis_b) [-].
@@ -76,6 +79,7 @@ impl Default for ProgramParams {
             duration_s: 7.0,
             lambda_per_s: 20.0,
             approach_s: 1.0,
+            dwell_s: 0.0,
             band_hz: vec![0.5, 20.0],
             random_axes: 1,
             seed: 1,
@@ -127,6 +131,7 @@ pub struct Program {
     axes: Vec<usize>,
     dof: usize,
     approach_s: f64,
+    dwell_s: f64,
 }
 
 fn bad(field: &'static str, value: f64, reason: &'static str) -> TrajectoryError {
@@ -153,6 +158,9 @@ impl Program {
         }
         if !(p.approach_s.is_finite() && p.approach_s >= 0.0) {
             return Err(bad("approach_s", p.approach_s, "must be ≥ 0"));
+        }
+        if !(p.dwell_s.is_finite() && p.dwell_s >= 0.0) {
+            return Err(bad("dwell_s", p.dwell_s, "must be ≥ 0"));
         }
         let two = vec![p.axis_a, p.axis_b];
         let (inner, axes): (Box<dyn Trajectory + Send>, Vec<usize>) = match p.kind.as_str() {
@@ -233,12 +241,13 @@ impl Program {
             axes,
             dof,
             approach_s: p.approach_s,
+            dwell_s: p.dwell_s,
         })
     }
 
-    /// Total duration including the approach [s].
+    /// Total duration: approach, dwell, the program, dwell [s].
     pub fn duration_s(&self) -> f64 {
-        self.approach_s + self.inner.duration_s()
+        self.approach_s + 2.0 * self.dwell_s + self.inner.duration_s()
     }
 
     /// Set-point on all task axes at `t` [s] since start (relative to home).
@@ -250,7 +259,7 @@ impl Program {
                 0.0,
             )
         } else {
-            (1.0, t - self.approach_s)
+            (1.0, (t - self.approach_s - self.dwell_s).max(0.0))
         };
         for (v, &ax) in self.inner.setpoint(tt).iter().zip(&self.axes) {
             out[ax] = scale * v;
@@ -277,6 +286,12 @@ mod tests {
         assert!((g.duration_s() - (1.0 + 2.0 * std::f64::consts::PI * 25e-6 / 8e-6)).abs() < 1e-9);
         let q = g.setpoint(1.0 + 0.25 * (g.duration_s() - 1.0));
         assert!(q[0].abs() < 1e-12 && (q[1] - 25e-6).abs() < 1e-12, "{q:?}");
+        // With the paper's dwells: the start point is held 6 s, the end point 6 s more.
+        let d = Program::new(&ProgramParams { dwell_s: 6.0, ..p }, 3).unwrap();
+        assert!((d.duration_s() - g.duration_s() - 12.0).abs() < 1e-12);
+        assert_eq!(d.setpoint(1.0), d.setpoint(6.9));
+        assert_eq!(d.setpoint(d.duration_s() - 6.0), d.setpoint(d.duration_s()));
+        assert!((d.setpoint(7.0 + 0.25 * (g.duration_s() - 1.0))[1] - 25e-6).abs() < 1e-12);
     }
 
     #[test]
@@ -332,11 +347,22 @@ mod tests {
         assert_eq!(g.setpoint(0.0), vec![0.0; 3]);
         // One whole period (1 / 0.5 Hz = 2 s) after the approach.
         let n = 20_000;
-        let v: Vec<Vec<f64>> = (0..n).map(|k| g.setpoint(0.5 + 2.0 * k as f64 / n as f64)).collect();
+        let v: Vec<Vec<f64>> = (0..n)
+            .map(|k| g.setpoint(0.5 + 2.0 * k as f64 / n as f64))
+            .collect();
         let rms = (v.iter().map(|s| s[1] * s[1]).sum::<f64>() / n as f64).sqrt();
         assert!((rms / 2e-6 - 1.0).abs() < 1e-6, "rms {rms}");
         assert!(v.iter().all(|s| s[0] == 0.0 && s[2] == 0.0));
-        let e = Program::new(&ProgramParams { random_axes: 3, ..p }, 3).err().unwrap().to_string();
+        let e = Program::new(
+            &ProgramParams {
+                random_axes: 3,
+                ..p
+            },
+            3,
+        )
+        .err()
+        .unwrap()
+        .to_string();
         assert!(e.contains("random_axes"), "{e}");
     }
 
