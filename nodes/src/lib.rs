@@ -8,14 +8,15 @@
 
 pub mod dds;
 pub mod dfm;
-pub mod lockstep;
 pub mod hexapod;
+pub mod lockstep;
 pub mod loop_stats;
 pub mod messages;
 pub mod params;
 pub mod planar;
 pub mod pose_axes;
 pub mod rate;
+pub mod recorder;
 pub mod ros_args;
 pub mod setpoint_guard;
 pub mod shell;

@@ -1,11 +1,19 @@
-//! rosbag2 directories: `metadata.yaml` + `<name>_0.mcap` with the MCAP `ros2` profile,
-//! `ros2msg` schemas carrying their full dependency text, `cdr` messages and the
-//! `offered_qos_profiles` channel metadata, chunked with zstd (shared/DESIGN.md pitfalls).
+//! rosbag2 directories: `metadata.yaml` + `<name>_0.mcap` (`_1`, `_2`… when split) with the MCAP
+//! `ros2` profile, `ros2msg` schemas carrying their full dependency text, `cdr` messages and
+//! the `offered_qos_profiles` channel metadata, chunked with zstd or lz4 (shared/DESIGN.md
+//! pitfalls).
 //!
 //! Written so that `ros2 bag`, Foxglove, Python `rosbags` and `mcap` read them; checked by
 //! tests against `rosbags` and `mcap-ros2-support`.
 
+pub mod decode;
+mod file;
+mod metadata;
 pub mod qos;
+pub mod reader;
 pub mod writer;
 
-pub use writer::{BagError, BagWriter, TopicId, WriterOptions};
+pub use decode::Decoded;
+pub use file::FileStats;
+pub use reader::{read_bag, Bag, BagMessage, FileSummary, ReadError, TopicSummary};
+pub use writer::{BagError, BagWriter, Compression, Split, TopicId, WriterOptions};

@@ -1,32 +1,66 @@
 //! Writing a rosbag2 directory. Messages are CDR-encoded exactly as on the wire (4-byte
-//! encapsulation header + XCDR1 little endian), chunked (zstd) so that a crash leaves every
-//! completed chunk readable; `finish` writes the summary and `metadata.yaml`. Nothing is dropped
-//! silently: a failed write is an error naming the topic, and `dropped()` counts messages the
-//! caller chose to skip.
+//! encapsulation header + XCDR1 little endian), chunked (zstd or lz4) so that a crash leaves
+//! every completed chunk readable; `flush` completes the open chunk (the recorder calls it
+//! periodically, bounding what a SIGKILL loses). The bag splits into `<name>_0.mcap`,
+//! `<name>_1.mcap`… by size or duration on request. `finish` writes the summaries and
+//! `metadata.yaml`. Nothing is dropped silently: a failed write is an error naming the file or
+//! topic, and messages the caller could not record are counted into `custom_data`.
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use flexstage_msgs::RosMessage;
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::file::{io_err, FileStats, McapFile};
+use crate::metadata::{metadata_yaml, TopicMeta};
 use crate::qos::{offered_qos_yaml, Reliability};
 
 /// Errors writing a bag; each names the path or topic.
 #[derive(Debug, Error)]
 pub enum BagError {
-    /// File-system failure (unwritable path, full disk).
+    /// File-system failure (unwritable path, full disk, file size limit).
     #[error("bag {path}: {message}")]
     Io { path: String, message: String },
     /// MCAP encoding failure.
     #[error("bag {path}: MCAP: {message}")]
     Mcap { path: String, message: String },
-    /// A message that cannot be serialised.
+    /// A message that cannot be serialised, or an unknown topic.
     #[error("bag topic {topic}: {message}")]
     Message { topic: String, message: String },
+}
+
+/// Chunk compression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compression {
+    /// zstd (rosbag2's default for MCAP).
+    Zstd,
+    /// lz4 (faster, larger).
+    Lz4,
+    /// Uncompressed chunks.
+    None,
+}
+
+impl std::str::FromStr for Compression {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "zstd" => Ok(Compression::Zstd),
+            "lz4" => Ok(Compression::Lz4),
+            "none" => Ok(Compression::None),
+            o => Err(format!("compression {o:?}: expected zstd, lz4 or none")),
+        }
+    }
+}
+
+/// When to start the next `.mcap` file (rosbag2's `max_bag_size` / `max_bag_duration`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Split {
+    /// Start a new file once this many bytes reached the current one [bytes].
+    pub max_bytes: Option<u64>,
+    /// Start a new file once a message is this much later than the file's first [ns].
+    pub max_duration_ns: Option<u64>,
 }
 
 /// Writer options.
@@ -34,10 +68,16 @@ pub enum BagError {
 pub struct WriterOptions {
     /// Chunk size before compression [bytes] (smaller = less lost on a crash).
     pub chunk_size: u64,
-    /// zstd compression (else none).
+    /// Compress chunks (else none); `lz4` picks lz4 instead of zstd.
     pub compress: bool,
+    /// lz4 rather than zstd when `compress`.
+    pub lz4: bool,
+    /// Compressor level (0 = the library default; zstd 1–22, higher = smaller and slower).
+    pub compression_level: u32,
+    /// File splitting (none by default).
+    pub split: Split,
     /// Run provenance (URDF, params, seed, git revision…) stored as MCAP metadata
-    /// `flexstage_provenance` and in metadata.yaml `custom_data`.
+    /// `flexstage_provenance` in every file and in metadata.yaml `custom_data`.
     pub provenance: BTreeMap<String, String>,
 }
 
@@ -46,103 +86,105 @@ impl Default for WriterOptions {
         WriterOptions {
             chunk_size: 256 * 1024,
             compress: true,
+            lz4: false,
+            compression_level: 0,
+            split: Split::default(),
             provenance: BTreeMap::new(),
+        }
+    }
+}
+
+impl WriterOptions {
+    /// The chunk compression these options select.
+    pub fn compression(&self) -> Compression {
+        match (self.compress, self.lz4) {
+            (false, _) => Compression::None,
+            (true, false) => Compression::Zstd,
+            (true, true) => Compression::Lz4,
         }
     }
 }
 
 /// A topic registered in the bag.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TopicId(u16);
+pub struct TopicId(usize);
 
 struct TopicInfo {
     name: String,
     type_name: String,
+    schema: String,
     qos: String,
+    /// Channel id in the current file.
+    channel: u16,
     count: u64,
+    /// Messages in the open chunk (lost if the file fails before the chunk completes).
+    pending: u64,
 }
 
 /// An open bag.
 pub struct BagWriter {
     dir: PathBuf,
-    file_name: String,
-    mcap: mcap::Writer<BufWriter<File>>,
-    topics: BTreeMap<u16, TopicInfo>,
-    first_ns: Option<u64>,
-    last_ns: u64,
+    stem: String,
+    opts: WriterOptions,
+    file: Option<McapFile>,
+    closed: Vec<FileStats>,
+    topics: Vec<TopicInfo>,
     sequence: u32,
     dropped: u64,
-    provenance: BTreeMap<String, String>,
-}
-
-fn io(path: &Path, e: impl std::fmt::Display) -> BagError {
-    BagError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
+    custom: BTreeMap<String, String>,
 }
 
 impl BagWriter {
     /// Create the bag directory `dir` (must not exist) with `<name>_0.mcap` inside.
     pub fn create(dir: &Path, opts: WriterOptions) -> Result<Self, BagError> {
         if dir.exists() {
-            return Err(io(
+            return Err(io_err(
                 dir,
                 "already exists (a bag directory is never overwritten)",
             ));
         }
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let stem = dir
             .file_name()
             .and_then(|s| s.to_str())
             .unwrap_or("bag")
             .to_string();
-        let file_name = format!("{stem}_0.mcap");
-        let path = dir.join(&file_name);
-        let f = File::create(&path).map_err(|e| io(&path, e))?;
-        let compression = if opts.compress {
-            Some(mcap::Compression::Zstd)
-        } else {
-            None
-        };
-        let mut mcap = mcap::WriteOptions::new()
-            .profile("ros2")
-            .library("flexstage-rosbag")
-            .compression(compression)
-            .chunk_size(Some(opts.chunk_size))
-            .create(BufWriter::new(f))
-            .map_err(|e| BagError::Mcap {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-        if !opts.provenance.is_empty() {
-            mcap.write_metadata(&mcap::records::Metadata {
-                name: "flexstage_provenance".into(),
-                metadata: opts.provenance.clone(),
-            })
-            .map_err(|e| BagError::Mcap {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-        }
-        Ok(BagWriter {
+        let mut b = BagWriter {
             dir: dir.to_path_buf(),
-            file_name,
-            mcap,
-            topics: BTreeMap::new(),
-            first_ns: None,
-            last_ns: 0,
+            stem,
+            opts,
+            file: None,
+            closed: Vec::new(),
+            topics: Vec::new(),
             sequence: 0,
             dropped: 0,
-            provenance: opts.provenance,
-        })
+            custom: BTreeMap::new(),
+        };
+        b.file = Some(b.open_file()?);
+        Ok(b)
     }
 
-    fn mcap_err(&self, e: impl std::fmt::Display) -> BagError {
-        BagError::Mcap {
-            path: self.dir.join(&self.file_name).display().to_string(),
-            message: e.to_string(),
+    fn open_file(&mut self) -> Result<McapFile, BagError> {
+        let name = format!("{}_{}.mcap", self.stem, self.closed.len());
+        let mut f = McapFile::create(
+            &self.dir,
+            name,
+            self.opts.chunk_size,
+            self.opts.compression(),
+            self.opts.compression_level,
+            &self.opts.provenance,
+        )?;
+        for t in &mut self.topics {
+            t.channel = f.add_channel(&t.name, &t.type_name, &t.schema, &channel_meta(&t.qos))?;
         }
+        Ok(f)
+    }
+
+    fn current(&mut self) -> Result<&mut McapFile, BagError> {
+        let dir = self.dir.clone();
+        self.file
+            .as_mut()
+            .ok_or_else(|| io_err(&dir, "the bag was closed after an error"))
     }
 
     /// Register `topic` of message type `M` with its offered QoS.
@@ -152,30 +194,36 @@ impl BagWriter {
         reliability: Reliability,
         depth: u32,
     ) -> Result<TopicId, BagError> {
-        let type_name = M::type_name();
-        let schema = self
-            .mcap
-            .add_schema(&type_name, "ros2msg", M::schema_text().as_bytes())
-            .map_err(|e| self.mcap_err(e))?;
-        let qos = offered_qos_yaml(reliability, depth);
-        let meta = BTreeMap::from([
-            ("offered_qos_profiles".to_string(), qos.clone()),
-            ("topic_type_hash".to_string(), String::new()),
-        ]);
-        let id = self
-            .mcap
-            .add_channel(schema, topic, "cdr", &meta)
-            .map_err(|e| self.mcap_err(e))?;
-        self.topics.insert(
-            id,
-            TopicInfo {
-                name: topic.into(),
-                type_name,
-                qos,
-                count: 0,
-            },
-        );
-        Ok(TopicId(id))
+        self.add_topic_raw(
+            topic,
+            &M::type_name(),
+            &M::schema_text(),
+            &offered_qos_yaml(reliability, depth),
+        )
+    }
+
+    /// Register `topic` by type name (`pkg/msg/Name`), its full `ros2msg` schema text and
+    /// rosbag2's offered-QoS YAML (see [`crate::qos`]).
+    pub fn add_topic_raw(
+        &mut self,
+        topic: &str,
+        type_name: &str,
+        schema_text: &str,
+        qos_yaml: &str,
+    ) -> Result<TopicId, BagError> {
+        let channel =
+            self.current()?
+                .add_channel(topic, type_name, schema_text, &channel_meta(qos_yaml))?;
+        self.topics.push(TopicInfo {
+            name: topic.into(),
+            type_name: type_name.into(),
+            schema: schema_text.into(),
+            qos: qos_yaml.into(),
+            channel,
+            count: 0,
+            pending: 0,
+        });
+        Ok(TopicId(self.topics.len() - 1))
     }
 
     /// Write one message at `time_ns` [ns since the epoch or since the run's start].
@@ -185,38 +233,74 @@ impl BagWriter {
         time_ns: u64,
         msg: &M,
     ) -> Result<(), BagError> {
-        let name = self
-            .topics
-            .get(&topic.0)
-            .map(|t| t.name.clone())
-            .unwrap_or_default();
         let mut data = vec![0u8, 1, 0, 0];
-        data.extend(
-            cdr_encoding::to_vec::<M, byteorder::LittleEndian>(msg).map_err(|e| {
-                BagError::Message {
-                    topic: name.clone(),
-                    message: e.to_string(),
-                }
-            })?,
-        );
-        let header = mcap::records::MessageHeader {
-            channel_id: topic.0,
-            sequence: self.sequence,
-            log_time: time_ns,
-            publish_time: time_ns,
-        };
-        self.mcap
-            .write_to_known_channel(&header, &data)
-            .map_err(|e| BagError::Message {
-                topic: name,
+        let body = cdr_encoding::to_vec::<M, byteorder::LittleEndian>(msg).map_err(|e| {
+            BagError::Message {
+                topic: self.topic_name(topic),
                 message: e.to_string(),
-            })?;
-        self.sequence = self.sequence.wrapping_add(1);
-        self.first_ns = Some(self.first_ns.map_or(time_ns, |f| f.min(time_ns)));
-        self.last_ns = self.last_ns.max(time_ns);
-        if let Some(t) = self.topics.get_mut(&topic.0) {
-            t.count += 1;
+            }
+        })?;
+        data.extend(body);
+        self.write_cdr(topic, time_ns, &data)
+    }
+
+    fn topic_name(&self, topic: TopicId) -> String {
+        self.topics
+            .get(topic.0)
+            .map(|t| t.name.clone())
+            .unwrap_or_else(|| format!("#{}", topic.0))
+    }
+
+    /// Write one message already serialised as on the wire (4-byte encapsulation header +
+    /// CDR body), e.g. received raw from DDS, at `time_ns` [ns].
+    pub fn write_cdr(&mut self, topic: TopicId, time_ns: u64, data: &[u8]) -> Result<(), BagError> {
+        let Some(t) = self.topics.get(topic.0) else {
+            return Err(BagError::Message {
+                topic: format!("#{}", topic.0),
+                message: "not registered in this bag".into(),
+            });
+        };
+        if data.len() < 4 {
+            return Err(BagError::Message {
+                topic: t.name.clone(),
+                message: format!("{} bytes: no CDR encapsulation header", data.len()),
+            });
         }
+        self.split_if_due(time_ns)?;
+        let channel = self.topics[topic.0].channel;
+        let seq = self.sequence;
+        let chunk_done = self.current()?.write(channel, seq, time_ns, data)?;
+        self.sequence = self.sequence.wrapping_add(1);
+        self.topics[topic.0].count += 1;
+        self.topics[topic.0].pending += 1;
+        if chunk_done {
+            self.topics.iter_mut().for_each(|t| t.pending = 0);
+        }
+        Ok(())
+    }
+
+    fn split_if_due(&mut self, time_ns: u64) -> Result<(), BagError> {
+        let split = self.opts.split;
+        let f = self.current()?;
+        let by_size = split.max_bytes.is_some_and(|m| f.bytes_written() >= m);
+        let by_time = match (split.max_duration_ns, f.stats.first_ns) {
+            (Some(d), Some(first)) => time_ns.saturating_sub(first) >= d,
+            _ => false,
+        };
+        if (by_size || by_time) && f.stats.count > 0 {
+            let old = self.file.take().expect("current file");
+            self.closed.push(old.finish()?);
+            self.topics.iter_mut().for_each(|t| t.pending = 0);
+            self.file = Some(self.open_file()?);
+        }
+        Ok(())
+    }
+
+    /// Complete the open chunk and push it to the file: a crash after this loses nothing
+    /// written before.
+    pub fn flush(&mut self) -> Result<(), BagError> {
+        self.current()?.flush()?;
+        self.topics.iter_mut().for_each(|t| t.pending = 0);
         Ok(())
     }
 
@@ -225,62 +309,100 @@ impl BagWriter {
         self.dropped += 1;
     }
 
+    /// Count `n` messages the caller could not record.
+    pub fn count_drops(&mut self, n: u64) {
+        self.dropped += n;
+    }
+
     /// Messages counted as dropped.
     pub fn dropped(&self) -> u64 {
         self.dropped
     }
 
+    /// An extra `custom_data` entry of metadata.yaml (e.g. per-topic loss counts).
+    pub fn set_custom(&mut self, key: &str, value: String) {
+        self.custom.insert(key.into(), value);
+    }
+
     /// Messages written per topic.
     pub fn counts(&self) -> Vec<(String, u64)> {
         self.topics
-            .values()
+            .iter()
             .map(|t| (t.name.clone(), t.count))
             .collect()
     }
 
-    /// Close the MCAP (summary, footer) and write metadata.yaml (rosbag2 version 6).
-    pub fn finish(mut self) -> Result<PathBuf, BagError> {
-        self.mcap.finish().map_err(|e| self.mcap_err(e))?;
-        let start = self.first_ns.unwrap_or(0);
-        let duration = self.last_ns.saturating_sub(start);
-        let total: u64 = self.topics.values().map(|t| t.count).sum();
-        let mut y = String::from(
-            "rosbag2_bagfile_information:\n  version: 6\n  storage_identifier: mcap\n",
-        );
-        y += &format!("  duration:\n    nanoseconds: {duration}\n  starting_time:\n    nanoseconds_since_epoch: {start}\n  message_count: {total}\n");
-        y += "  topics_with_message_count:\n";
-        for t in self.topics.values() {
-            y += &format!(
-                "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: cdr\n        offered_qos_profiles: {}\n      message_count: {}\n",
-                t.name,
-                t.type_name,
-                serde_yaml::to_string(&t.qos).unwrap_or_default().trim_end().replace('\n', "\n        "),
-                t.count
-            );
+    /// The `.mcap` files so far (closed ones and the open one).
+    pub fn files(&self) -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = self.closed.iter().map(|f| self.dir.join(&f.name)).collect();
+        if let Some(f) = &self.file {
+            v.push(f.path().to_path_buf());
         }
-        y += "  compression_format: \"\"\n  compression_mode: \"\"\n";
-        y += &format!("  relative_file_paths:\n    - {}\n", self.file_name);
-        y += &format!(
-            "  files:\n    - path: {}\n      starting_time:\n        nanoseconds_since_epoch: {start}\n      duration:\n        nanoseconds: {duration}\n      message_count: {total}\n",
-            self.file_name
-        );
-        let mut custom = self.provenance.clone();
+        v
+    }
+
+    fn write_metadata(&self, files: &[FileStats], complete: bool) -> Result<(), BagError> {
+        let topics: Vec<TopicMeta> = self
+            .topics
+            .iter()
+            .map(|t| TopicMeta {
+                name: &t.name,
+                type_name: &t.type_name,
+                qos: &t.qos,
+                count: t.count,
+            })
+            .collect();
+        let mut custom = self.opts.provenance.clone();
+        custom.extend(self.custom.clone());
         custom.insert(
             "flexstage_dropped_messages".into(),
             self.dropped.to_string(),
         );
-        y += "  custom_data:\n";
-        for (k, v) in &custom {
-            y += &format!(
-                "    {k}: {}\n",
-                serde_yaml::to_string(v)
-                    .unwrap_or_default()
-                    .trim_end()
-                    .replace('\n', "\n      ")
+        if !complete {
+            custom.insert(
+                "flexstage_incomplete".into(),
+                "the last file has no summary (write error); it is readable up to its last completed chunk".into(),
             );
         }
         let meta = self.dir.join("metadata.yaml");
-        std::fs::write(&meta, y).map_err(|e| io(&meta, e))?;
-        Ok(self.dir)
+        std::fs::write(&meta, metadata_yaml(&topics, files, &custom)).map_err(|e| io_err(&meta, e))
     }
+
+    /// Close the MCAP files (summary, footer) and write metadata.yaml (rosbag2 version 6).
+    pub fn finish(mut self) -> Result<PathBuf, BagError> {
+        let f = self.file.take();
+        if let Some(f) = f {
+            self.closed.push(f.finish()?);
+        }
+        self.write_metadata(&self.closed, true)?;
+        Ok(self.dir.clone())
+    }
+
+    /// After a write error: keep what reached the disk, count the messages of the chunk that
+    /// did not as dropped, and try to write a metadata.yaml that lists what is readable
+    /// (marked incomplete). Returns the bag directory.
+    pub fn abort(mut self) -> Result<PathBuf, BagError> {
+        let mut files = self.closed.clone();
+        let mut flushed = true;
+        if let Some(f) = self.file.take() {
+            let (stats, ok) = f.abandon();
+            files.push(stats);
+            flushed = ok;
+        }
+        for t in self.topics.iter_mut().filter(|_| !flushed) {
+            t.count -= t.pending;
+            self.dropped += t.pending;
+            t.pending = 0;
+        }
+        self.write_metadata(&files, false)?;
+        Ok(self.dir.clone())
+    }
+}
+
+fn channel_meta(qos: &str) -> BTreeMap<String, String> {
+    BTreeMap::from([
+        ("offered_qos_profiles".to_string(), qos.to_string()),
+        // rosbag2 ≥ Iron stores the RIHS01 type hash here; empty is accepted by its readers.
+        ("topic_type_hash".to_string(), String::new()),
+    ])
 }

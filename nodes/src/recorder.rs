@@ -1,0 +1,428 @@
+//! `recorder`: subscribes to a stage's topics (all the stage's known topics, a list, or those
+//! matching a regex) and writes a rosbag2 directory through [`flexstage_rosbag::BagWriter`]:
+//! the publisher's CDR bytes as received (no decode/re-encode), zstd/lz4 chunks completed every
+//! `flush_interval_s` (what a SIGKILL can lose), optional split by size or duration, the run's
+//! provenance in the metadata. SIGINT/SIGTERM → complete bag. A write error (unwritable path,
+//! full disk) stops the node with an error naming the file, after writing a metadata.yaml
+//! that lists what reached the disk. Lost samples are counted and reported, never hidden.
+
+mod raw;
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use flexstage_msgs::DiagnosticStatus;
+use flexstage_rosbag::qos::{offered_qos_yaml, Reliability};
+use flexstage_rosbag::{BagWriter, Compression, Split, TopicId, WriterOptions};
+use ros2_client::qos::History;
+use serde::{Deserialize, Serialize};
+
+use crate::shell::{reliable_qos, sensor_qos, Shell};
+use crate::NodeError;
+use raw::RawTopicReader;
+
+/// Parameters of the recorder node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecorderParams {
+    /// Bag directory to create (must not exist).
+    pub output: String,
+    /// Topics to record (relative names resolve in the stage namespace); empty = all known.
+    pub topics: Vec<String>,
+    /// Only the known topics whose resolved name matches this regex (empty = no filter).
+    pub regex: String,
+    /// Chunk compression: zstd | lz4 | none.
+    pub compression: String,
+    /// Compressor level (0 = default; zstd 1–22).
+    pub compression_level: u32,
+    /// Uncompressed chunk size [bytes].
+    pub chunk_size_bytes: u64,
+    /// Start the next .mcap file at this size [bytes] (0 = never).
+    pub split_max_bytes: u64,
+    /// Start the next .mcap file after this much recorded time [s] (0 = never).
+    pub split_max_duration_s: f64,
+    /// Complete the open chunk at least this often [s]: the most a SIGKILL loses.
+    pub flush_interval_s: f64,
+    /// Reader queue per topic [messages] (overflow is counted as lost).
+    pub queue_depth: u32,
+    /// Provenance: URDF file stored in the bag (empty = none).
+    pub urdf_file: String,
+    /// Provenance: params file stored in the bag (empty = none).
+    pub params_file: String,
+    /// Provenance: the run's noise seed (-1 = unknown).
+    pub seed: i64,
+    /// Provenance: free text describing the run.
+    pub note: String,
+}
+
+impl Default for RecorderParams {
+    fn default() -> Self {
+        RecorderParams {
+            output: String::new(),
+            topics: vec![],
+            regex: String::new(),
+            compression: "zstd".into(),
+            compression_level: 0,
+            chunk_size_bytes: 256 * 1024,
+            split_max_bytes: 0,
+            split_max_duration_s: 0.0,
+            flush_interval_s: 1.0,
+            queue_depth: 1000,
+            urdf_file: String::new(),
+            params_file: String::new(),
+            seed: -1,
+            note: String::new(),
+        }
+    }
+}
+
+fn validate(p: &RecorderParams) -> Result<(), String> {
+    if p.output.trim().is_empty() {
+        return Err("output must name the bag directory to create".into());
+    }
+    p.compression.parse::<Compression>()?;
+    if p.compression_level > 22 {
+        return Err(format!(
+            "compression_level = {} must be in [0, 22]",
+            p.compression_level
+        ));
+    }
+    if !(1024..=64 * 1024 * 1024).contains(&p.chunk_size_bytes) {
+        return Err(format!(
+            "chunk_size_bytes = {} must be in [1024, 64 MiB]",
+            p.chunk_size_bytes
+        ));
+    }
+    if !(p.split_max_duration_s >= 0.0 && p.split_max_duration_s.is_finite()) {
+        return Err(format!(
+            "split_max_duration_s = {} must be ≥ 0",
+            p.split_max_duration_s
+        ));
+    }
+    if !(p.flush_interval_s > 0.0 && p.flush_interval_s <= 3600.0) {
+        return Err(format!(
+            "flush_interval_s = {} must be in (0, 3600]",
+            p.flush_interval_s
+        ));
+    }
+    if p.queue_depth == 0 {
+        return Err("queue_depth must be ≥ 1".into());
+    }
+    regex::Regex::new(&p.regex).map_err(|e| format!("regex {:?}: {e}", p.regex))?;
+    Ok(())
+}
+
+/// The topics every stage's node set publishes: (name relative to the stage namespace or
+/// absolute, type, offered reliability, offered depth) — what the node shells create.
+pub const STAGE_TOPICS: &[(&str, &str, Reliability, u32)] = &[
+    (
+        "setpoint",
+        "geometry_msgs/msg/PoseStamped",
+        Reliability::Reliable,
+        10,
+    ),
+    (
+        "pose",
+        "geometry_msgs/msg/PoseStamped",
+        Reliability::BestEffort,
+        5,
+    ),
+    (
+        "task_command",
+        "flexstage_msgs/msg/TaskCommand",
+        Reliability::Reliable,
+        10,
+    ),
+    (
+        "actuator_command",
+        "flexstage_msgs/msg/ActuatorCommand",
+        Reliability::Reliable,
+        10,
+    ),
+    (
+        "actuator_state",
+        "flexstage_msgs/msg/ActuatorState",
+        Reliability::BestEffort,
+        5,
+    ),
+    (
+        "sensors",
+        "flexstage_msgs/msg/SensorReadings",
+        Reliability::BestEffort,
+        5,
+    ),
+    (
+        "joint_states",
+        "sensor_msgs/msg/JointState",
+        Reliability::BestEffort,
+        5,
+    ),
+    (
+        "/clock",
+        "rosgraph_msgs/msg/Clock",
+        Reliability::Reliable,
+        10,
+    ),
+    (
+        "/diagnostics",
+        "diagnostic_msgs/msg/DiagnosticArray",
+        Reliability::Reliable,
+        10,
+    ),
+];
+
+/// The topics to record: (resolved name, type, reliability, depth).
+pub fn select_topics(
+    sh: &Shell,
+    p: &RecorderParams,
+) -> Result<Vec<(String, &'static str, Reliability, u32)>, NodeError> {
+    let known: Vec<_> = STAGE_TOPICS
+        .iter()
+        .map(|(n, t, r, d)| (sh.resolve(n), *t, *r, *d))
+        .collect();
+    let mut out = Vec::new();
+    if p.topics.is_empty() {
+        out = known.clone();
+    } else {
+        for want in &p.topics {
+            let full = sh.resolve(want);
+            let k = known.iter().find(|k| k.0 == full).ok_or_else(|| {
+                NodeError::Params(format!(
+                    "recorder topics: {full} is not a topic of the stage (known: {})",
+                    known
+                        .iter()
+                        .map(|k| k.0.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?;
+            out.push(k.clone());
+        }
+    }
+    let re = regex::Regex::new(&p.regex).map_err(|e| NodeError::Params(e.to_string()))?;
+    out.retain(|k| re.is_match(&k.0));
+    if out.is_empty() {
+        return Err(NodeError::Params(format!(
+            "recorder: no topic selected (topics {:?}, regex {:?})",
+            p.topics, p.regex
+        )));
+    }
+    Ok(out)
+}
+
+fn read_provenance_file(key: &str, path: &str) -> Result<String, NodeError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| NodeError::Params(format!("recorder {key} {path}: cannot read: {e}")))
+}
+
+/// URDF, params, seed, git revision, stage, note: stored in every file and in metadata.yaml.
+fn provenance(sh: &Shell, p: &RecorderParams) -> Result<BTreeMap<String, String>, NodeError> {
+    let mut m = BTreeMap::new();
+    if !p.urdf_file.is_empty() {
+        m.insert(
+            "urdf".into(),
+            read_provenance_file("urdf_file", &p.urdf_file)?,
+        );
+    }
+    if !p.params_file.is_empty() {
+        m.insert(
+            "params".into(),
+            read_provenance_file("params_file", &p.params_file)?,
+        );
+    }
+    if p.seed >= 0 {
+        m.insert("seed".into(), p.seed.to_string());
+    }
+    let rev = std::env::var("FLEXSTAGE_GIT_REV")
+        .ok()
+        .or(option_env!("FLEXSTAGE_GIT_REV").map(String::from))
+        .unwrap_or_else(|| "unknown".into());
+    m.insert("git_revision".into(), rev);
+    m.insert(
+        "stage".into(),
+        sh.namespace.trim_start_matches('/').to_string(),
+    );
+    m.insert(
+        "recorder".into(),
+        "flexstage recorder node (DDS, raw CDR)".into(),
+    );
+    if !p.note.is_empty() {
+        m.insert("run".into(), p.note.clone());
+    }
+    Ok(m)
+}
+
+fn wall_ns() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
+}
+
+/// What a finished recording reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordSummary {
+    /// Bag directory.
+    pub dir: PathBuf,
+    /// Messages written per topic.
+    pub counts: Vec<(String, u64)>,
+    /// Samples lost before they reached the bag.
+    pub lost: u64,
+    /// .mcap files.
+    pub files: usize,
+}
+
+/// Run until `stop`; `default_ns` is the stage namespace.
+pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
+    let s = record(default_ns, argv, stop)?;
+    let total: u64 = s.counts.iter().map(|c| c.1).sum();
+    println!(
+        "recorder: {} messages in {} file(s) at {}, {} lost",
+        total,
+        s.files,
+        s.dir.display(),
+        s.lost
+    );
+    for (t, n) in &s.counts {
+        println!("  {t}: {n}");
+    }
+    Ok(())
+}
+
+/// The recorder node's work; returns the summary once the bag is complete.
+pub fn record(
+    default_ns: &str,
+    argv: &[String],
+    stop: Arc<AtomicBool>,
+) -> Result<RecordSummary, NodeError> {
+    let (sh, params) =
+        Shell::start::<RecorderParams>("recorder", default_ns, argv, validate, stop)?;
+    let (p, _) = params.get();
+    let topics = select_topics(&sh, &p)?;
+    let compression: Compression = p.compression.parse().map_err(NodeError::Params)?;
+    let opts = WriterOptions {
+        chunk_size: p.chunk_size_bytes,
+        compress: compression != Compression::None,
+        lz4: compression == Compression::Lz4,
+        compression_level: p.compression_level,
+        split: Split {
+            max_bytes: (p.split_max_bytes > 0).then_some(p.split_max_bytes),
+            max_duration_ns: (p.split_max_duration_s > 0.0)
+                .then(|| (p.split_max_duration_s * 1e9).round() as u64),
+        },
+        provenance: provenance(&sh, &p)?,
+    };
+    let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
+    let mut bag = BagWriter::create(std::path::Path::new(&p.output), opts).map_err(bag_err)?;
+    // The raw readers live on their own participant: ros2-client's node keeps its own private.
+    let ctx = crate::dds::context()?;
+    let subscriber = ctx
+        .domain_participant()
+        .create_subscriber(&rustdds::QosPolicyBuilder::new().build())
+        .map_err(|e| NodeError::Ros(format!("DDS subscriber: {e:?}")))?;
+    let mut readers: Vec<(TopicId, String, RawTopicReader)> = Vec::new();
+    for (name, ty, rel, depth) in &topics {
+        let schema = flexstage_msgs::definitions::schema_text(&ty.replace("/msg/", "/"))
+            .ok_or_else(|| NodeError::Core(format!("recorder: no definition of {ty}")))?;
+        let id = bag
+            .add_topic_raw(name, ty, &schema, &offered_qos_yaml(*rel, *depth))
+            .map_err(bag_err)?;
+        // A best-effort reader matches any writer; a reliable one only reliable writers, and
+        // then loses nothing.
+        let qos = match rel {
+            Reliability::Reliable => reliable_qos(),
+            Reliability::BestEffort => sensor_qos(),
+        }
+        .history(History::KeepLast {
+            depth: p.queue_depth as usize,
+        });
+        let r = RawTopicReader::new(&ctx, &subscriber, name, ty, &qos)?;
+        readers.push((id, name.clone(), r));
+    }
+    sh.diagnose(
+        sh.now(),
+        DiagnosticStatus::OK,
+        &format!("recording {} topics to {}", readers.len(), p.output),
+        &[],
+    );
+    let flush_every = Duration::from_secs_f64(p.flush_interval_s);
+    let mut last_flush = Instant::now();
+    let mut result: Result<(), NodeError> = Ok(());
+    'outer: loop {
+        let stopping = sh.stopping();
+        let mut any = false;
+        for (id, name, r) in readers.iter_mut() {
+            // Drain each queue, so a SIGINT still writes what already arrived.
+            loop {
+                match r.take() {
+                    Ok(Some(bytes)) => {
+                        any = true;
+                        if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
+                            bag.count_drop();
+                            result = Err(bag_err(e));
+                            break 'outer;
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        result = Err(NodeError::Ros(format!("recorder reading {name}: {e}")));
+                        break 'outer;
+                    }
+                }
+            }
+        }
+        if last_flush.elapsed() >= flush_every {
+            if let Err(e) = bag.flush() {
+                result = Err(bag_err(e));
+                break;
+            }
+            last_flush = Instant::now();
+        }
+        if stopping {
+            break;
+        }
+        if !any {
+            std::thread::sleep(Duration::from_micros(500));
+        }
+    }
+    let lost: u64 = readers.iter().map(|r| r.2.lost).sum();
+    bag.count_drops(lost);
+    for (_, name, r) in &readers {
+        if r.lost > 0 {
+            bag.set_custom(
+                &format!("flexstage_lost{}", name.replace('/', "_")),
+                r.lost.to_string(),
+            );
+        }
+    }
+    let counts = bag.counts();
+    let files = bag.files().len();
+    let dir = PathBuf::from(&p.output);
+    match result {
+        Ok(()) => {
+            bag.finish().map_err(bag_err)?;
+            Ok(RecordSummary {
+                dir,
+                counts,
+                lost,
+                files,
+            })
+        }
+        Err(e) => {
+            // Keep what reached the disk readable and say where it is.
+            let kept = match bag.abort() {
+                Ok(d) => format!("what was written is kept in {}", d.display()),
+                Err(e2) => format!("metadata.yaml not written either ({e2})"),
+            };
+            Err(NodeError::Core(format!("{e}; {kept}")))
+        }
+    }
+}
+
+/// Entry point of the recorder (namespace from `__ns`, default /planar_3dof).
+pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
+    run_in("/planar_3dof", argv, stop)
+}

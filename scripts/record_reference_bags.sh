@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Regenerate the reference bags in bags/: the planar 3-DOF stage (paper 000) tracking a 50 µm
+# circle at 8 µm/s, semi-closed and closed loop, recorded THROUGH the node suite: the planar
+# node set (stage_sim, ppca_driver, sensor_fusion, kinematics, controller) as separate
+# processes, the trajectory node running the circle program, and the recorder node writing the
+# bag over DDS (loopback, a private domain). Usage: scripts/record_reference_bags.sh [out_dir]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT="${1:-bags}"
+TARGET="${CARGO_TARGET_DIR:-target}"
+cargo build --release -q -p flexstage-nodes --bin stage_sim --bin ppca_driver --bin sensor_fusion \
+  --bin kinematics --bin controller --bin trajectory --bin recorder
+BIN="$TARGET/release"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$((100 + $$ % 100))}"
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+PARAMS=params/planar_3dof.yaml
+URDF=urdf/planar_3dof.urdf
+SEED=1   # stage_sim's seed in $PARAMS (recorded as provenance)
+# Circle: 50 µm diameter, 8 µm/s → π·50/8 = 19.6 s, plus the 1 s approach from home.
+RUN_S=23
+# The topics the analysis needs (set-point, fused pose, actuator commands and states,
+# diagnostics); task_command and the raw sensor/joint streams would double the size. zstd
+# level 19 keeps the two bags at a few MB.
+REGEX='/(setpoint|pose|actuator_command|actuator_state|diagnostics)$'
+PIDS=()
+cleanup() { for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
+trap cleanup EXIT
+ros() { echo --stage planar_3dof --ros-args -r __ns:=/planar_3dof --params-file "$PARAMS"; }
+
+for MODE in semi_closed closed; do
+  BAG="$OUT/planar_circle_8um_s_${MODE}"
+  rm -rf "$BAG"
+  PIDS=()
+  for ROLE in stage_sim ppca_driver sensor_fusion kinematics; do
+    "$BIN/$ROLE" $(ros) >/dev/null & PIDS+=($!)
+  done
+  "$BIN/controller" $(ros) -p mode:=$MODE >/dev/null & PIDS+=($!)
+  "$BIN/recorder" --ros-args -r __ns:=/planar_3dof -p "output:='$BAG'" -p "regex:='$REGEX'" \
+    -p "urdf_file:='$URDF'" -p "params_file:='$PARAMS'" -p seed:=$SEED -p compression_level:=19 \
+    -p "note:='planar_3dof circle 50 um at 8 um/s, $MODE loop, node suite (scripts/record_reference_bags.sh)'" &
+  REC=$!
+  sleep 3   # discovery, the stage settles at home
+  "$BIN/trajectory" $(ros) -p enabled:=true -p program.kind:=circle -p program.diameter_m:=50.0e-6 \
+    -p program.speed_m_per_s:=8.0e-6 -p program.approach_s:=1.0 >/dev/null & PIDS+=($!)
+  sleep "$RUN_S"
+  kill -INT "$REC"
+  wait "$REC"
+  cleanup
+  PIDS=()
+  du -sh "$BAG"
+done

@@ -1,0 +1,109 @@
+//! `flexstage bag info <bag>`: what a bag holds — files, compression, topics with types,
+//! counts and rates, duration, provenance — and what could not be read.
+
+use std::path::PathBuf;
+
+use flexstage_rosbag::read_bag;
+
+/// `flexstage bag …`.
+#[derive(clap::Args)]
+pub struct BagArgs {
+    #[command(subcommand)]
+    cmd: BagCmd,
+}
+
+#[derive(clap::Subcommand)]
+enum BagCmd {
+    /// Topics, types, counts, duration, rate, files, compression and provenance of a bag
+    /// (rosbag2 directory or .mcap file).
+    Info {
+        /// Bag directory or .mcap file.
+        bag: PathBuf,
+    },
+}
+
+/// Run `bag …`.
+pub fn run(a: BagArgs) -> Result<(), String> {
+    match a.cmd {
+        BagCmd::Info { bag } => info(&bag),
+    }
+}
+
+fn info(path: &std::path::Path) -> Result<(), String> {
+    let bag = read_bag(path).map_err(|e| e.to_string())?;
+    let total: u64 = bag.topics.iter().map(|t| t.count).sum();
+    let skipped: u64 = bag.topics.iter().map(|t| t.skipped).sum();
+    let start = bag.messages.first().map_or(0, |m| m.log_time_ns);
+    println!("bag:       {}", bag.path.display());
+    println!(
+        "duration:  {:.3} s from {:.9} s (log time)",
+        bag.duration_s(),
+        start as f64 * 1e-9
+    );
+    println!("messages:  {total} decoded, {skipped} skipped");
+    println!("files:");
+    for f in &bag.files {
+        let comp: Vec<&str> = f
+            .compression
+            .iter()
+            .map(|c| if c.is_empty() { "none" } else { c.as_str() })
+            .collect();
+        println!(
+            "  {}  {:.3} MB, profile {:?}, {} messages in {} chunks, compression {}, {}",
+            f.path.display(),
+            f.bytes as f64 / 1e6,
+            f.profile,
+            f.messages,
+            f.chunks,
+            if comp.is_empty() {
+                "-".into()
+            } else {
+                comp.join("+")
+            },
+            if f.complete {
+                "complete"
+            } else {
+                "NOT closed (no footer)"
+            }
+        );
+    }
+    println!("topics:");
+    let w = bag.topics.iter().map(|t| t.name.len()).max().unwrap_or(5);
+    let wt = bag
+        .topics
+        .iter()
+        .map(|t| t.type_name.len())
+        .max()
+        .unwrap_or(4);
+    println!(
+        "  {:w$}  {:wt$}  {:>8}  {:>7}  {:>10}",
+        "topic", "type", "count", "skipped", "rate [Hz]"
+    );
+    for t in &bag.topics {
+        let n = t.count + t.skipped;
+        let rate = match (t.first_ns, t.last_ns) {
+            (Some(a), Some(b)) if b > a && n > 1 => {
+                format!("{:.2}", (n - 1) as f64 / ((b - a) as f64 * 1e-9))
+            }
+            _ => "-".into(),
+        };
+        println!(
+            "  {:w$}  {:wt$}  {:>8}  {:>7}  {:>10}",
+            t.name, t.type_name, t.count, t.skipped, rate
+        );
+    }
+    if !bag.provenance.is_empty() {
+        println!("provenance:");
+        for (k, v) in &bag.provenance {
+            if v.contains('\n') || v.len() > 100 {
+                println!("  {k}: ({} lines, {} bytes)", v.lines().count(), v.len());
+            } else {
+                println!("  {k}: {v}");
+            }
+        }
+    }
+    for w in &bag.warnings {
+        println!("warning: {w}");
+    }
+    Ok(())
+}

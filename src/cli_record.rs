@@ -1,0 +1,134 @@
+//! `flexstage record`: the recorder node (flexstage_nodes::recorder) run in this process —
+//! subscribes to a stage's topics over DDS and writes a rosbag2 directory until SIGINT or
+//! `--duration`. Exits non-zero with the recorder's error (unwritable path, full disk).
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Arguments of `flexstage record`.
+#[derive(clap::Args)]
+pub struct RecordArgs {
+    /// Bag directory to create (must not exist).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Stage id (namespace of the topics).
+    #[arg(long, default_value = "planar_3dof")]
+    stage: String,
+    /// Topics to record, comma separated (relative to the stage namespace or absolute);
+    /// default: every topic of the stage's node set.
+    #[arg(long, value_delimiter = ',')]
+    topics: Vec<String>,
+    /// Only the topics whose full name matches this regex.
+    #[arg(long)]
+    regex: Option<String>,
+    /// Chunk compression: zstd, lz4 or none.
+    #[arg(long, default_value = "zstd")]
+    compression: String,
+    /// Compressor level (0 = default; zstd 1–22).
+    #[arg(long, default_value_t = 0)]
+    compression_level: u32,
+    /// Uncompressed chunk size [bytes].
+    #[arg(long, default_value_t = 262_144)]
+    chunk_size: u64,
+    /// Split into a new .mcap file at this size [bytes].
+    #[arg(long)]
+    split_size: Option<u64>,
+    /// Split into a new .mcap file after this much recorded time [s].
+    #[arg(long)]
+    split_duration: Option<f64>,
+    /// Complete the open chunk at least this often [s] (the most a crash loses).
+    #[arg(long, default_value_t = 1.0)]
+    flush_interval: f64,
+    /// Stop after this many seconds (0 = until SIGINT).
+    #[arg(long, default_value_t = 0.0)]
+    duration: f64,
+    /// Provenance: the URDF file of the run.
+    #[arg(long)]
+    urdf: Option<PathBuf>,
+    /// Provenance: the params file of the run.
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Provenance: the run's noise seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Provenance: free text describing the run.
+    #[arg(long)]
+    note: Option<String>,
+    /// Further ROS arguments for the recorder node (`--ros-args …`).
+    #[arg(last = true)]
+    ros_args: Vec<String>,
+}
+
+/// A YAML single-quoted string, so `-p key:=value` keeps any text a string.
+fn quoted(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "''"))
+}
+
+/// The recorder node's ROS arguments for these options.
+fn ros_argv(a: &RecordArgs) -> Vec<String> {
+    let mut p: Vec<(String, String)> = vec![
+        ("output".into(), quoted(&a.output.to_string_lossy())),
+        ("compression".into(), quoted(&a.compression)),
+        ("chunk_size_bytes".into(), a.chunk_size.to_string()),
+        ("compression_level".into(), a.compression_level.to_string()),
+        ("flush_interval_s".into(), format!("{:?}", a.flush_interval)),
+    ];
+    if !a.topics.is_empty() {
+        let list: Vec<String> = a.topics.iter().map(|t| quoted(t)).collect();
+        p.push(("topics".into(), format!("[{}]", list.join(", "))));
+    }
+    if let Some(r) = &a.regex {
+        p.push(("regex".into(), quoted(r)));
+    }
+    if let Some(s) = a.split_size {
+        p.push(("split_max_bytes".into(), s.to_string()));
+    }
+    if let Some(d) = a.split_duration {
+        p.push(("split_max_duration_s".into(), format!("{d:?}")));
+    }
+    if let Some(u) = &a.urdf {
+        p.push(("urdf_file".into(), quoted(&u.to_string_lossy())));
+    }
+    if let Some(f) = &a.params {
+        p.push(("params_file".into(), quoted(&f.to_string_lossy())));
+    }
+    if let Some(s) = a.seed {
+        p.push(("seed".into(), s.to_string()));
+    }
+    if let Some(n) = &a.note {
+        p.push(("note".into(), quoted(n)));
+    }
+    let mut argv: Vec<String> = vec![
+        "--ros-args".into(),
+        "-r".into(),
+        format!("__ns:=/{}", a.stage),
+    ];
+    for (k, v) in p {
+        argv.push("-p".into());
+        argv.push(format!("{k}:={v}"));
+    }
+    argv.push("--".into());
+    argv.extend(a.ros_args.iter().cloned());
+    argv
+}
+
+/// Run the recorder until SIGINT/SIGTERM or `--duration`.
+pub fn run(a: RecordArgs) -> Result<(), String> {
+    if !(a.duration >= 0.0 && a.duration.is_finite()) {
+        return Err(format!("--duration {} s must be ≥ 0", a.duration));
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))
+        .map_err(|e| format!("signal handler: {e}"))?;
+    if a.duration > 0.0 {
+        let (s, d) = (stop.clone(), a.duration);
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_secs_f64(d));
+            s.store(true, Ordering::Relaxed);
+        });
+    }
+    let ns = format!("/{}", a.stage);
+    flexstage_nodes::recorder::run_in(&ns, &ros_argv(&a), stop).map_err(|e| e.to_string())
+}
