@@ -2,6 +2,12 @@
 
 use std::process::ExitCode;
 
+mod cli_analyse;
+mod cli_bag;
+mod cli_discover;
+mod cli_eval_discovery;
+mod cli_record;
+
 use clap::{Parser, Subcommand, ValueEnum};
 use flexstage_core::reproduce::{to_json, to_markdown, to_text, Row};
 use flexstage_core::stages::dfm_1dof;
@@ -76,6 +82,16 @@ enum Verb {
         #[arg(last = true)]
         ros_args: Vec<String>,
     },
+    /// Record a stage's topics from DDS into a rosbag2 directory (MCAP) until SIGINT.
+    Record(cli_record::RecordArgs),
+    /// Inspect a bag (rosbag2 directory or .mcap file).
+    Bag(cli_bag::BagArgs),
+    /// The papers' metrics of a recorded run (circle, steps, scan) and, with --plots, its figures.
+    Analyse(cli_analyse::AnalyseArgs),
+    /// What the model gets wrong in measured data: named causes, extended model, gain.
+    Discover(cli_discover::DiscoverArgs),
+    /// Randomised hidden-effect suite of `discover`: confusion matrix, FDR, errors, gain.
+    EvalDiscovery(cli_eval_discovery::EvalArgs),
     /// The paper's tables side by side: paper calc | paper sim | paper test | ours.
     Reproduce {
         /// Stage id.
@@ -321,6 +337,11 @@ fn main() -> ExitCode {
             duration,
             ros_args,
         } => launch(stage, embedded, duration, &ros_args),
+        Verb::Record(a) => cli_record::run(a),
+        Verb::Bag(a) => cli_bag::run(a),
+        Verb::Analyse(a) => cli_analyse::run(a),
+        Verb::Discover(a) => cli_discover::run(a),
+        Verb::EvalDiscovery(a) => cli_eval_discovery::run(a),
         Verb::Reproduce {
             stage,
             markdown,

@@ -187,7 +187,10 @@ fn sim_time_run(dom_offset: u32, rtf: &str, rtf_min: &str) {
         }
         a
     });
-    let env = [("FLEXSTAGE_RTF", rtf.into()), ("FLEXSTAGE_RTF_MIN", rtf_min.into())];
+    let env = [
+        ("FLEXSTAGE_RTF", rtf.into()),
+        ("FLEXSTAGE_RTF_MIN", rtf_min.into()),
+    ];
     peer(&dom, "simtime_peer.py", &env);
 }
 

@@ -75,7 +75,11 @@ impl RandomMultisine {
         }
         let n = ((s.f_max_hz - s.f_min_hz) / s.f_step_hz + 1e-9).floor() as usize + 1;
         if n > 100_000 {
-            return Err(bad("f_step_hz", s.f_step_hz, "gives more than 100000 components"));
+            return Err(bad(
+                "f_step_hz",
+                s.f_step_hz,
+                "gives more than 100000 components",
+            ));
         }
         let frequencies: Vec<f64> = (0..n)
             .map(|k| s.f_min_hz + k as f64 * s.f_step_hz)
@@ -186,7 +190,11 @@ mod tests {
         let h = 1e-6;
         let d = r.derivatives(0, 1.1);
         let num = (r.derivatives(0, 1.1 + h)[0] - r.derivatives(0, 1.1 - h)[0]) / (2.0 * h);
-        assert!((num - d[1]).abs() < 1e-6 * d[1].abs().max(1e-4), "{num} vs {}", d[1]);
+        assert!(
+            (num - d[1]).abs() < 1e-6 * d[1].abs().max(1e-4),
+            "{num} vs {}",
+            d[1]
+        );
         // Held after the end; the same seed gives the same signal.
         assert_eq!(r.setpoint(10.0), r.setpoint(4.0));
         assert_eq!(r, RandomMultisine::new(&spec()).unwrap());

@@ -853,8 +853,14 @@ pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
     );
     // Issue 8: the paper's measured data against the nominal model (summary-data mode).
     use crate::discovery::paper_cases;
-    v.extend(paper_cases::rows_or_error(paper_cases::hexapod::run(), "matrix (30)"));
-    v.extend(paper_cases::rows_or_error(paper_cases::hydraulic_leg::run(), "leg 1 lines"));
+    v.extend(paper_cases::rows_or_error(
+        paper_cases::hexapod::run(),
+        "matrix (30)",
+    ));
+    v.extend(paper_cases::rows_or_error(
+        paper_cases::hydraulic_leg::run(),
+        "leg 1 lines",
+    ));
     v
 }
 

@@ -1,0 +1,190 @@
+//! The effect library: each effect is a parametric extension the replay simulator runs
+//! ([`super::simulate`]), with a stable id, an insertion point and a component named as in the
+//! URDF/params. `Form` carries the fixed structure (thresholds, time constants); `params` the
+//! fitted values. The `Truth*` forms exist only for the test generator, where the truth form
+//! should differ from the fitted one (Bouc–Wen vs Prandtl–Ishlinskii, a distributed mode vs one
+//! added mode, a stiffening spring vs a cubic correction).
+
+use serde::{Deserialize, Serialize};
+
+/// The stable effect ids, in the order the library tries them.
+pub const EFFECT_IDS: [&str; 15] = [
+    "hysteresis",
+    "creep",
+    "gain_loss",
+    "coupling",
+    "geometry_error",
+    "resonance",
+    "damping",
+    "delay",
+    "sensor_gain",
+    "sensor_offset",
+    "sensor_misalignment",
+    "drift",
+    "nonlinear_stiffness",
+    "saturation",
+    "friction",
+];
+
+/// Where an effect enters the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Insertion {
+    /// On an actuator's command path (before the nominal gain or on the actuator output).
+    CommandPath,
+    /// In the mechanics (modes, coupling, geometry).
+    Mechanics,
+    /// In a sensor.
+    Sensor,
+}
+
+/// Structure of an effect (fixed while fitting).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "form", rename_all = "snake_case")]
+pub enum Form {
+    /// Pure delay of the command; params `[delay_s]` [s].
+    Delay,
+    /// Upper limit of the command (amplifier/valve saturation); params `[limit]` [cmd unit].
+    Saturation,
+    /// Prandtl–Ishlinskii hysteresis on the actuator displacement: x + Σ wᵢ(F_rᵢ(x) − x);
+    /// params `[w_1..w_n]` [-].
+    PlayHysteresis {
+        /// Play thresholds rᵢ [m].
+        thresholds_m: Vec<f64>,
+    },
+    /// Kelvin–Voigt creep: x + Σ gᵢ zᵢ, τᵢ żᵢ + zᵢ = x; params `[g_1..g_n]` [-].
+    KvCreep {
+        /// Element time constants τᵢ [s].
+        taus_s: Vec<f64>,
+    },
+    /// Coulomb friction on the actuator: x − F·tanh(ẋ/v_s); params `[friction_m]` [m]
+    /// (friction force over stiffness).
+    Friction {
+        /// Smoothing velocity v_s [m/s].
+        v_s_m_per_s: f64,
+    },
+    /// Cubic stiffness correction x + β x³/x_ref²; params `[beta]` [-].
+    CubicStiffness {
+        /// Reference displacement x_ref [m].
+        x_ref_m: f64,
+    },
+    /// Displacement loss x·(1 − λ) downstream of the actuator (DLM); params `[loss]` [-].
+    GainLoss,
+    /// Damping ratio of the actuator line's nominal mode; params `[zeta]` [-].
+    Damping,
+    /// Added mode x + a(H_r x − x); params `[freq_hz, zeta, weight]` [Hz, -, -].
+    Resonance,
+    /// Actuator line `component` picks up c·x_from; params `[c]` [-].
+    Coupling {
+        /// The influencing actuator.
+        from: String,
+    },
+    /// Jacobian row of `component` perturbed by δ along its geometry direction; params
+    /// `[delta]` [unit of the model's geometry parameter].
+    GeometryError,
+    /// Sensor gain error y(1 + g); params `[gain_error]` [-].
+    SensorGain,
+    /// Sensor offset y + c; params `[offset]` [sensor unit].
+    SensorOffset,
+    /// Sensor axis turned by φ: y + φ·(∂S/∂φ)·pose; params `[angle_rad]` [rad].
+    SensorMisalignment,
+    /// Thermal drift D(1 − e^{−t/τ}); params `[amplitude, tau_s]` [sensor unit, s].
+    Drift,
+    /// Truth only: Bouc–Wen hysteresis h on x (ḣ = A ẋ − β|ẋ|h − γ ẋ|h|), output x − h;
+    /// params `[a, beta_per_m, gamma_per_m]`.
+    TruthBoucWen,
+    /// Truth only: two close modes (a distributed second mode), each weight a/2, the second at
+    /// `split`·f; params `[freq_hz, zeta, weight]`.
+    TruthTwoModes {
+        /// Frequency ratio of the second mode [-].
+        split: f64,
+    },
+    /// Truth only: stiffening spring x_s + κ x_s³/x_ref² = x solved per sample; params `[kappa]`.
+    TruthStiffening {
+        /// Reference displacement [m].
+        x_ref_m: f64,
+    },
+}
+
+/// One effect instance (no `deny_unknown_fields`: serde cannot combine it with the flattened
+/// `form` tag).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Effect {
+    /// Library id (one of [`EFFECT_IDS`]).
+    pub id: String,
+    /// Actuator or sensor name (URDF/params).
+    pub component: String,
+    /// Structure.
+    #[serde(flatten)]
+    pub form: Form,
+    /// Fitted parameter values (see [`Form`] for the names and units).
+    pub params: Vec<f64>,
+}
+
+impl Form {
+    /// Insertion point.
+    pub fn insertion(&self) -> Insertion {
+        match self {
+            Form::Delay
+            | Form::Saturation
+            | Form::PlayHysteresis { .. }
+            | Form::KvCreep { .. }
+            | Form::Friction { .. }
+            | Form::CubicStiffness { .. }
+            | Form::TruthBoucWen
+            | Form::TruthStiffening { .. }
+            | Form::GainLoss => Insertion::CommandPath,
+            Form::Damping
+            | Form::Resonance
+            | Form::TruthTwoModes { .. }
+            | Form::Coupling { .. }
+            | Form::GeometryError => Insertion::Mechanics,
+            Form::SensorGain | Form::SensorOffset | Form::SensorMisalignment | Form::Drift => {
+                Insertion::Sensor
+            }
+        }
+    }
+
+    /// Parameter names (with the unit in the name where it has one) for `n` parameters.
+    pub fn param_names(&self, n: usize, cmd_unit: &str, sensor_unit: &str) -> Vec<String> {
+        let fixed = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+        match self {
+            Form::Delay => fixed(&["delay_s"]),
+            Form::Saturation => vec![format!("limit_{cmd_unit}")],
+            Form::PlayHysteresis { .. } => (1..=n).map(|i| format!("w_{i}")).collect(),
+            Form::KvCreep { .. } => (1..=n).map(|i| format!("g_{i}")).collect(),
+            Form::Friction { .. } => fixed(&["friction_m"]),
+            Form::CubicStiffness { .. } => fixed(&["beta"]),
+            Form::GainLoss => fixed(&["loss"]),
+            Form::Damping => fixed(&["zeta"]),
+            Form::Resonance | Form::TruthTwoModes { .. } => fixed(&["freq_hz", "zeta", "weight"]),
+            Form::Coupling { .. } => fixed(&["c"]),
+            Form::GeometryError => fixed(&["delta"]),
+            Form::SensorGain => fixed(&["gain_error"]),
+            Form::SensorOffset => vec![format!("offset_{sensor_unit}")],
+            Form::SensorMisalignment => fixed(&["angle_rad"]),
+            Form::Drift => vec![format!("amplitude_{sensor_unit}"), "tau_s".into()],
+            Form::TruthBoucWen => fixed(&["a", "beta_per_m", "gamma_per_m"]),
+            Form::TruthStiffening { .. } => fixed(&["kappa"]),
+        }
+    }
+}
+
+impl Effect {
+    /// A new effect.
+    pub fn new(id: &str, component: &str, form: Form, params: Vec<f64>) -> Self {
+        Effect {
+            id: id.into(),
+            component: component.into(),
+            form,
+            params,
+        }
+    }
+
+    /// The component string of the report: `ppca_2`, or `leg2_actuator<-leg5_actuator`.
+    pub fn component_label(&self) -> String {
+        match &self.form {
+            Form::Coupling { from } => format!("{}<-{}", self.component, from),
+            _ => self.component.clone(),
+        }
+    }
+}

@@ -1,0 +1,278 @@
+//! Candidate extensions for a model and a data set: every effect of the library at every
+//! component where it is physical, with starting values from the residual diagnostics, a
+//! parameter scale and bounds for the fit.
+
+use super::diagnostics::{rms, spectral_peaks};
+use super::effect::{Effect, Form};
+use super::model::ReplayModel;
+
+/// One candidate: the effect (params = a start) and how to fit it.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    /// The extension with its starting parameters.
+    pub effect: Effect,
+    /// Further starting points tried by the screen.
+    pub starts: Vec<Vec<f64>>,
+    /// Typical size of each parameter.
+    pub scale: Vec<f64>,
+    /// Bounds of each parameter.
+    pub bounds: Vec<(f64, f64)>,
+}
+
+/// What the library needs to know about the data.
+pub struct DataStats<'a> {
+    /// Sample interval [s].
+    pub dt_s: f64,
+    /// Training duration [s].
+    pub duration_s: f64,
+    /// Training commands per actuator [cmd unit].
+    pub cmd: Vec<&'a [f64]>,
+    /// Simulated actuator displacement (before DLM) on the training part [m].
+    pub actuator: Vec<&'a [f64]>,
+    /// Current residual on the training part per sensor [sensor unit].
+    pub residual: Vec<&'a [f64]>,
+    /// Measured RMS per sensor on the training part [sensor unit].
+    pub meas_rms: Vec<f64>,
+}
+
+fn range(x: &[f64]) -> (f64, f64) {
+    x.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+fn quantile(x: &[f64], q: f64) -> f64 {
+    let mut s = x.to_vec();
+    s.sort_by(|a, b| a.total_cmp(b));
+    s[((s.len() - 1) as f64 * q) as usize]
+}
+
+fn cand(
+    id: &str,
+    comp: &str,
+    form: Form,
+    starts: Vec<Vec<f64>>,
+    scale: Vec<f64>,
+    bounds: Vec<(f64, f64)>,
+) -> Candidate {
+    Candidate {
+        effect: Effect::new(id, comp, form, starts[0].clone()),
+        starts,
+        scale,
+        bounds,
+    }
+}
+
+/// All candidates, skipping effects already in `present` at the same component and form.
+pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let big = 1e12;
+    let nyq = 0.45 / d.dt_s;
+    // Residual spectral peaks, all sensors pooled: starting frequencies for `resonance`.
+    let mut peaks: Vec<(f64, f64)> = d
+        .residual
+        .iter()
+        .flat_map(|r| spectral_peaks(r, d.dt_s, 3))
+        .filter(|p| p.0 > 2.0 / d.duration_s && p.0 < nyq)
+        .collect();
+    peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+    peaks.truncate(3);
+    for (a, spec) in model.actuators.iter().enumerate() {
+        let name = spec.name.as_str();
+        let x = d.actuator[a];
+        let u = d.cmd[a];
+        let (lo, hi) = range(x);
+        let half = 0.5 * (hi - lo).max(1e-15);
+        let xmax = lo.abs().max(hi.abs()).max(1e-15);
+        // Log-spaced play thresholds: piezo loops are mostly small minor loops.
+        let th: Vec<f64> = [0.01, 0.03, 0.08, 0.2, 0.5]
+            .iter()
+            .map(|f| half * f)
+            .collect();
+        out.push(cand(
+            "hysteresis",
+            name,
+            Form::PlayHysteresis { thresholds_m: th },
+            vec![vec![0.0; 5]],
+            vec![0.05; 5],
+            vec![(-1.0, 1.0); 5],
+        ));
+        let taus: Vec<f64> = [0.05, 0.2, 0.8, 3.2]
+            .into_iter()
+            .filter(|&t| t <= d.duration_s / 2.0 && t >= 5.0 * d.dt_s)
+            .collect();
+        if !taus.is_empty() {
+            let n = taus.len();
+            out.push(cand(
+                "creep",
+                name,
+                Form::KvCreep { taus_s: taus },
+                vec![vec![0.0; n]],
+                vec![0.02; n],
+                vec![(-1.0, 1.0); n],
+            ));
+        }
+        out.push(cand(
+            "gain_loss",
+            name,
+            Form::GainLoss,
+            vec![vec![0.0]],
+            vec![0.05],
+            vec![(-0.9, 0.9)],
+        ));
+        let v = super::diagnostics::rate(x, d.dt_s);
+        let vr = rms(&v).max(1e-15);
+        out.push(cand(
+            "friction",
+            name,
+            Form::Friction {
+                v_s_m_per_s: 0.05 * vr,
+            },
+            vec![vec![0.0]],
+            vec![0.01 * rms(x).max(1e-15)],
+            vec![(-half, half)],
+        ));
+        out.push(cand(
+            "nonlinear_stiffness",
+            name,
+            Form::CubicStiffness { x_ref_m: xmax },
+            vec![vec![0.0]],
+            vec![0.02],
+            vec![(-0.5, 0.5)],
+        ));
+        let (ulo, uhi) = range(u);
+        if uhi > ulo {
+            out.push(cand(
+                "saturation",
+                name,
+                Form::Saturation,
+                [0.6, 0.75, 0.85, 0.95]
+                    .iter()
+                    .map(|&q| vec![quantile(u, q)])
+                    .collect(),
+                vec![0.01 * (uhi - ulo)],
+                vec![(ulo, uhi)],
+            ));
+        }
+        out.push(cand(
+            "delay",
+            name,
+            Form::Delay,
+            [1.0, 3.0, 10.0, 30.0]
+                .iter()
+                .map(|k| vec![k * d.dt_s])
+                .collect(),
+            vec![d.dt_s],
+            vec![(0.0, 0.2)],
+        ));
+        if spec.mode_hz > 0.0 && spec.mode_hz < nyq {
+            out.push(cand(
+                "damping",
+                name,
+                Form::Damping,
+                vec![
+                    vec![spec.mode_zeta],
+                    vec![spec.mode_zeta * 2.0],
+                    vec![spec.mode_zeta * 0.5],
+                ],
+                vec![spec.mode_zeta.max(1e-3)],
+                vec![(1e-4, 2.0)],
+            ));
+        }
+        if !peaks.is_empty() {
+            out.push(cand(
+                "resonance",
+                name,
+                Form::Resonance,
+                peaks.iter().map(|p| vec![p.0, 0.02, 0.02]).collect(),
+                vec![0.01 * peaks[0].0, 0.01, 0.05],
+                vec![(0.5 / d.duration_s, nyq), (1e-3, 0.7), (-5.0, 5.0)],
+            ));
+        }
+        for (b, other) in model.actuators.iter().enumerate() {
+            if b != a {
+                out.push(cand(
+                    "coupling",
+                    name,
+                    Form::Coupling {
+                        from: other.name.clone(),
+                    },
+                    vec![vec![0.0]],
+                    vec![0.01],
+                    vec![(-1.0, 1.0)],
+                ));
+            }
+        }
+        if !model.geometry_directions.is_empty() {
+            let nj = model.jacobian[a].iter().map(|v| v * v).sum::<f64>().sqrt();
+            let ng = model.geometry_directions[a]
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt();
+            if ng > 0.0 {
+                let s = 0.01 * nj / ng;
+                out.push(cand(
+                    "geometry_error",
+                    name,
+                    Form::GeometryError,
+                    vec![vec![0.0]],
+                    vec![s],
+                    vec![(-30.0 * s, 30.0 * s)],
+                ));
+            }
+        }
+    }
+    for (s, spec) in model.sensors.iter().enumerate() {
+        let name = spec.name.as_str();
+        let mr = d.meas_rms[s].max(1e-300);
+        out.push(cand(
+            "sensor_gain",
+            name,
+            Form::SensorGain,
+            vec![vec![0.0]],
+            vec![0.01],
+            vec![(-0.9, 0.9)],
+        ));
+        out.push(cand(
+            "sensor_offset",
+            name,
+            Form::SensorOffset,
+            vec![vec![0.0]],
+            vec![0.01 * mr],
+            vec![(-big, big)],
+        ));
+        if !model.misalignment_rows.is_empty() {
+            out.push(cand(
+                "sensor_misalignment",
+                name,
+                Form::SensorMisalignment,
+                vec![vec![0.0]],
+                vec![0.01],
+                vec![(-0.5, 0.5)],
+            ));
+        }
+        let t = d.duration_s;
+        out.push(cand(
+            "drift",
+            name,
+            Form::Drift,
+            [0.2, 1.0, 5.0].iter().map(|k| vec![0.0, k * t]).collect(),
+            vec![0.01 * mr, t],
+            vec![(-big, big), (t / 50.0, 100.0 * t)],
+        ));
+    }
+    out.retain(|c| {
+        !present.iter().any(|e| {
+            e.id == c.effect.id
+                && e.component == c.effect.component
+                && std::mem::discriminant(&e.form) == std::mem::discriminant(&c.effect.form)
+                && match (&e.form, &c.effect.form) {
+                    (Form::Coupling { from: f1 }, Form::Coupling { from: f2 }) => f1 == f2,
+                    _ => true,
+                }
+        })
+    });
+    out
+}

@@ -1,0 +1,70 @@
+//! The Markdown report of `discover`: measured vs simulated summary, residual diagnostics
+//! before/after, each cause with component, parameters ± 95 % interval, evidence and gain.
+
+use super::report::{DiscoveryReport, ResidualSummary};
+
+fn summary_rows(out: &mut String, label: &str, s: &ResidualSummary) {
+    out.push_str(&format!(
+        "| {label} | {:.4e} | {:.4e} | {:.2} | {:.2e} |\n",
+        s.heldout_rms,
+        s.noise_floor_rms,
+        s.diagnostics
+            .get("heldout_rms_over_noise")
+            .copied()
+            .unwrap_or(f64::NAN),
+        s.ljung_box_p
+    ));
+}
+
+/// Render the report.
+pub fn render(r: &DiscoveryReport, description: &str) -> String {
+    let mut out = format!("# Discovery report: {}\n\n{description}\n\n", r.model);
+    out.push_str(&format!(
+        "Discrepancy detected: **{}** ({} cause{}).\n\n",
+        if r.discrepancy_detected { "yes" } else { "no" },
+        r.causes.len(),
+        if r.causes.len() == 1 { "" } else { "s" }
+    ));
+    out.push_str("## Measured vs simulated (held-out part)\n\n| model | held-out RMS [SI] | noise floor [SI] | RMS / noise | Ljung–Box p |\n|---|---|---|---|---|\n");
+    summary_rows(&mut out, "nominal", &r.residual_before);
+    summary_rows(&mut out, "extended", &r.residual_after);
+    for (i, c) in r.causes.iter().enumerate() {
+        out.push_str(&format!(
+            "\n## Cause {}: `{}` at `{}`\n\n",
+            i + 1,
+            c.id,
+            c.component
+        ));
+        if let Some(a) = &c.attribution {
+            out.push_str(&format!("Attribution: {a}\n\n"));
+        }
+        out.push_str("| parameter | value | 95 % interval |\n|---|---|---|\n");
+        for (n, e) in &c.parameters {
+            out.push_str(&format!(
+                "| {n} | {:.5e} | [{:.5e}, {:.5e}] |\n",
+                e.value, e.ci95[0], e.ci95[1]
+            ));
+        }
+        out.push_str("\nEvidence:\n");
+        for e in &c.evidence {
+            out.push_str(&format!("- {e}\n"));
+        }
+        out.push_str(&format!(
+            "\nGain: held-out RMS {:.4e} → {:.4e} ({:.1} % lower).\n",
+            c.gain.heldout_rms_before,
+            c.gain.heldout_rms_after,
+            100.0 * (1.0 - c.gain.heldout_rms_after / c.gain.heldout_rms_before.max(1e-300))
+        ));
+    }
+    out.push_str("\n## Residual diagnostics (before → after)\n\n| diagnostic | nominal | extended |\n|---|---|---|\n");
+    for (k, v) in &r.residual_before.diagnostics {
+        let after = r
+            .residual_after
+            .diagnostics
+            .get(k)
+            .copied()
+            .unwrap_or(f64::NAN);
+        out.push_str(&format!("| {k} | {v:.4} | {after:.4} |\n"));
+    }
+    out
+}

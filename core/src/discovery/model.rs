@@ -1,0 +1,181 @@
+//! The replay model of `discover`: what the nominal model predicts the sensors read for the
+//! recorded commands. A reduced, linear-kinematic replay built from the stage's own core blocks
+//! ([`super::nominal`]): per actuator a nominal gain (command unit → actuator displacement [m])
+//! and optionally one second-order mode, a Jacobian J (actuator displacement per pose
+//! coordinate) and a sensor matrix S (sensor reading per pose coordinate), so the quasi-static
+//! sensor readings are y = S·J⁻¹·x. Generic over the number of channels (DOF).
+//!
+//! The model is serialisable: `--stage <params file>` loads it and `--write-params` writes it
+//! back with the accepted [`super::effect::Effect`]s, which the simulator then runs.
+
+use serde::{Deserialize, Serialize};
+
+use super::effect::Effect;
+use super::DiscoveryError;
+
+/// One actuator (an input channel `cmd:<name>`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// URDF/params name (joint or actuator), e.g. `ppca_1`, `leg3_actuator`, `apa_a`.
+    pub name: String,
+    /// SI unit of the command channel (`m`, `V`, `Pa`, `A`).
+    pub cmd_unit: String,
+    /// Nominal displacement per command unit [m per cmd unit].
+    pub gain: f64,
+    /// Natural frequency of the actuator line's mode [Hz]; 0 = quasi-static (no mode).
+    #[serde(default)]
+    pub mode_hz: f64,
+    /// Damping ratio of that mode [-].
+    #[serde(default)]
+    pub mode_zeta: f64,
+}
+
+/// One sensor (an output channel `meas:<name>`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// URDF/params name, e.g. `probe_1`, `probe4`, `platform_z`.
+    pub name: String,
+    /// SI unit of the reading (`m` or `rad`).
+    pub unit: String,
+    /// Noise RMS per sample from the sensor's params [unit]; 0 = estimate from the residual.
+    #[serde(default)]
+    pub noise_rms: f64,
+}
+
+/// The whole replay model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReplayModel {
+    /// Stage or actuator id (`planar_3dof`, `ppca`, …).
+    pub id: String,
+    /// Which core blocks the numbers came from and what the replay leaves out.
+    #[serde(default)]
+    pub description: String,
+    /// Actuators, in Jacobian row order.
+    pub actuators: Vec<ActuatorSpec>,
+    /// Sensors, in sensor-matrix row order.
+    pub sensors: Vec<SensorSpec>,
+    /// Pose coordinate names (columns of J and S), e.g. `x`, `y`, `theta`.
+    pub pose: Vec<String>,
+    /// J: actuator displacement per pose coordinate, actuators × pose [m/m, m/rad].
+    pub jacobian: Vec<Vec<f64>>,
+    /// S: sensor reading per pose coordinate, sensors × pose [m/m, m/rad].
+    pub sensor_matrix: Vec<Vec<f64>>,
+    /// Per actuator: ∂(row of J)/∂(its geometric parameter) — empty when the model has no
+    /// geometry (single actuator). `geometry_error` perturbs J along it.
+    #[serde(default)]
+    pub geometry_directions: Vec<Vec<f64>>,
+    /// What the geometric parameter of `geometry_directions` is, with its unit.
+    #[serde(default)]
+    pub geometry_parameter: String,
+    /// Per sensor: ∂(row of S)/∂(axis angle) [per rad] — empty when the sensors are fused pose
+    /// coordinates with no physical axis. `sensor_misalignment` adds it.
+    #[serde(default)]
+    pub misalignment_rows: Vec<Vec<f64>>,
+    /// Model extensions the simulator runs (those accepted by an earlier `discover`).
+    #[serde(default)]
+    pub effects: Vec<Effect>,
+}
+
+/// Top-level key of a discovery params file.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ParamsFile {
+    discovery_model: ReplayModel,
+}
+
+impl ReplayModel {
+    /// Number of actuators.
+    pub fn n_act(&self) -> usize {
+        self.actuators.len()
+    }
+
+    /// Index of an actuator by name.
+    pub fn actuator_index(&self, name: &str) -> Option<usize> {
+        self.actuators.iter().position(|a| a.name == name)
+    }
+
+    /// Index of a sensor by name.
+    pub fn sensor_index(&self, name: &str) -> Option<usize> {
+        self.sensors.iter().position(|s| s.name == name)
+    }
+
+    /// Checks shapes, finiteness and that every effect names a known component.
+    pub fn validate(&self) -> Result<(), DiscoveryError> {
+        let bad = |what: String| DiscoveryError::Model {
+            model: self.id.clone(),
+            what,
+        };
+        let (na, ns, np) = (self.actuators.len(), self.sensors.len(), self.pose.len());
+        if na == 0 || ns == 0 {
+            return Err(bad("needs at least one actuator and one sensor".into()));
+        }
+        if np != na {
+            return Err(bad(format!(
+                "{np} pose coordinates for {na} actuators (J must be square)"
+            )));
+        }
+        let shape = |m: &Vec<Vec<f64>>, rows: usize, key: &str| -> Result<(), DiscoveryError> {
+            if m.len() != rows
+                || m.iter()
+                    .any(|r| r.len() != np || r.iter().any(|v| !v.is_finite()))
+            {
+                return Err(bad(format!("{key} must be {rows} × {np} finite numbers")));
+            }
+            Ok(())
+        };
+        shape(&self.jacobian, na, "jacobian")?;
+        shape(&self.sensor_matrix, ns, "sensor_matrix")?;
+        if !self.geometry_directions.is_empty() {
+            shape(&self.geometry_directions, na, "geometry_directions")?;
+        }
+        if !self.misalignment_rows.is_empty() {
+            shape(&self.misalignment_rows, ns, "misalignment_rows")?;
+        }
+        for a in &self.actuators {
+            if !(a.gain.is_finite() && a.gain != 0.0)
+                || !(a.mode_hz >= 0.0)
+                || !(a.mode_zeta >= 0.0)
+            {
+                return Err(bad(format!(
+                    "actuator {}: gain must be finite and non-zero, mode_hz and mode_zeta >= 0",
+                    a.name
+                )));
+            }
+        }
+        for s in &self.sensors {
+            if !(s.noise_rms >= 0.0 && s.noise_rms.is_finite()) {
+                return Err(bad(format!("sensor {}: noise_rms must be >= 0", s.name)));
+            }
+        }
+        if super::simulate::Compiled::new(self, &self.effects).is_none() {
+            return Err(bad(
+                "jacobian is singular or an effect names an unknown component".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads a discovery params file (`discovery_model:` top-level key); `source_name` names
+    /// the file in errors.
+    pub fn from_yaml(text: &str, source_name: &str) -> Result<Self, DiscoveryError> {
+        let de = serde_yaml::Deserializer::from_str(text);
+        let f: ParamsFile =
+            serde_path_to_error::deserialize(de).map_err(|e| DiscoveryError::Params {
+                source_name: source_name.into(),
+                message: format!("{}: {}", e.path(), e.inner()),
+            })?;
+        f.discovery_model.validate()?;
+        Ok(f.discovery_model)
+    }
+
+    /// The params file text of this model (with its effects).
+    pub fn to_yaml(&self) -> String {
+        serde_yaml::to_string(&ParamsFile {
+            discovery_model: self.clone(),
+        })
+        .unwrap_or_default()
+    }
+}

@@ -1,0 +1,274 @@
+//! The replay simulator: recorded commands + a list of effects → predicted sensor readings.
+//! Insertion order per actuator (command path): delay → saturation → nominal gain →
+//! hysteresis → creep → friction → stiffness → [actuator displacement, seen by an SGS] →
+//! displacement loss (DLM) → the line's mode (damping) → added resonance; then coupling between
+//! lines, the (geometry-perturbed) kinematics y = S·J⁻¹·x, and the sensor effects
+//! (misalignment, gain, offset, drift).
+
+use nalgebra::DMatrix;
+
+use super::effect::{Effect, Form};
+use super::filters::{first_order_lag, fractional_delay, play, second_order_lowpass};
+use super::model::ReplayModel;
+
+/// The recorded inputs on the model's actuator order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signals {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// Mean sample interval [s].
+    pub dt_s: f64,
+    /// Commands per actuator [SI cmd unit].
+    pub cmd: Vec<Vec<f64>>,
+}
+
+/// Simulated channels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sim {
+    /// Per sensor [sensor unit].
+    pub meas: Vec<Vec<f64>>,
+    /// Per actuator, the displacement before the DLM (what an SGS reads) [m].
+    pub actuator: Vec<Vec<f64>>,
+}
+
+/// Where each effect acts, resolved once.
+pub struct Compiled<'a> {
+    model: &'a ReplayModel,
+    /// Per effect: index of its actuator/sensor, and of `from` for coupling.
+    index: Vec<(usize, usize)>,
+}
+
+impl<'a> Compiled<'a> {
+    /// Resolve component names; `None` if one is unknown or J is singular.
+    pub fn new(model: &'a ReplayModel, effects: &[Effect]) -> Option<Self> {
+        let mut index = Vec::with_capacity(effects.len());
+        for e in effects {
+            use super::effect::Insertion::*;
+            let i = match e.form.insertion() {
+                Sensor => model.sensor_index(&e.component)?,
+                CommandPath | Mechanics => model.actuator_index(&e.component)?,
+            };
+            let j = match &e.form {
+                Form::Coupling { from } => model.actuator_index(from)?,
+                _ => 0,
+            };
+            if matches!(e.form, Form::GeometryError) && model.geometry_directions.is_empty() {
+                return None;
+            }
+            if matches!(e.form, Form::SensorMisalignment) && model.misalignment_rows.is_empty() {
+                return None;
+            }
+            index.push((i, j));
+        }
+        let c = Compiled { model, index };
+        c.matrices(effects)?;
+        Some(c)
+    }
+
+    /// M' = S·J'⁻¹ and P·J'⁻¹ with the geometry errors applied.
+    fn matrices(&self, effects: &[Effect]) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+        let m = self.model;
+        let np = m.pose.len();
+        let mut j = DMatrix::from_fn(m.n_act(), np, |r, c| m.jacobian[r][c]);
+        for (e, &(i, _)) in effects.iter().zip(&self.index) {
+            if let Form::GeometryError = e.form {
+                for c in 0..np {
+                    j[(i, c)] += e.params[0] * m.geometry_directions[i][c];
+                }
+            }
+        }
+        let jinv = j.try_inverse()?;
+        let s = DMatrix::from_fn(m.sensors.len(), np, |r, c| m.sensor_matrix[r][c]);
+        let p = if m.misalignment_rows.is_empty() {
+            DMatrix::zeros(m.sensors.len(), np)
+        } else {
+            DMatrix::from_fn(m.sensors.len(), np, |r, c| m.misalignment_rows[r][c])
+        };
+        Some((s * &jinv, p * jinv))
+    }
+
+    /// Run the model with `effects` (the same list `new` resolved) over the signals.
+    pub fn run(&self, effects: &[Effect], sig: &Signals) -> Option<Sim> {
+        let m = self.model;
+        let dt = sig.dt_s;
+        let mut lines = Vec::with_capacity(m.n_act());
+        let mut actuator = Vec::with_capacity(m.n_act());
+        let of = |a: usize| {
+            effects
+                .iter()
+                .zip(&self.index)
+                .filter(move |(_, &(i, _))| i == a)
+                .map(|(e, _)| e)
+        };
+        for (a, spec) in m.actuators.iter().enumerate() {
+            let mine: Vec<&Effect> = of(a)
+                .filter(|e| e.form.insertion() != super::effect::Insertion::Sensor)
+                .collect();
+            let mut u = sig.cmd[a].clone();
+            for e in &mine {
+                match &e.form {
+                    Form::Delay => u = fractional_delay(&u, e.params[0], dt),
+                    Form::Saturation => u.iter_mut().for_each(|v| *v = v.min(e.params[0])),
+                    _ => {}
+                }
+            }
+            let mut x: Vec<f64> = u.iter().map(|v| v * spec.gain).collect();
+            for e in &mine {
+                match &e.form {
+                    Form::PlayHysteresis { thresholds_m } => {
+                        let base = x.clone();
+                        for (w, &r) in e.params.iter().zip(thresholds_m) {
+                            let f = play(&base, r);
+                            for (xi, (fi, bi)) in x.iter_mut().zip(f.iter().zip(&base)) {
+                                *xi += w * (fi - bi);
+                            }
+                        }
+                    }
+                    Form::TruthBoucWen => {
+                        let (aa, b, g) = (e.params[0], e.params[1], e.params[2]);
+                        let mut h = 0.0;
+                        let mut prev = x[0];
+                        for xi in x.iter_mut() {
+                            let dx = *xi - prev;
+                            prev = *xi;
+                            // Sub-steps keep the explicit update stable across command steps.
+                            let m = ((b + g) * dx.abs() / 0.05).ceil().max(1.0);
+                            let d = dx / m;
+                            for _ in 0..m as usize {
+                                h += aa * d - b * d.abs() * h - g * d * h.abs();
+                            }
+                            *xi -= h;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            for e in &mine {
+                if let Form::KvCreep { taus_s } = &e.form {
+                    let base = x.clone();
+                    for (g, &tau) in e.params.iter().zip(taus_s) {
+                        let z = first_order_lag(&base, tau, dt);
+                        for (xi, zi) in x.iter_mut().zip(&z) {
+                            *xi += g * zi;
+                        }
+                    }
+                }
+            }
+            for e in &mine {
+                match &e.form {
+                    Form::Friction { v_s_m_per_s } => {
+                        let base = x.clone();
+                        for n in 1..x.len() {
+                            let v = (base[n] - base[n - 1]) / dt;
+                            x[n] -= e.params[0] * (v / v_s_m_per_s).tanh();
+                        }
+                    }
+                    Form::CubicStiffness { x_ref_m } => {
+                        let k = e.params[0] / (x_ref_m * x_ref_m);
+                        x.iter_mut().for_each(|v| *v += k * *v * *v * *v);
+                    }
+                    Form::TruthStiffening { x_ref_m } => {
+                        let k = e.params[0] / (x_ref_m * x_ref_m);
+                        for v in x.iter_mut() {
+                            let target = *v;
+                            let mut s = target;
+                            for _ in 0..4 {
+                                s -= (s + k * s * s * s - target) / (1.0 + 3.0 * k * s * s);
+                            }
+                            *v = s;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            actuator.push(x.clone());
+            for e in &mine {
+                if let Form::GainLoss = e.form {
+                    x.iter_mut().for_each(|v| *v *= 1.0 - e.params[0]);
+                }
+            }
+            let zeta = mine
+                .iter()
+                .rev()
+                .find(|e| matches!(e.form, Form::Damping))
+                .map_or(spec.mode_zeta, |e| e.params[0]);
+            if spec.mode_hz > 0.0 {
+                if !(zeta > 0.0) {
+                    return None;
+                }
+                x = second_order_lowpass(&x, spec.mode_hz, zeta, dt);
+            }
+            for e in &mine {
+                let modes: Vec<(f64, f64)> = match &e.form {
+                    Form::Resonance => vec![(e.params[0], e.params[2])],
+                    Form::TruthTwoModes { split } => vec![
+                        (e.params[0], e.params[2] / 2.0),
+                        (e.params[0] * split, e.params[2] / 2.0),
+                    ],
+                    _ => continue,
+                };
+                if !(e.params[0] > 0.0 && e.params[1] > 0.0) {
+                    return None;
+                }
+                let base = x.clone();
+                for (f, w) in modes {
+                    let h = second_order_lowpass(&base, f, e.params[1], dt);
+                    for (xi, (hi, bi)) in x.iter_mut().zip(h.iter().zip(&base)) {
+                        *xi += w * (hi - bi);
+                    }
+                }
+            }
+            lines.push(x);
+        }
+        let base = lines.clone();
+        for (e, &(i, j)) in effects.iter().zip(&self.index) {
+            if let Form::Coupling { .. } = e.form {
+                for (xi, xj) in lines[i].iter_mut().zip(&base[j]) {
+                    *xi += e.params[0] * xj;
+                }
+            }
+        }
+        let (mk, mp) = self.matrices(effects)?;
+        let n = sig.time.len();
+        let ns = m.sensors.len();
+        let mut meas = vec![vec![0.0; n]; ns];
+        let mut mis = vec![0.0; ns];
+        for (e, &(i, _)) in effects.iter().zip(&self.index) {
+            if let Form::SensorMisalignment = e.form {
+                mis[i] += e.params[0];
+            }
+        }
+        for (s, row) in meas.iter_mut().enumerate() {
+            for (a, line) in lines.iter().enumerate() {
+                let c = mk[(s, a)] + mis[s] * mp[(s, a)];
+                if c != 0.0 {
+                    row.iter_mut().zip(line).for_each(|(y, x)| *y += c * x);
+                }
+            }
+        }
+        let t0 = sig.time.first().copied().unwrap_or(0.0);
+        for (e, &(i, _)) in effects.iter().zip(&self.index) {
+            let row = &mut meas[i];
+            match e.form {
+                Form::SensorGain => row.iter_mut().for_each(|y| *y *= 1.0 + e.params[0]),
+                Form::SensorOffset => row.iter_mut().for_each(|y| *y += e.params[0]),
+                Form::Drift => {
+                    let (d, tau) = (e.params[0], e.params[1]);
+                    if !(tau > 0.0) {
+                        return None;
+                    }
+                    for (y, t) in row.iter_mut().zip(&sig.time) {
+                        *y += d * -(-(t - t0) / tau).exp_m1();
+                    }
+                }
+                _ => {}
+            }
+        }
+        Some(Sim { meas, actuator })
+    }
+}
+
+/// One-shot: resolve and run.
+pub fn simulate(model: &ReplayModel, effects: &[Effect], sig: &Signals) -> Option<Sim> {
+    Compiled::new(model, effects)?.run(effects, sig)
+}

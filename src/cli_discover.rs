@@ -1,0 +1,177 @@
+//! `flexstage discover --stage <id | params file> --data <file.csv> [--train 0..0.6]
+//! [--report DIR] [--json out.json] [--write-params extended.yaml]`: what the model gets wrong
+//! in measured data, the named causes, the extended model and the gain (issue 8).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use flexstage_core::discovery::markdown::render;
+use flexstage_core::discovery::model::ReplayModel;
+use flexstage_core::discovery::nominal::{build, StageFiles, MODEL_IDS};
+use flexstage_core::discovery::select::{discover, Options};
+use flexstage_core::discovery::{csv, report::DiscoveryReport};
+use flexstage_core::timeseries::TimeSeries;
+
+const PLANAR_URDF: &str = include_str!("../urdf/planar_3dof.urdf");
+const TRIPOD_URDF: &str = include_str!("../urdf/tripod_3axis.urdf");
+const DFM_URDF: &str = include_str!("../urdf/dfm_1dof.urdf");
+const DFM_PARAMS: &str = include_str!("../params/dfm_1dof.yaml");
+
+/// The URDF/params texts the nominal models are built from (embedded at compile time).
+pub fn stage_files() -> StageFiles<'static> {
+    StageFiles {
+        planar_urdf: PLANAR_URDF,
+        tripod_urdf: TRIPOD_URDF,
+        dfm_urdf: DFM_URDF,
+        dfm_params: DFM_PARAMS,
+    }
+}
+
+/// `flexstage discover`.
+#[derive(clap::Args)]
+pub struct DiscoverArgs {
+    /// Model: a stage or actuator id (planar_3dof, dfm_1dof, tripod_3axis, hexapod_6dof, ppca,
+    /// apa, hydraulic_leg, vcm) or a discovery params file (e.g. one --write-params wrote).
+    #[arg(long)]
+    stage: String,
+    /// Measured data: a CSV (time[s], cmd:<actuator>[unit], meas:<sensor>[unit], aux:<name>[unit]).
+    #[arg(long)]
+    data: PathBuf,
+    /// Training part as fractions of the duration, `a..b`; the rest is held out.
+    #[arg(long, default_value = "0..0.6")]
+    train: String,
+    /// Write discovery.md and discovery.json into this directory.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write the extended model (nominal + accepted effects) as a discovery params file.
+    #[arg(long)]
+    write_params: Option<PathBuf>,
+}
+
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("--train {s}: expected a..b, e.g. 0..0.6"))?;
+    let p = |x: &str| {
+        x.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("--train {s}: \"{x}\" is not a number"))
+    };
+    Ok((p(a)?, p(b)?))
+}
+
+/// The model of `--stage`.
+pub fn load_model(stage: &str) -> Result<ReplayModel, String> {
+    if MODEL_IDS.contains(&stage) {
+        return build(stage, &stage_files()).map_err(|e| e.to_string());
+    }
+    let text = std::fs::read_to_string(stage).map_err(|e| {
+        format!(
+            "--stage {stage}: not a model id ({}) and not a readable file: {e}",
+            MODEL_IDS.join(", ")
+        )
+    })?;
+    ReplayModel::from_yaml(&text, stage).map_err(|e| e.to_string())
+}
+
+/// The series of `--data`.
+pub fn load_data(path: &Path) -> Result<TimeSeries, String> {
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    if !is_csv {
+        return Err(format!(
+            "--data {}: only CSV input is wired into discover so far (bag → TimeSeries conversion is not available yet); export the run as CSV",
+            path.display()
+        ));
+    }
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("--data {}: {e}", path.display()))?;
+    csv::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Print a one-line summary per cause.
+pub fn print_summary(r: &DiscoveryReport) {
+    println!(
+        "flexstage discover: model {}: discrepancy detected: {}; held-out RMS {:.4e} → {:.4e} (noise floor {:.4e})",
+        r.model,
+        r.discrepancy_detected,
+        r.residual_before.heldout_rms,
+        r.residual_after.heldout_rms,
+        r.residual_before.noise_floor_rms
+    );
+    for c in &r.causes {
+        let params: Vec<String> = c
+            .parameters
+            .iter()
+            .map(|(k, e)| {
+                format!(
+                    "{k} = {:.4e} [{:.4e}, {:.4e}]",
+                    e.value, e.ci95[0], e.ci95[1]
+                )
+            })
+            .collect();
+        println!(
+            "  {} at {}{}: {}; held-out RMS {:.4e} → {:.4e}",
+            c.id,
+            c.component,
+            c.attribution
+                .as_ref()
+                .map(|a| format!(" ({a})"))
+                .unwrap_or_default(),
+            params.join(", "),
+            c.gain.heldout_rms_before,
+            c.gain.heldout_rms_after
+        );
+    }
+}
+
+/// Run `discover`.
+pub fn run(a: DiscoverArgs) -> Result<(), String> {
+    let model = load_model(&a.stage)?;
+    let ts = load_data(&a.data)?;
+    let opts = Options {
+        train: parse_range(&a.train)?,
+        ..Options::default()
+    };
+    let long = ts.len() * model.sensors.len() > 200_000;
+    let mut bar = |done: usize, total: usize| {
+        if long {
+            let w = 30 * done / total.max(1);
+            eprint!(
+                "\r[{}{}] {done}/{total} candidates",
+                "#".repeat(w),
+                " ".repeat(30 - w)
+            );
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let out = discover(&model, &ts, &opts, &mut bar).map_err(|e| e.to_string())?;
+    if long {
+        eprintln!();
+    }
+    print_summary(&out.report);
+    let json = serde_json::to_string_pretty(&out.report).map_err(|e| e.to_string())?;
+    if let Some(dir) = &a.report {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        write(
+            &dir.join("discovery.md"),
+            &render(&out.report, &model.description),
+        )?;
+        write(&dir.join("discovery.json"), &json)?;
+    }
+    if let Some(p) = &a.json {
+        write(p, &json)?;
+    }
+    if let Some(p) = &a.write_params {
+        write(p, &out.extended.to_yaml())?;
+    }
+    Ok(())
+}
