@@ -2,7 +2,8 @@
 //! run (core `circle_run`), with the run's timing recovered from the set-points alone.
 //!
 //! The revolution is the longest stretch where `cmd:x`, `cmd:y` move (pauses of up to
-//! `MAX_PAUSE` samples allowed: a node-recorded set-point is held between its updates). Its
+//! `MAX_PAUSE_S` allowed: a node-recorded set-point is held between its updates, and a loaded
+//! machine delays some by several periods; the paper's dwells are seconds). Its
 //! set-points give the circle (least-squares centre and radius, core::metrics::roundness) and
 //! the angular rate ω (straight-line fit of the unwrapped angle); the start time is where that
 //! line leaves the start point, t_c = mean(t_k − φ_k/ω), and the end is t_c + 2π/|ω|. As in
@@ -20,8 +21,8 @@ use flexstage_core::timeseries::{ChannelKind, TimeSeries};
 
 use crate::AnalyseError;
 
-/// Longest pause of the set-point inside the revolution [samples].
-const MAX_PAUSE: usize = 8;
+/// Longest pause of the set-point inside the revolution [s].
+const MAX_PAUSE_S: f64 = 0.1;
 
 /// Settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,14 +82,14 @@ fn nearest(time: &[f64], t: f64) -> usize {
     }
 }
 
-/// The longest stretch of moving set-points, pauses of ≤ MAX_PAUSE samples bridged.
-fn longest_motion(cx: &[f64], cy: &[f64]) -> Option<Range<usize>> {
+/// The longest stretch of moving set-points, pauses of ≤ MAX_PAUSE_S bridged.
+fn longest_motion(time: &[f64], cx: &[f64], cy: &[f64]) -> Option<Range<usize>> {
     let mut best: Option<Range<usize>> = None;
     let mut cur: Option<Range<usize>> = None;
     for k in 1..cx.len() {
         if cx[k] != cx[k - 1] || cy[k] != cy[k - 1] {
             cur = match cur {
-                Some(r) if k - r.end <= MAX_PAUSE => Some(r.start..k + 1),
+                Some(r) if time[k] - time[r.end - 1] <= MAX_PAUSE_S => Some(r.start..k + 1),
                 _ => Some(k..k + 1),
             };
             if let Some(r) = &cur {
@@ -115,7 +116,7 @@ pub fn analyse_circle(
     ) else {
         return Ok(None);
     };
-    let Some(run) = longest_motion(cx, cy) else {
+    let Some(run) = longest_motion(&s.time, cx, cy) else {
         return Ok(None);
     };
     if run.len() < 50 || run.start == 0 {

@@ -69,7 +69,10 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
         if nv != version {
             (p, version) = (np, nv);
         }
-        if p.enabled && running.is_none() {
+        // Under use_sim_time the clock reads 0 until the first /clock arrives: start then, or
+        // the approach and dwell would be cut by the clock's jump.
+        let clock_ready = !sh.use_sim_time() || now > 0.0;
+        if p.enabled && running.is_none() && clock_ready {
             let prog = Program::new(&p.program, p.axes.len())
                 .map_err(|e| NodeError::Core(e.to_string()))?;
             sh.diagnose(
