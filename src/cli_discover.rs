@@ -1,4 +1,4 @@
-//! `flexstage discover --stage <id | params file> --data <file.csv> [--train 0..0.6]
+//! `flexstage discover --stage <id | params file> --data <file.csv | bag> [--train 0..0.6]
 //! [--report DIR] [--json out.json] [--write-params extended.yaml]`: what the model gets wrong
 //! in measured data, the named causes, the extended model and the gain (issue 8).
 
@@ -77,16 +77,22 @@ pub fn load_model(stage: &str) -> Result<ReplayModel, String> {
     ReplayModel::from_yaml(&text, stage).map_err(|e| e.to_string())
 }
 
-/// The series of `--data`.
+/// The series of `--data`: a CSV (README format), or a bag (rosbag2 directory or `.mcap`)
+/// converted by `flexstage_analyse::bag_to_series` (actuator_command → `cmd:<actuator>`,
+/// sensors → `meas:<sensor>`, …), its warnings on stderr.
 pub fn load_data(path: &Path) -> Result<TimeSeries, String> {
     let is_csv = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     if !is_csv {
-        return Err(format!(
-            "--data {}: only CSV input is wired into discover so far (bag → TimeSeries conversion is not available yet); export the run as CSV",
-            path.display()
-        ));
+        let bag = flexstage_rosbag::read_bag(path)
+            .map_err(|e| format!("--data {}: {e}", path.display()))?;
+        let bs = flexstage_analyse::bag_to_series(&bag)
+            .map_err(|e| format!("--data {}: {e}", path.display()))?;
+        for w in bag.warnings.iter().chain(&bs.warnings) {
+            eprintln!("discover: warning: {}: {w}", path.display());
+        }
+        return Ok(bs.series);
     }
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("--data {}: {e}", path.display()))?;

@@ -290,3 +290,37 @@ fn cli_finds_a_hidden_creep_in_a_csv_and_the_extended_model_leaves_nothing() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("cmd:ppca_1[furlong]"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--data` takes a bag too: the demo's bag goes through the reader and `bag_to_series`, and
+/// the missing probe channel (the demo records no raw sensors) is named, not a crash.
+#[test]
+fn discover_reads_a_bag_and_names_a_missing_channel() {
+    let dir = std::env::temp_dir().join(format!("flexstage-discover-bag-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let exe = env!("CARGO_BIN_EXE_flexstage");
+    let demo = Command::new(exe)
+        .args(["demo", "--speed", "8", "--bag"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        demo.status.success(),
+        "{}",
+        String::from_utf8_lossy(&demo.stderr)
+    );
+    let out = Command::new(exe)
+        .args(["discover", "--stage", "planar_3dof", "--data"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "discover accepted a bag without probes"
+    );
+    assert!(
+        err.contains("meas:probe_1") && !err.contains("only CSV"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
