@@ -55,6 +55,25 @@ fn validate(p: &TrajectoryParams) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
+/// Run the node in `ns` with the stage's default task axes (e.g. `[x]`) and, if given, rate
+/// [Hz], unless the arguments set `axes` themselves.
+pub fn run_with_defaults(
+    ns: &str,
+    argv: &[String],
+    stop: Arc<AtomicBool>,
+    axes: &str,
+    rate_hz: Option<f64>,
+) -> Result<(), NodeError> {
+    let mut args = argv.to_vec();
+    if !args.iter().any(|a| a.starts_with("axes:=")) {
+        args.extend(["--ros-args".into(), "-p".into(), format!("axes:={axes}")]);
+        if let Some(r) = rate_hz {
+            args.extend(["-p".into(), format!("rate_hz:={r:?}")]);
+        }
+    }
+    run_in(ns, &args, stop)
+}
+
 /// Run until `stop`; `default_ns` is the stage namespace.
 pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =

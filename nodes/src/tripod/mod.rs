@@ -70,17 +70,13 @@ pub mod trajectory {
 
     /// Run until `stop`.
     pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), crate::NodeError> {
-        let mut args = argv.to_vec();
-        if !args.iter().any(|a| a.starts_with("axes:=")) {
-            args.extend([
-                "--ros-args".into(),
-                "-p".into(),
-                "axes:=[z, roll, pitch]".into(),
-                "-p".into(),
-                "rate_hz:=1000.0".into(),
-            ]);
-        }
-        crate::trajectory::run_in(super::NAMESPACE, &args, stop)
+        crate::trajectory::run_with_defaults(
+            super::NAMESPACE,
+            argv,
+            stop,
+            "[z, roll, pitch]",
+            Some(1000.0),
+        )
     }
 }
 
