@@ -387,7 +387,13 @@ fn full_disk_is_a_clear_error_and_what_was_written_stays_readable() {
         .filter_map(|l| l.trim().strip_prefix("message_count: "))
         .map(|n| n.parse::<usize>().unwrap())
         .sum();
-    assert_eq!(listed, total, "{meta}");
+    // Never claims what cannot be read. It may list fewer: when the limit hits just after a
+    // chunk's bytes landed (in the index records that follow), that chunk is readable but was
+    // counted as lost.
+    assert!(
+        listed <= total && listed + 200 >= total,
+        "{listed} listed, {total} readable: {meta}"
+    );
     let dropped: u64 = meta
         .lines()
         .find_map(|l| l.trim().strip_prefix("flexstage_dropped_messages: "))

@@ -14,11 +14,17 @@ use crate::writer::{BagError, Compression};
 struct Counting {
     file: File,
     written: Arc<AtomicU64>,
+    /// The first I/O error the file gave (full disk, file too large): the MCAP writer may
+    /// report a later, less telling error ("Record parse failed") for the same failure.
+    first_error: Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl Write for Counting {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.file.write(buf)?;
+        let n = self.file.write(buf).inspect_err(|e| {
+            let mut f = self.first_error.lock().unwrap_or_else(|p| p.into_inner());
+            f.get_or_insert_with(|| e.to_string());
+        })?;
         self.written.fetch_add(n as u64, Ordering::Relaxed);
         Ok(n)
     }
@@ -57,6 +63,7 @@ pub(crate) struct McapFile {
     path: PathBuf,
     mcap: Option<mcap::Writer<Counting>>,
     written: Arc<AtomicU64>,
+    first_error: Arc<std::sync::Mutex<Option<String>>>,
 }
 
 pub(crate) fn io_err(path: &Path, e: impl std::fmt::Display) -> BagError {
@@ -90,11 +97,13 @@ impl McapFile {
         let path = dir.join(&name);
         let file = File::create_new(&path).map_err(|e| io_err(&path, e))?;
         let written = Arc::new(AtomicU64::new(0));
+        let first_error = Arc::new(std::sync::Mutex::new(None));
         // No BufWriter: the MCAP writer streams whole chunks, and the byte count must be what
         // reached the file (split by size, what survives a crash).
         let out = Counting {
             file,
             written: written.clone(),
+            first_error: first_error.clone(),
         };
         let compression = match compression {
             Compression::Zstd => Some(mcap::Compression::Zstd),
@@ -133,6 +142,7 @@ impl McapFile {
             path,
             mcap: Some(mcap),
             written,
+            first_error,
         })
     }
 
@@ -154,8 +164,18 @@ impl McapFile {
     }
 
     /// A failed writer is dropped without its summary (whose write would fail again): the
-    /// completed chunks stay readable by streaming readers.
+    /// completed chunks stay readable by streaming readers. The file's first I/O error, if
+    /// any, is the one reported (it says why: full disk, file too large).
     fn fail(&mut self, e: BagError) -> BagError {
+        let first = self
+            .first_error
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone();
+        let e = match first {
+            Some(io) => io_err(&self.path, io),
+            None => e,
+        };
         if let Some(w) = self.mcap.take() {
             std::mem::forget(w);
         }
