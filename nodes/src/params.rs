@@ -195,3 +195,24 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
         Ok(())
     }
 }
+
+/// Helpers for the stages' params-file tests.
+#[cfg(test)]
+pub(crate) mod test_util {
+    use super::LiveParams;
+    use crate::ros_args;
+    use crate::NodeError;
+
+    /// ROS arguments with one `--params-file`.
+    pub fn with_file(f: &str) -> ros_args::RosArgs {
+        ros_args::parse(&["--ros-args", "--params-file", f]).unwrap()
+    }
+
+    /// The error of a load that must fail.
+    pub fn load_err<T>(r: Result<LiveParams<T>, NodeError>) -> String {
+        match r {
+            Ok(_) => panic!("loaded"),
+            Err(e) => e.to_string(),
+        }
+    }
+}

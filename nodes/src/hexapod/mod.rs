@@ -124,21 +124,11 @@ pub mod trajectory {
 mod tests {
     use super::*;
     use crate::params::LiveParams;
-    use crate::ros_args;
     use flexstage_core::stages::hexapod_6dof::params::{
         CncParams, ControllerParams, StageSimParams, ValveDriverParams,
     };
 
-    fn with_file(f: &str) -> ros_args::RosArgs {
-        ros_args::parse(&["--ros-args", "--params-file", f]).unwrap()
-    }
-
-    fn load_err<T>(r: Result<LiveParams<T>, NodeError>) -> String {
-        match r {
-            Ok(_) => panic!("loaded"),
-            Err(e) => e.to_string(),
-        }
-    }
+    use crate::params::test_util::{load_err, with_file};
 
     #[test]
     fn every_node_reads_its_section_of_the_params_file_and_bad_keys_are_named() {
