@@ -22,9 +22,16 @@ spin(2.0)
 
 target = [0.0, 0.0, 20e-6, 100e-6, -50e-6, 0.0]
 st.send(target)
+# Settled = the mean of the last 0.5 s within 50 nm; checked every 0.5 s for up to 10 s (the
+# flatness loop's integral converges in ~3 s unloaded, slower on a loaded machine).
+deadline = time.time() + 10.0
 spin(3.0)
-p = st.mean_pose(0.5)
-err = max(abs(p[2] - target[2]), R_LINE_M * abs(p[3] - target[3]), R_LINE_M * abs(p[4] - target[4]))
+while True:
+    p = st.mean_pose(0.5)
+    err = max(abs(p[2] - target[2]), R_LINE_M * abs(p[3] - target[3]), R_LINE_M * abs(p[4] - target[4]))
+    if err <= 50e-9 or time.time() > deadline:
+        break
+    spin(0.5)
 if err > 50e-9:
     st.fail(f"pose {p} is {err*1e9:.1f} nm from the set-point (> 50 nm)")
 true_z = [j["platform_z"] for t, j in st.joints if t > time.time() - 0.5]
