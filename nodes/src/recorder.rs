@@ -6,9 +6,10 @@
 //! full disk) stops the node with an error naming the file, after writing a metadata.yaml
 //! that lists what reached the disk. Lost samples are counted and reported, never hidden.
 
+mod provenance;
 mod raw;
+mod topics;
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -22,7 +23,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::shell::{reliable_qos, sensor_qos, Shell};
 use crate::NodeError;
+use provenance::provenance;
 use raw::RawTopicReader;
+pub use topics::{select_topics, STAGE_TOPICS};
 
 /// Parameters of the recorder node.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -113,146 +116,6 @@ fn validate(p: &RecorderParams) -> Result<(), String> {
     }
     regex::Regex::new(&p.regex).map_err(|e| format!("regex {:?}: {e}", p.regex))?;
     Ok(())
-}
-
-/// The topics every stage's node set publishes: (name relative to the stage namespace or
-/// absolute, type, offered reliability, offered depth) — what the node shells create.
-pub const STAGE_TOPICS: &[(&str, &str, Reliability, u32)] = &[
-    (
-        "setpoint",
-        "geometry_msgs/msg/PoseStamped",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "pose",
-        "geometry_msgs/msg/PoseStamped",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "task_command",
-        "flexstage_msgs/msg/TaskCommand",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "actuator_command",
-        "flexstage_msgs/msg/ActuatorCommand",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "actuator_state",
-        "flexstage_msgs/msg/ActuatorState",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "sensors",
-        "flexstage_msgs/msg/SensorReadings",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "joint_states",
-        "sensor_msgs/msg/JointState",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "/clock",
-        "rosgraph_msgs/msg/Clock",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "/diagnostics",
-        "diagnostic_msgs/msg/DiagnosticArray",
-        Reliability::Reliable,
-        10,
-    ),
-];
-
-/// The topics to record: (resolved name, type, reliability, depth).
-pub fn select_topics(
-    sh: &Shell,
-    p: &RecorderParams,
-) -> Result<Vec<(String, &'static str, Reliability, u32)>, NodeError> {
-    let known: Vec<_> = STAGE_TOPICS
-        .iter()
-        .map(|(n, t, r, d)| (sh.resolve(n), *t, *r, *d))
-        .collect();
-    let mut out = Vec::new();
-    if p.topics.is_empty() {
-        out = known.clone();
-    } else {
-        for want in &p.topics {
-            let full = sh.resolve(want);
-            let k = known.iter().find(|k| k.0 == full).ok_or_else(|| {
-                NodeError::Params(format!(
-                    "recorder topics: {full} is not a topic of the stage (known: {})",
-                    known
-                        .iter()
-                        .map(|k| k.0.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ))
-            })?;
-            out.push(k.clone());
-        }
-    }
-    let re = regex::Regex::new(&p.regex).map_err(|e| NodeError::Params(e.to_string()))?;
-    out.retain(|k| re.is_match(&k.0));
-    if out.is_empty() {
-        return Err(NodeError::Params(format!(
-            "recorder: no topic selected (topics {:?}, regex {:?})",
-            p.topics, p.regex
-        )));
-    }
-    Ok(out)
-}
-
-fn read_provenance_file(key: &str, path: &str) -> Result<String, NodeError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| NodeError::Params(format!("recorder {key} {path}: cannot read: {e}")))
-}
-
-/// URDF, params, seed, git revision, stage, note: stored in every file and in metadata.yaml.
-fn provenance(sh: &Shell, p: &RecorderParams) -> Result<BTreeMap<String, String>, NodeError> {
-    let mut m = BTreeMap::new();
-    if !p.urdf_file.is_empty() {
-        m.insert(
-            "urdf".into(),
-            read_provenance_file("urdf_file", &p.urdf_file)?,
-        );
-    }
-    if !p.params_file.is_empty() {
-        m.insert(
-            "params".into(),
-            read_provenance_file("params_file", &p.params_file)?,
-        );
-    }
-    if p.seed >= 0 {
-        m.insert("seed".into(), p.seed.to_string());
-    }
-    let rev = std::env::var("FLEXSTAGE_GIT_REV")
-        .ok()
-        .or(option_env!("FLEXSTAGE_GIT_REV").map(String::from))
-        .unwrap_or_else(|| "unknown".into());
-    m.insert("git_revision".into(), rev);
-    m.insert(
-        "stage".into(),
-        sh.namespace.trim_start_matches('/').to_string(),
-    );
-    m.insert(
-        "recorder".into(),
-        "flexstage recorder node (DDS, raw CDR)".into(),
-    );
-    if !p.note.is_empty() {
-        m.insert("run".into(), p.note.clone());
-    }
-    Ok(m)
 }
 
 fn wall_ns() -> u64 {
