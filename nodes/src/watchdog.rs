@@ -45,6 +45,14 @@ impl Watchdog {
         false
     }
 
+    /// [`Self::starve`], and on entering the safe state its WARN on /diagnostics and rosout.
+    pub fn starve_reported(&mut self, sh: &crate::shell::Shell, t: f64, current: &[f64]) {
+        if self.starve(t, current) {
+            let msg = format!("watchdog: {}", self.describe());
+            sh.diagnose(t, flexstage_msgs::DiagnosticStatus::WARN, &msg, &[]);
+        }
+    }
+
     /// Periods without a command so far [-].
     pub fn silent_periods(&self) -> u32 {
         self.silent

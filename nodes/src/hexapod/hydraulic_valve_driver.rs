@@ -95,16 +95,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 ),
                 &[],
             ),
-            None => {
-                if dog.starve(t, &demand) {
-                    sh.diagnose(
-                        t,
-                        DiagnosticStatus::WARN,
-                        &format!("watchdog: {}", dog.describe()),
-                        &[],
-                    );
-                }
-            }
+            None => dog.starve_reported(&sh, t, &demand),
         }
         if let Some(v) = dog.output(t) {
             demand.copy_from_slice(&v);

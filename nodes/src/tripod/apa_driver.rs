@@ -82,16 +82,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 ),
                 &[],
             ),
-            None => {
-                if dog.starve(t, &applied) {
-                    sh.diagnose(
-                        t,
-                        DiagnosticStatus::WARN,
-                        &format!("watchdog: {}", dog.describe()),
-                        &[],
-                    );
-                }
-            }
+            None => dog.starve_reported(&sh, t, &applied),
         }
         if let Some(v) = dog.output(t) {
             applied.copy_from_slice(&v);
