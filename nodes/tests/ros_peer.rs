@@ -1,131 +1,11 @@
 //! The outside world is a real ROS 2 peer: rclpy + Fast DDS from PyPI (installed into .venv by
 //! scripts/test.sh). Each test uses its own DDS domain so tests can run in parallel.
 
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 
-/// One node set at a time: each set is 5–6 real-time processes, and on a 2-core machine two
-/// sets side by side starve each other's 1.24 kHz loops (the watchdogs then fire, correctly).
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+mod harness;
 
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-/// Children killed when the test ends, whatever happens.
-struct Nodes(Vec<(String, Child)>);
-
-impl Drop for Nodes {
-    fn drop(&mut self) {
-        for (_, c) in self.0.iter_mut() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-impl Nodes {
-    fn pid(&self, role: &str) -> u32 {
-        self.0
-            .iter()
-            .find(|(n, _)| n == role)
-            .map(|(_, c)| c.id())
-            .expect("role started")
-    }
-}
-
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-        .to_path_buf()
-}
-
-fn python() -> PathBuf {
-    let p = workspace().join(".venv/bin/python");
-    assert!(
-        p.exists(),
-        "{} missing: run scripts/test.sh, which installs rclpy + Fast DDS into .venv",
-        p.display()
-    );
-    p
-}
-
-/// A domain per test and process, so that parallel runs do not see each other.
-fn domain(offset: u32) -> String {
-    (10 + (std::process::id() * 7 + offset) % 200).to_string()
-}
-
-fn bin(name: &str) -> &'static str {
-    match name {
-        "stage_sim" => env!("CARGO_BIN_EXE_stage_sim"),
-        "ppca_driver" => env!("CARGO_BIN_EXE_ppca_driver"),
-        "vcm_driver" => env!("CARGO_BIN_EXE_vcm_driver"),
-        "sensor_fusion" => env!("CARGO_BIN_EXE_sensor_fusion"),
-        "kinematics" => env!("CARGO_BIN_EXE_kinematics"),
-        "controller" => env!("CARGO_BIN_EXE_controller"),
-        "trajectory" => env!("CARGO_BIN_EXE_trajectory"),
-        "apa_driver" => env!("CARGO_BIN_EXE_apa_driver"),
-        "hydraulic_valve_driver" => env!("CARGO_BIN_EXE_hydraulic_valve_driver"),
-        "cnc_coarse_axis" => env!("CARGO_BIN_EXE_cnc_coarse_axis"),
-        _ => unreachable!(),
-    }
-}
-
-const PLANAR: [&str; 5] = [
-    "stage_sim",
-    "ppca_driver",
-    "sensor_fusion",
-    "kinematics",
-    "controller",
-];
-
-/// Start `roles` on domain `dom`, each with the arguments `args(role)`.
-fn start(dom: &str, roles: &[&str], args: impl Fn(&str) -> Vec<String>) -> Nodes {
-    let mut nodes = Nodes(Vec::new());
-    for n in roles {
-        let c = Command::new(bin(n))
-            .args(args(n))
-            .env("ROS_DOMAIN_ID", dom)
-            .stdout(Stdio::null())
-            .spawn()
-            .expect("start node");
-        nodes.0.push((n.to_string(), c));
-    }
-    nodes
-}
-
-/// Run a peer script in tests/peer on domain `dom`; it must end with "peer: all checks passed".
-fn peer(dom: &str, script: &str, env: &[(&str, String)]) {
-    let mut cmd = Command::new(python());
-    cmd.arg(workspace().join("tests/peer").join(script))
-        .env("ROS_DOMAIN_ID", dom)
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().expect("run the rclpy peer");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        out.status.success() && text.contains("peer: all checks passed"),
-        "rclpy peer {script} failed:\n{text}"
-    );
-}
-
-fn assert_alive(nodes: &mut Nodes, except: &str) {
-    for (n, c) in nodes.0.iter_mut() {
-        if n != except {
-            assert!(
-                c.try_wait().expect("status").is_none(),
-                "node {n} died during the test"
-            );
-        }
-    }
-}
+use harness::*;
 
 #[test]
 fn rclpy_peer_drives_the_planar_node_set() {
@@ -280,19 +160,6 @@ fn params_file_with_unknown_key_or_bad_type_fails_at_start_naming_file_and_key()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("mode"), "{err}");
-}
-
-/// Arguments that put a role binary into `stage`'s node set.
-fn stage_args(stage: &'static str) -> impl Fn(&str) -> Vec<String> {
-    move |_| {
-        vec![
-            "--stage".into(),
-            stage.into(),
-            "--ros-args".into(),
-            "-r".into(),
-            format!("__ns:=/{stage}"),
-        ]
-    }
 }
 
 /// Issue 6 checks 1, 2, 5 and 4 against the tripod set (tests/peer/tripod_peer.py).
