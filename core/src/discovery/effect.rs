@@ -2,7 +2,7 @@
 //! ([`super::simulate`]), with a stable id, an insertion point and a component named as in the
 //! URDF/params. `Form` carries the fixed structure (thresholds, time constants); `params` the
 //! fitted values. The `Truth*` forms exist only for the test generator, where the truth form
-//! should differ from the fitted one (Bouc–Wen vs Prandtl–Ishlinskii, a distributed mode vs one
+//! should differ from the fitted one (Preisach vs Prandtl–Ishlinskii, a distributed mode vs one
 //! added mode, a stiffening spring vs a cubic correction).
 
 use serde::{Deserialize, Serialize};
@@ -89,9 +89,17 @@ pub enum Form {
     SensorMisalignment,
     /// Thermal drift D(1 − e^{−t/τ}); params `[amplitude, tau_s]` [sensor unit, s].
     Drift,
-    /// Truth only: Bouc–Wen hysteresis h on x (ḣ = A ẋ − β|ẋ|h − γ ẋ|h|), output x − h;
-    /// params `[a, beta_per_m, gamma_per_m]`.
-    TruthBoucWen,
+    /// Truth only: Preisach hysteresis h (relay plane on [lo, hi], density
+    /// exp(−r/r₀)·exp(−(c − c̄)²/2s²) normalised to Σμ = h_max), output x − h; params
+    /// `[h_max_m, r0_m, spread_m]` [m]. Its density depends on the relay centre, which no
+    /// Prandtl–Ishlinskii operator can represent. (Not Bouc–Wen: its minor loops do not close,
+    /// so under the records' dither it drifts like creep, which piezo stacks do not do.)
+    TruthPreisach {
+        /// Lower end of the relay plane [m].
+        lo_m: f64,
+        /// Upper end [m].
+        hi_m: f64,
+    },
     /// Truth only: two close modes (a distributed second mode), each weight a/2, the second at
     /// `split`·f; params `[freq_hz, zeta, weight]`.
     TruthTwoModes {
@@ -130,7 +138,7 @@ impl Form {
             | Form::KvCreep { .. }
             | Form::Friction { .. }
             | Form::CubicStiffness { .. }
-            | Form::TruthBoucWen
+            | Form::TruthPreisach { .. }
             | Form::TruthStiffening { .. }
             | Form::GainLoss => Insertion::CommandPath,
             Form::Damping
@@ -163,7 +171,7 @@ impl Form {
             Form::SensorOffset => vec![format!("offset_{sensor_unit}")],
             Form::SensorMisalignment => fixed(&["angle_rad"]),
             Form::Drift => vec![format!("amplitude_{sensor_unit}"), "tau_s".into()],
-            Form::TruthBoucWen => fixed(&["a", "beta_per_m", "gamma_per_m"]),
+            Form::TruthPreisach { .. } => fixed(&["h_max_m", "r0_m", "spread_m"]),
             Form::TruthStiffening { .. } => fixed(&["kappa"]),
         }
     }

@@ -6,8 +6,12 @@ use rand_chacha::ChaCha8Rng;
 
 use super::effect::EFFECT_IDS;
 use super::generator::{
-    draw, excitation_len, measure, physical_models, Hidden, DT_S, DURATION_S, EXCITATIONS,
+    draw, excitation_len, measure, physical_models, visibility, Hidden, DT_S, DURATION_S,
+    EXCITATIONS,
 };
+
+/// Smallest RMS of a hidden effect's signature over the sensor noise the suite hides [-].
+pub const MIN_VISIBILITY: f64 = 2.0;
 use super::model::ReplayModel;
 use super::nominal::{build, StageFiles};
 use super::report::DiscoveryReport;
@@ -74,28 +78,40 @@ pub fn generate_len(
 ) -> Result<Generated, DiscoveryError> {
     let model = build(model_id, files)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let kind = EXCITATIONS[rng.gen_range(0..EXCITATIONS.len())];
-    let sig = excitation_len(&model, kind, n, &mut rng);
-    let mut hidden: Vec<Hidden> = Vec::new();
-    for id in ids {
-        // Two effects on the same component and class would be one effect.
-        for _ in 0..10 {
-            let h = draw(&model, id, &sig, &mut rng);
-            if !hidden
-                .iter()
-                .any(|o| o.effect.component == h.effect.component)
-            {
-                hidden.push(h);
-                break;
+    let split = Options::default().train.1;
+    // An effect under the noise floor (visibility < MIN_VISIBILITY in the training or the
+    // held-out part) cannot be found by any method: redraw it, and after a few tries the
+    // excitation too. Two effects on the same component would be one effect.
+    for _attempt in 0..8 {
+        let kind = EXCITATIONS[rng.gen_range(0..EXCITATIONS.len())];
+        let sig = excitation_len(&model, kind, n, &mut rng);
+        let mut hidden: Vec<Hidden> = Vec::new();
+        for id in ids {
+            for _ in 0..6 {
+                let h = draw(&model, id, &sig, &mut rng);
+                if !hidden
+                    .iter()
+                    .any(|o| o.effect.component == h.effect.component)
+                    && visibility(&model, &h, &sig, split) >= MIN_VISIBILITY
+                {
+                    hidden.push(h);
+                    break;
+                }
             }
         }
+        if hidden.len() == ids.len() {
+            let ts = measure(&model, &hidden, &sig, &mut rng);
+            return Ok(Generated {
+                model,
+                hidden,
+                excitation: kind.into(),
+                ts,
+            });
+        }
     }
-    let ts = measure(&model, &hidden, &sig, &mut rng);
-    Ok(Generated {
-        model,
-        hidden,
-        excitation: kind.into(),
-        ts,
+    Err(DiscoveryError::Model {
+        model: model_id.into(),
+        what: format!("the generator cannot hide a visible {ids:?} (seed {seed})"),
     })
 }
 

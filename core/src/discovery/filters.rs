@@ -59,6 +59,42 @@ pub fn play(x: &[f64], r: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Classical Preisach operator on a grid of `n` × `n` relay hysterons (switch-up α ≥
+/// switch-down β, both on [lo, hi] [m]) with weights `density(r, c)` [m] of each relay's
+/// half-width r = (α − β)/2 and centre c = (α + β)/2 [m]: Σ μ·γ(x) [m]. Started demagnetised
+/// at x[0] (relays centred below x[0] up, above down), so minor loops close (wiping-out and
+/// congruency, what piezo stacks show).
+pub fn preisach(x: &[f64], lo: f64, hi: f64, n: usize, density: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    let step = (hi - lo) / n.max(1) as f64;
+    let x0 = x.first().copied().unwrap_or(0.0);
+    // (α, β, μ, state)
+    let mut relays: Vec<(f64, f64, f64, f64)> = Vec::new();
+    for i in 0..n {
+        // j < i: no zero-width relays (those would be a reversible staircase, not a loop).
+        for j in 0..i {
+            let (a, b) = (lo + (i as f64 + 0.5) * step, lo + (j as f64 + 0.5) * step);
+            let c = 0.5 * (a + b);
+            let s = if c <= x0 { 1.0 } else { -1.0 };
+            relays.push((a, b, density(0.5 * (a - b), c), s));
+        }
+    }
+    x.iter()
+        .map(|&xi| {
+            relays
+                .iter_mut()
+                .map(|(a, b, mu, s)| {
+                    if xi >= *a {
+                        *s = 1.0;
+                    } else if xi <= *b {
+                        *s = -1.0;
+                    }
+                    *mu * *s
+                })
+                .sum()
+        })
+        .collect()
+}
+
 /// First-order lag τż + z = x (exact step response for a held input), started at x[0].
 pub fn first_order_lag(x: &[f64], tau_s: f64, dt_s: f64) -> Vec<f64> {
     let d = -(-dt_s / tau_s.max(1e-12)).exp_m1();

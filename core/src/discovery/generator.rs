@@ -2,7 +2,7 @@
 //! from the library (random component, random magnitude in a stated physical range), random
 //! excitation (circle, steps, sweep, band-limited random, each with a broadband dither) and
 //! sensor noise, as the "measured" [`TimeSeries`]. Where the physics allows the truth form
-//! differs from the fitted one: Bouc–Wen vs Prandtl–Ishlinskii, a Kelvin–Voigt chain with other
+//! differs from the fitted one: Preisach vs Prandtl–Ishlinskii, a Kelvin–Voigt chain with other
 //! time constants than the fit's log-spaced ones, two close modes vs one added mode, a
 //! stiffening spring vs a cubic correction.
 
@@ -163,11 +163,22 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
     let mut location = None;
     let (effect, compare) = match id {
         "hysteresis" => {
-            let aa = rng.gen_range(0.08..0.15);
-            let frac = rng.gen_range(0.04..0.10);
-            let b = aa / (2.0 * frac * x_amp);
+            // Loop height 2·h_max = 8–20 % of the amplitude; relay widths r₀ and centre spread
+            // as fractions of the swing.
+            let (lo, hi) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+            let swing = hi - lo;
+            let hmax = rng.gen_range(0.04..0.10) * x_amp;
+            let r0 = rng.gen_range(0.1..0.3) * swing;
+            let spread = rng.gen_range(1.0..2.0) * swing;
             (
-                Effect::new(id, &act, Form::TruthBoucWen, vec![aa, b, b]),
+                Effect::new(
+                    id,
+                    &act,
+                    Form::TruthPreisach { lo_m: lo, hi_m: hi },
+                    vec![hmax, r0, spread],
+                ),
                 None,
             )
         }
@@ -227,7 +238,14 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
             )
         }
         "resonance" => {
-            let f = rng.gen_range(60.0..250.0);
+            // Piezo stages: a flexure mode at 60–250 Hz; the DFM (primary mode ~4 Hz): the
+            // secondary stage's mode region, 3–10 × the primary (its own is at 22 Hz).
+            let fm = model.actuators[a].mode_hz;
+            let f = if model.id == "dfm_1dof" || model.id == "vcm" {
+                fm * rng.gen_range(3.0..10.0)
+            } else {
+                rng.gen_range(60.0..250.0)
+            };
             let split = 1.06;
             let w = rng.gen_range(0.05..0.15);
             let z = rng.gen_range(0.01..0.05);
@@ -287,7 +305,8 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
             )
         }
         "nonlinear_stiffness" => {
-            let k = rng.gen_range(0.02..0.05);
+            // Flexure stiffening at full stroke (axial load in the beams): 3–10 %.
+            let k = rng.gen_range(0.03..0.10);
             (
                 Effect::new(id, &act, Form::TruthStiffening { x_ref_m: xmax }, vec![k]),
                 cmp("cubic_per_m2", -k / (xmax * xmax)),
@@ -326,6 +345,38 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
         compare,
         location,
     }
+}
+
+/// How visible `h` is in a record driven by `sig`, in the part before and the part after
+/// `split` (fraction of the record, the training/held-out boundary): in each part the largest
+/// per-sensor RMS of (truth − nominal) over that sensor's noise RMS, and the smaller of the
+/// two [-]. Below ~1 no method can find the effect (or score it on held-out data): the
+/// generator redraws such magnitudes (the tests hide effects the data can show).
+pub fn visibility(model: &ReplayModel, h: &Hidden, sig: &Signals, split: f64) -> f64 {
+    let (Some(nom), Some(truth)) = (
+        simulate(model, &model.effects, sig),
+        simulate(model, std::slice::from_ref(&h.effect), sig),
+    ) else {
+        return 0.0;
+    };
+    let n = sig.time.len();
+    let cut = ((n as f64 * split) as usize).clamp(1, n.saturating_sub(1).max(1));
+    let part = |r: std::ops::Range<usize>| {
+        model
+            .sensors
+            .iter()
+            .enumerate()
+            .map(|(s, spec)| {
+                let d: f64 = r
+                    .clone()
+                    .map(|i| (nom.meas[s][i] - truth.meas[s][i]).powi(2))
+                    .sum::<f64>()
+                    / r.len().max(1) as f64;
+                d.sqrt() / spec.noise_rms.max(1e-300)
+            })
+            .fold(0.0, f64::max)
+    };
+    part(0..cut).min(part(cut..n))
 }
 
 /// The "measured" series: the truth simulated, sensor noise added; for a displacement loss the

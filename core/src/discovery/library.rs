@@ -85,18 +85,20 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
         let (lo, hi) = range(x);
         let half = 0.5 * (hi - lo).max(1e-15);
         let xmax = lo.abs().max(hi.abs()).max(1e-15);
-        // Log-spaced play thresholds: piezo loops are mostly small minor loops.
-        let th: Vec<f64> = [0.01, 0.03, 0.08, 0.2, 0.5]
+        // Log-spaced play thresholds: piezo loops are mostly small minor loops, but a major
+        // loop's branch keeps bending until ~ the full swing (2r up to ~1.8 × half range).
+        let th: Vec<f64> = [0.01, 0.03, 0.08, 0.18, 0.35, 0.6, 0.9]
             .iter()
             .map(|f| half * f)
             .collect();
+        let nt = th.len();
         out.push(cand(
             "hysteresis",
             name,
             Form::PlayHysteresis { thresholds_m: th },
-            vec![vec![0.0; 5]],
-            vec![0.05; 5],
-            vec![(-1.0, 1.0); 5],
+            vec![vec![0.0; nt]],
+            vec![0.05; nt],
+            vec![(-1.0, 1.0); nt],
         ));
         let taus: Vec<f64> = [0.05, 0.2, 0.8, 3.2]
             .into_iter()
@@ -187,7 +189,9 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
                 Form::Resonance,
                 peaks.iter().map(|p| vec![p.0, 0.02, 0.02]).collect(),
                 vec![0.01 * peaks[0].0, 0.01, 0.05],
-                vec![(0.5 / d.duration_s, nyq), (1e-3, 0.7), (-5.0, 5.0)],
+                // ζ ≤ 0.3: a mode that damped has no peak left to call a resonance (a lag
+                // of that kind is a delay, a creep or the line's own damping).
+                vec![(0.5 / d.duration_s, nyq), (1e-3, 0.3), (-5.0, 5.0)],
             ));
         }
         for (b, other) in model.actuators.iter().enumerate() {

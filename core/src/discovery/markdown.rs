@@ -1,7 +1,37 @@
 //! The Markdown report of `discover`: measured vs simulated summary, residual diagnostics
 //! before/after, each cause with component, parameters ± 95 % interval, evidence and gain.
+//! Figures are drawn by the caller (no files here); [`render`] links the ones it is given.
 
 use super::report::{DiscoveryReport, ResidualSummary};
+
+/// The report section a figure belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Section {
+    /// "Measured vs simulated": overlays and residuals over time.
+    MeasuredVsSimulated,
+    /// "Residual diagnostics": autocorrelation, spectrum.
+    ResidualDiagnostics,
+}
+
+/// A figure file next to discovery.md, linked from its section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Where it is linked.
+    pub section: Section,
+    /// File name relative to discovery.md, e.g. `overlay.png`.
+    pub file: String,
+    /// Alt text and caption.
+    pub caption: String,
+}
+
+fn figure_links(out: &mut String, figures: &[Figure], section: Section) {
+    for f in figures.iter().filter(|f| f.section == section) {
+        out.push_str(&format!(
+            "\n![{}]({})\n\n*{}*\n",
+            f.caption, f.file, f.caption
+        ));
+    }
+}
 
 fn summary_rows(out: &mut String, label: &str, s: &ResidualSummary) {
     out.push_str(&format!(
@@ -16,8 +46,8 @@ fn summary_rows(out: &mut String, label: &str, s: &ResidualSummary) {
     ));
 }
 
-/// Render the report.
-pub fn render(r: &DiscoveryReport, description: &str) -> String {
+/// Render the report, linking `figures` (may be empty) in their sections.
+pub fn render(r: &DiscoveryReport, description: &str, figures: &[Figure]) -> String {
     let mut out = format!("# Discovery report: {}\n\n{description}\n\n", r.model);
     out.push_str(&format!(
         "Discrepancy detected: **{}** ({} cause{}).\n\n",
@@ -28,6 +58,7 @@ pub fn render(r: &DiscoveryReport, description: &str) -> String {
     out.push_str("## Measured vs simulated (held-out part)\n\n| model | held-out RMS [SI] | noise floor [SI] | RMS / noise | Ljung–Box p |\n|---|---|---|---|---|\n");
     summary_rows(&mut out, "nominal", &r.residual_before);
     summary_rows(&mut out, "extended", &r.residual_after);
+    figure_links(&mut out, figures, Section::MeasuredVsSimulated);
     for (i, c) in r.causes.iter().enumerate() {
         out.push_str(&format!(
             "\n## Cause {}: `{}` at `{}`\n\n",
@@ -66,5 +97,6 @@ pub fn render(r: &DiscoveryReport, description: &str) -> String {
             .unwrap_or(f64::NAN);
         out.push_str(&format!("| {k} | {v:.4} | {after:.4} |\n"));
     }
+    figure_links(&mut out, figures, Section::ResidualDiagnostics);
     out
 }

@@ -20,6 +20,7 @@ pub mod model;
 pub mod nominal;
 pub mod paper_cases;
 pub mod report;
+mod round;
 pub mod select;
 pub mod simulate;
 pub mod summary;

@@ -1,8 +1,7 @@
-//! The selection loop: fit every candidate on the training part (a short screen from each
-//! starting point, then a full Levenberg–Marquardt fit of the shortlist), score on the held-out
-//! part with a BIC on the effective sample size (correlated residuals), accept the best if
-//! significant and the residual is still above the noise floor, refit all accepted jointly,
-//! repeat until nothing significant remains.
+//! The selection loop: score every candidate ([`super::round`]), accept the best if its
+//! held-out BIC is significant and the residual is still above the noise floor, refit all
+//! accepted jointly, try exchanging each earlier pick for a better one, repeat until nothing
+//! significant remains.
 
 use std::collections::BTreeMap;
 
@@ -10,10 +9,13 @@ use super::data::Prepared;
 use super::effect::{Effect, Form};
 use super::evidence::{residual, sentences, summarise};
 use super::fit::{levenberg_marquardt, n_eff};
-use super::library::{candidates, Candidate, DataStats};
+use super::library::Candidate;
 use super::model::ReplayModel;
 use super::report::{Cause, DiscoveryReport, Estimate, Gain};
-use super::simulate::{simulate, Signals, Sim};
+use super::round::{rival_sentence, score_round, sse, Ctx};
+use super::simulate::{simulate, Sim};
+
+pub use super::round::FIT_SAMPLES;
 use super::DiscoveryError;
 use crate::timeseries::TimeSeries;
 
@@ -53,82 +55,11 @@ pub struct Outcome {
     pub extended: ReplayModel,
 }
 
-/// At most this many training samples enter the candidate fits.
-pub const FIT_SAMPLES: usize = 100_000;
-
-struct Ctx<'a> {
-    model: &'a ReplayModel,
-    data: &'a Prepared,
-    /// Signals cut at the end of the training part (training fits never need later samples).
-    sig_train: Signals,
-    /// Training sample indices (subsampled to bound the fit's row count).
-    train_idx: Vec<usize>,
-}
-
-impl<'a> Ctx<'a> {
-    fn new(model: &'a ReplayModel, data: &'a Prepared) -> Self {
-        let (a, b) = data.train;
-        // Long records: the fits use the first FIT_SAMPLES of the training part (contiguous,
-        // so the stateful effects replay correctly); held-out scoring uses all of it.
-        let b = b.min(a + FIT_SAMPLES);
-        let stride = ((b - a) * model.sensors.len() / 60_000).max(1);
-        let sig_train = Signals {
-            time: data.sig.time[..b].to_vec(),
-            dt_s: data.sig.dt_s,
-            cmd: data.sig.cmd.iter().map(|c| c[..b].to_vec()).collect(),
-        };
-        Ctx {
-            model,
-            data,
-            sig_train,
-            train_idx: (a..b).step_by(stride).collect(),
-        }
-    }
-
-    fn train_residual(&self, effects: &[Effect]) -> Option<Vec<f64>> {
-        let sim = simulate(self.model, effects, &self.sig_train)?;
-        let mut r = Vec::with_capacity(self.train_idx.len() * sim.meas.len());
-        for (s, y) in sim.meas.iter().enumerate() {
-            let (m, sg) = (&self.data.meas[s], self.data.sigma[s]);
-            r.extend(self.train_idx.iter().map(|&i| (m[i] - y[i]) / sg));
-        }
-        r.iter().all(|v| v.is_finite()).then_some(r)
-    }
-
-    fn full(&self, effects: &[Effect]) -> Option<Sim> {
-        simulate(self.model, effects, &self.data.sig)
-    }
-
-    /// Noise-normalised held-out residual.
-    fn held_residual(&self, sim: &Sim) -> Vec<f64> {
-        let (a, b) = self.data.train;
-        let n = self.data.sig.time.len();
-        let mut r = Vec::new();
-        for (s, y) in sim.meas.iter().enumerate() {
-            let (m, sg) = (&self.data.meas[s], self.data.sigma[s]);
-            r.extend((0..a).chain(b..n).map(|i| (m[i] - y[i]) / sg));
-        }
-        r
-    }
-}
-
-fn sse(r: &[f64]) -> f64 {
-    r.iter().map(|v| v * v).sum()
-}
-
-fn with(base: &[Effect], e: &Effect, p: &[f64]) -> Vec<Effect> {
-    let mut v = base.to_vec();
-    let mut e = e.clone();
-    e.params = p.to_vec();
-    v.push(e);
-    v
-}
-
-struct Scored {
+/// An accepted extension with its 95 % half-widths and the ranking that singled it out.
+struct Accepted {
     cand: Candidate,
     ci_half: Vec<f64>,
-    held: Vec<f64>,
-    dbic: f64,
+    rivals: String,
 }
 
 /// Run discovery of `model` on `ts`. `progress(done, total)` is called as candidates finish.
@@ -147,137 +78,72 @@ pub fn discover(
     })?;
     data.estimate_missing_sigma(&residual(&data, &nominal.meas));
     let ctx = Ctx::new(model, &data);
-    let mut accepted: Vec<(Candidate, Vec<f64>)> = Vec::new();
-    let mut causes: Vec<Cause> = Vec::new();
-    let current = |acc: &[(Candidate, Vec<f64>)]| -> Vec<Effect> {
-        fixed
-            .iter()
-            .cloned()
-            .chain(acc.iter().map(|(c, _)| c.effect.clone()))
-            .collect()
+    let failed = || DiscoveryError::Model {
+        model: model.id.clone(),
+        what: "extended model failed to simulate".into(),
     };
+    let mut accepted: Vec<Accepted> = Vec::new();
     let mut sim = nominal.clone();
-    let before = summarise(model, &data, &residual(&data, &sim.meas), &sim.meas);
-    let mut summary = before.clone();
-    let (a, b) = data.train;
     for _round in 0..opts.max_causes {
         let held0 = ctx.held_residual(&sim);
         let s0 = sse(&held0);
         if (s0 / held0.len() as f64).sqrt() < opts.noise_factor {
             break;
         }
-        let base = current(&accepted);
-        let res = residual(&data, &sim.meas);
-        let stats = DataStats {
-            dt_s: data.sig.dt_s,
-            duration_s: data.sig.time[b - 1] - data.sig.time[a],
-            cmd: data.sig.cmd.iter().map(|c| &c[a..b]).collect(),
-            actuator: sim.actuator.iter().map(|c| &c[a..b]).collect(),
-            residual: res.iter().map(|c| &c[a..b]).collect(),
-            meas_rms: data
-                .meas
-                .iter()
-                .map(|m| super::diagnostics::rms(&m[a..b]))
-                .collect(),
-        };
-        let cands = candidates(model, &stats, &base);
-        let total = cands.len() + opts.shortlist;
-        // Screen: two LM iterations from each start.
-        let mut screened: Vec<(f64, Candidate)> = Vec::new();
-        for (k, c) in cands.into_iter().enumerate() {
-            let f = |p: &[f64]| ctx.train_residual(&with(&base, &c.effect, p));
-            let mut best: Option<(f64, Vec<f64>)> = None;
-            for s in &c.starts {
-                if let Some(fit) = levenberg_marquardt(&f, s, &c.scale, &c.bounds, 2) {
-                    if best.as_ref().map_or(true, |b| fit.sse < b.0) {
-                        best = Some((fit.sse, fit.params));
-                    }
-                }
-            }
-            if let Some((s, p)) = best {
-                let mut c = c;
-                c.effect.params = p;
-                screened.push((s, c));
-            }
-            progress(k + 1, total);
-        }
-        screened.sort_by(|x, y| x.0.total_cmp(&y.0));
-        screened.truncate(opts.shortlist);
-        let mut scored: Vec<Scored> = Vec::new();
-        let done = total - opts.shortlist;
-        for (k, (_, c)) in screened.into_iter().enumerate() {
-            let f = |p: &[f64]| ctx.train_residual(&with(&base, &c.effect, p));
-            progress(done + k + 1, total);
-            let Some(fit) = levenberg_marquardt(&f, &c.effect.params, &c.scale, &c.bounds, 30)
-            else {
-                continue;
-            };
-            let mut c = c;
-            c.effect.params = fit.params.clone();
-            let Some(s1sim) = ctx.full(&with(&base, &c.effect, &fit.params)) else {
-                continue;
-            };
-            let held = ctx.held_residual(&s1sim);
-            let s1 = sse(&held);
-            let ne = n_eff(&held);
-            let p = fit.params.len() as f64;
-            let dbic = ne * (s1 / s0).ln() + p * ne.ln();
-            scored.push(Scored {
-                cand: c,
-                ci_half: fit.ci_half,
-                held,
-                dbic,
-            });
-        }
-        let Some(best) = scored.into_iter().min_by(|x, y| x.dbic.total_cmp(&y.dbic)) else {
+        let scored = score_round(&ctx, &current(&fixed, &accepted), &sim, opts.shortlist, progress);
+        let rivals = rival_sentence(&scored);
+        let Some(best) = scored.into_iter().next() else {
             break;
         };
-        let s1 = sse(&best.held);
-        if !(best.dbic < -opts.bic_threshold && s1 < 0.97 * s0) {
+        if !(best.dbic < -opts.bic_threshold && sse(&best.held) < 0.97 * s0) {
             break;
         }
-        let params = best.cand.effect.params.clone();
-        accepted.push((best.cand, best.ci_half));
-        // Joint refit of everything accepted in this run.
+        accepted.push(Accepted {
+            cand: best.cand,
+            ci_half: best.ci_half,
+            rivals,
+        });
         if accepted.len() > 1 {
             joint_refit(&ctx, &fixed, &mut accepted);
+            exchange(&ctx, &fixed, &mut accepted, opts, progress);
         }
-        let new_sim = ctx
-            .full(&current(&accepted))
-            .ok_or_else(|| DiscoveryError::Model {
-                model: model.id.clone(),
-                what: "extended model failed to simulate".into(),
-            })?;
-        let change: Vec<Vec<f64>> = new_sim
+        sim = ctx.full(&current(&fixed, &accepted)).ok_or_else(failed)?;
+    }
+    // The causes in acceptance order, each with the gain it brings on top of the ones
+    // before it (final parameters).
+    let before = summarise(model, &data, &residual(&data, &nominal.meas), &nominal.meas);
+    let mut summary = before.clone();
+    let mut prev = nominal;
+    let mut causes = Vec::new();
+    for k in 0..accepted.len() {
+        let next = ctx.full(&current(&fixed, &accepted[..=k])).ok_or_else(failed)?;
+        let change: Vec<Vec<f64>> = next
             .meas
             .iter()
-            .zip(&sim.meas)
+            .zip(&prev.meas)
             .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p - q).collect())
             .collect();
-        let e = &accepted.last().expect("just pushed").0.effect;
-        let _ = params;
-        let ev = sentences(model, e, &summary, &change);
-        let after = summarise(model, &data, &residual(&data, &new_sim.meas), &new_sim.meas);
+        let acc = &accepted[k];
+        let e = &acc.cand.effect;
+        let mut evidence = sentences(model, e, &summary, &change);
+        evidence.push(acc.rivals.clone());
+        let after = summarise(model, &data, &residual(&data, &next.meas), &next.meas);
         causes.push(Cause {
             id: e.id.clone(),
             component: e.component_label(),
-            attribution: attribution(model, &data, e, &new_sim),
-            parameters: BTreeMap::new(),
-            evidence: ev,
+            attribution: attribution(model, &data, e, &next),
+            parameters: parameters(model, e, &acc.ci_half),
+            evidence,
             gain: Gain {
                 heldout_rms_before: summary.heldout_rms,
                 heldout_rms_after: after.heldout_rms,
             },
         });
-        sim = new_sim;
+        prev = next;
         summary = after;
     }
-    // Parameters after the final joint refit.
-    for (cause, (c, ci)) in causes.iter_mut().zip(&accepted) {
-        cause.parameters = parameters(model, &c.effect, ci);
-    }
     let mut extended = model.clone();
-    extended.effects = current(&accepted);
+    extended.effects = current(&fixed, &accepted);
     Ok(Outcome {
         report: DiscoveryReport {
             model: model.id.clone(),
@@ -290,19 +156,86 @@ pub fn discover(
     })
 }
 
-fn joint_refit(ctx: &Ctx, fixed: &[Effect], accepted: &mut [(Candidate, Vec<f64>)]) {
+/// The model's own effects followed by the accepted ones.
+fn current(fixed: &[Effect], acc: &[Accepted]) -> Vec<Effect> {
+    fixed
+        .iter()
+        .cloned()
+        .chain(acc.iter().map(|a| a.cand.effect.clone()))
+        .collect()
+}
+
+fn same(a: &Effect, b: &Effect) -> bool {
+    a.id == b.id && a.component_label() == b.component_label()
+}
+
+/// Exchange step: with two or more causes accepted, an early greedy pick may have absorbed
+/// part of a later effect (a creep standing in for a gain loss on a neighbouring line). For
+/// each accepted cause, refit the best candidate in its place on top of the others; swap if
+/// the held-out BIC of the whole set improves by the threshold. Repeats until stable.
+fn exchange(
+    ctx: &Ctx,
+    fixed: &[Effect],
+    accepted: &mut Vec<Accepted>,
+    opts: &Options,
+    progress: &mut dyn FnMut(usize, usize),
+) {
+    for _pass in 0..2 {
+        let mut swapped = false;
+        for i in 0..accepted.len() {
+            let Some(sim_cur) = ctx.full(&current(fixed, accepted)) else {
+                return;
+            };
+            let held_cur = ctx.held_residual(&sim_cur);
+            let rest: Vec<Effect> = current(fixed, accepted)
+                .into_iter()
+                .enumerate()
+                .filter(|&(k, _)| k != fixed.len() + i)
+                .map(|(_, e)| e)
+                .collect();
+            let Some(sim_rest) = ctx.full(&rest) else {
+                continue;
+            };
+            let scored = score_round(ctx, &rest, &sim_rest, opts.shortlist, progress);
+            let rivals = rival_sentence(&scored);
+            let Some(best) = scored.into_iter().next() else {
+                continue;
+            };
+            if same(&best.cand.effect, &accepted[i].cand.effect) {
+                continue;
+            }
+            let ne = n_eff(&best.held);
+            let dp = best.cand.effect.params.len() as f64 - accepted[i].cand.effect.params.len() as f64;
+            let dbic = ne * (sse(&best.held) / sse(&held_cur)).ln() + dp * ne.ln();
+            if dbic < -opts.bic_threshold {
+                accepted[i] = Accepted {
+                    cand: best.cand,
+                    ci_half: best.ci_half,
+                    rivals,
+                };
+                joint_refit(ctx, fixed, accepted);
+                swapped = true;
+            }
+        }
+        if !swapped {
+            break;
+        }
+    }
+}
+
+fn joint_refit(ctx: &Ctx, fixed: &[Effect], accepted: &mut [Accepted]) {
     let mut p0 = Vec::new();
     let (mut scale, mut bounds) = (Vec::new(), Vec::new());
-    for (c, _) in accepted.iter() {
-        p0.extend(&c.effect.params);
-        scale.extend(&c.scale);
-        bounds.extend(&c.bounds);
+    for a in accepted.iter() {
+        p0.extend(&a.cand.effect.params);
+        scale.extend(&a.cand.scale);
+        bounds.extend(&a.cand.bounds);
     }
     let build = |p: &[f64]| -> Vec<Effect> {
         let mut out: Vec<Effect> = fixed.to_vec();
         let mut k = 0;
-        for (c, _) in accepted.iter() {
-            let mut e = c.effect.clone();
+        for a in accepted.iter() {
+            let mut e = a.cand.effect.clone();
             let n = e.params.len();
             e.params = p[k..k + n].to_vec();
             k += n;
@@ -313,10 +246,10 @@ fn joint_refit(ctx: &Ctx, fixed: &[Effect], accepted: &mut [(Candidate, Vec<f64>
     let f = |p: &[f64]| ctx.train_residual(&build(p));
     if let Some(fit) = levenberg_marquardt(&f, &p0, &scale, &bounds, 15) {
         let mut k = 0;
-        for (c, ci) in accepted.iter_mut() {
-            let n = c.effect.params.len();
-            c.effect.params = fit.params[k..k + n].to_vec();
-            *ci = fit.ci_half[k..k + n].to_vec();
+        for a in accepted.iter_mut() {
+            let n = a.cand.effect.params.len();
+            a.cand.effect.params = fit.params[k..k + n].to_vec();
+            a.ci_half = fit.ci_half[k..k + n].to_vec();
             k += n;
         }
     }

@@ -8,7 +8,7 @@
 use nalgebra::DMatrix;
 
 use super::effect::{Effect, Form};
-use super::filters::{first_order_lag, fractional_delay, play, second_order_lowpass};
+use super::filters::{first_order_lag, fractional_delay, play, preisach, second_order_lowpass};
 use super::model::ReplayModel;
 
 /// The recorded inputs on the model's actuator order.
@@ -124,21 +124,21 @@ impl<'a> Compiled<'a> {
                             }
                         }
                     }
-                    Form::TruthBoucWen => {
-                        let (aa, b, g) = (e.params[0], e.params[1], e.params[2]);
-                        let mut h = 0.0;
-                        let mut prev = x[0];
-                        for xi in x.iter_mut() {
-                            let dx = *xi - prev;
-                            prev = *xi;
-                            // Sub-steps keep the explicit update stable across command steps.
-                            let m = ((b + g) * dx.abs() / 0.05).ceil().max(1.0);
-                            let d = dx / m;
-                            for _ in 0..m as usize {
-                                h += aa * d - b * d.abs() * h - g * d * h.abs();
-                            }
-                            *xi -= h;
-                        }
+                    Form::TruthPreisach { lo_m, hi_m } => {
+                        let (hmax, r0, spread) = (e.params[0], e.params[1], e.params[2]);
+                        let mid = 0.5 * (lo_m + hi_m);
+                        let w = |r: f64, c: f64| {
+                            (-r / r0).exp() * (-(c - mid).powi(2) / (2.0 * spread * spread)).exp()
+                        };
+                        let n = 24;
+                        let total = preisach(&[*lo_m], *lo_m, *hi_m, n, |r, c| w(r, c))[0].abs();
+                        let h = preisach(&x, *lo_m, *hi_m, n, |r, c| hmax * w(r, c) / total);
+                        // Remove the major loop's mean slope 2h_max/(hi − lo): the nominal gain
+                        // is the loop's mean slope (how actuator gains are specified).
+                        let k = 2.0 * hmax / (hi_m - lo_m).max(1e-300);
+                        x.iter_mut()
+                            .zip(&h)
+                            .for_each(|(xi, hi)| *xi -= hi - k * (*xi - mid));
                     }
                     _ => {}
                 }
