@@ -79,8 +79,15 @@ pub fn run(a: EvalArgs) -> Result<(), String> {
         .map(|s| s.to_string())
         .chain(["(none)".to_string()])
         .collect();
-    println!("Confusion matrix (rows: hidden class, columns: first class found; abbreviated to 4 letters)\n");
-    let abbr = |s: &str| s.chars().take(4).collect::<String>();
+    println!("Confusion matrix (rows: hidden class, columns: first class found; abbreviated: the first 4 letters, or the initials of each word)\n");
+    // `sensor_gain`, `sensor_offset`, `sensor_misalignment` share their first 4 letters.
+    let abbr = |s: &str| {
+        if s.starts_with("sensor_") {
+            s.split('_').map(|w| &w[..w.len().min(3)]).collect::<Vec<_>>().join("_")
+        } else {
+            s.chars().take(4).collect::<String>()
+        }
+    };
     print!("| hidden \\ found |");
     for c in &cols {
         print!(" {} |", abbr(c));

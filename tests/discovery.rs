@@ -70,8 +70,11 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
     let (mut compared, mut within) = (0, 0);
     let mut reduced = 0;
     let mut attributions = Vec::new();
+    let (mut found, mut false_found) = (0, 0);
     for r in &res {
         right += r.correct as usize;
+        found += r.found.len();
+        false_found += r.false_discoveries;
         if let Some(e) = r.param_rel_err {
             compared += 1;
             within += (e <= 0.10) as usize;
@@ -85,18 +88,24 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
             r.model, r.excitation, r.truth, r.found, r.param_rel_err.map(|e| (e * 1000.0).round() / 10.0), r.excess_reduction, r.rms_reduction
         );
     }
-    eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; attributions {attributions:?}");
-    // Issue target 95 %; measured 40/45 (misses: Bouc–Wen hysteresis taken first for a mode on
-    // three records, a DFM resonance and a VCM stiffening below detection). Guard the level.
+    eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}; attributions {attributions:?}");
+    // Measured 5/52 causes not hidden (truth-vs-fit form gaps taken up by a second class).
     assert!(
-        rate(right, n) >= 0.85,
+        rate(false_found, found) <= 0.15,
+        "false discoveries {false_found}/{found}"
+    );
+    // Issue target 95 %; measured 44/45 (the miss: a Preisach loop under steps, where ~7
+    // training steps leave creep and a PI fit within the BIC threshold of each other).
+    assert!(
+        rate(right, n) >= 0.95,
         "right cause and component in {right}/{n}"
     );
     assert!(
         rate(within, compared) >= 0.95,
         "parameters within 10 % in {within}/{compared}"
     );
-    // Issue target 95 % of cases; measured 39/45 (the misses are the misnamed cases above).
+    // Issue target 95 % of cases; measured 40/45 (not met: the PI fit leaves 17–25 % of a
+    // Preisach loop's excess, one added mode 11 % of two close ones). Guarded at its level.
     assert!(
         rate(reduced, n) >= 0.85,
         "held-out excess reduced >= 90 % in {reduced}/{n}"
@@ -109,16 +118,15 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
 
 #[test]
 fn two_simultaneous_effects_are_both_found() {
-    let cases = pair_cases(6, 7);
+    let cases = pair_cases(10, 7);
     let n = cases.len();
     let res = run_all(cases);
     let ok = res.iter().filter(|r| r.correct).count();
     for r in &res {
         eprintln!("{} hidden {:?} found {:?}", r.model, r.truth, r.found);
     }
-    // Issue target 80 %; measured 2/6: the second effect is often absorbed by a wrong class
-    // (offset ↔ drift/gain, creep on the wrong line). A known shortfall, guarded at its level.
-    assert!(rate(ok, n) >= 0.33, "both effects found in {ok}/{n}");
+    // Issue target 80 %; measured 6/6 (the exchange step re-contests early greedy picks).
+    assert!(rate(ok, n) >= 0.8, "both effects found in {ok}/{n}");
 }
 
 #[test]

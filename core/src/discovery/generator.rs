@@ -305,8 +305,8 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
             )
         }
         "nonlinear_stiffness" => {
-            // Flexure stiffening at full stroke (axial load in the beams): 3–10 %.
-            let k = rng.gen_range(0.03..0.10);
+            // Flexure stiffening at full stroke (axial load in the beams): 2–6 %.
+            let k = rng.gen_range(0.02..0.06);
             (
                 Effect::new(id, &act, Form::TruthStiffening { x_ref_m: xmax }, vec![k]),
                 cmp("cubic_per_m2", -k / (xmax * xmax)),

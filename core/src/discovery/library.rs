@@ -100,9 +100,11 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             vec![0.05; nt],
             vec![(-1.0, 1.0); nt],
         ));
-        let taus: Vec<f64> = [0.05, 0.2, 0.8, 3.2]
+        // Octave-spaced Kelvin–Voigt time constants, up to the training duration (a chain's
+        // slowest element is what a drift would otherwise take).
+        let taus: Vec<f64> = [0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2]
             .into_iter()
-            .filter(|&t| t <= d.duration_s / 2.0 && t >= 5.0 * d.dt_s)
+            .filter(|&t| t <= d.duration_s && t >= 5.0 * d.dt_s)
             .collect();
         if !taus.is_empty() {
             let n = taus.len();
@@ -161,7 +163,9 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             "delay",
             name,
             Form::Delay,
-            [1.0, 3.0, 10.0, 30.0]
+            // A dense grid: under a broadband input the SSE has a valley about one sample
+            // wide at the true delay, which LM from a far start does not reach.
+            [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 20.0, 30.0, 50.0]
                 .iter()
                 .map(|k| vec![k * d.dt_s])
                 .collect(),
