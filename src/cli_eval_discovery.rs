@@ -131,9 +131,11 @@ pub fn run(a: EvalArgs) -> Result<(), String> {
         100.0 * median(perr.clone()),
         perr.len()
     );
+    let big = excess.iter().filter(|&&e| e >= 0.90).count();
     println!(
-        "gain: median reduction of the held-out RMS excess over the noise floor {:.1} %",
-        100.0 * median(excess)
+        "gain: median reduction of the held-out RMS excess over the noise floor {:.1} %; reduced >= 90 % in {big}/{} single-effect cases",
+        100.0 * median(excess.clone()),
+        excess.len()
     );
     Ok(())
 }

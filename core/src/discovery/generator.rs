@@ -28,7 +28,7 @@ pub fn physical_models(id: &str) -> &'static [&'static str] {
         "creep" => &["ppca", "apa", "planar_3dof"],
         "gain_loss" => &["planar_3dof"],
         "coupling" => &["tripod_3axis", "hexapod_6dof", "planar_3dof"],
-        "geometry_error" => &["tripod_3axis", "hexapod_6dof"],
+        "geometry_error" => &["tripod_3axis", "hexapod_6dof", "planar_3dof"],
         "resonance" => &["tripod_3axis", "planar_3dof", "dfm_1dof"],
         "damping" => &["tripod_3axis", "dfm_1dof"],
         "delay" => &["dfm_1dof", "planar_3dof", "hydraulic_leg"],

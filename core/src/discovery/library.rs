@@ -271,7 +271,16 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             vec![(-big, big), (t / 50.0, 100.0 * t)],
         ));
     }
+    // One instance per component and form, except `resonance`: a line can carry two modes
+    // (a distributed mode looks like two close ones), never more than two added.
     out.retain(|c| {
+        if matches!(c.effect.form, Form::Resonance) {
+            let n = present
+                .iter()
+                .filter(|e| e.component == c.effect.component && matches!(e.form, Form::Resonance))
+                .count();
+            return n < 2;
+        }
         !present.iter().any(|e| {
             e.id == c.effect.id
                 && e.component == c.effect.component

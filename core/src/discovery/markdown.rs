@@ -20,16 +20,17 @@ pub struct Figure {
     pub section: Section,
     /// File name relative to discovery.md, e.g. `overlay.png`.
     pub file: String,
-    /// Alt text and caption.
+    /// Caption (the alt text is the file stem).
     pub caption: String,
 }
 
 fn figure_links(out: &mut String, figures: &[Figure], section: Section) {
     for f in figures.iter().filter(|f| f.section == section) {
-        out.push_str(&format!(
-            "\n![{}]({})\n\n*{}*\n",
-            f.caption, f.file, f.caption
-        ));
+        let alt = f
+            .file
+            .rsplit_once('.')
+            .map_or(f.file.as_str(), |(stem, _)| stem);
+        out.push_str(&format!("\n![{alt}]({})\n\n*{}*\n", f.file, f.caption));
     }
 }
 

@@ -151,14 +151,19 @@ fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
     let s_of =
         |pl: &ProbeLayout| numeric(&|p: &[f64]| pl.readings([p[0], p[1], p[2]]).to_vec(), 3, h);
     let s = s_of(&probes);
-    let eps = 1e-4;
+    // Geometry handle: the radial position of the chain's plate hinge C (the linearised
+    // kinematics do not depend on the PPCA push direction: that derivative vanishes).
+    let eps_m = 1e-7;
     let mut g = DMatrix::zeros(3, 3);
     for i in 0..3 {
         let mut k2 = kin.clone();
-        k2.chains[i].push = rot2(k2.chains[i].push, eps);
+        let c = k2.chains[i].big_c;
+        let r = (c[0] * c[0] + c[1] * c[1]).sqrt().max(1e-12);
+        k2.chains[i].big_c = [c[0] + eps_m * c[0] / r, c[1] + eps_m * c[1] / r];
         let j2 = jac_of(&k2)?;
-        g.set_row(i, &((j2.row(i) - j.row(i)) / eps));
+        g.set_row(i, &((j2.row(i) - j.row(i)) / eps_m));
     }
+    let eps = 1e-4;
     let mut p = DMatrix::zeros(3, 3);
     for i in 0..3 {
         let mut pl = probes;
@@ -178,10 +183,8 @@ fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         pose: vec!["x".into(), "y".into(), "theta".into()],
         jacobian: rows(&j),
         sensor_matrix: rows(&s),
-        // The linearised kinematics do not depend on the push direction (checked: the
-        // numeric derivative vanishes), so the planar model has no geometry_error handle.
-        geometry_directions: if g.norm() > 1e-9 * j.norm() { rows(&g) } else { vec![] },
-        geometry_parameter: "push-direction angle of the chain's PPCA [rad]".into(),
+        geometry_directions: rows(&g),
+        geometry_parameter: "radial position of the chain's plate hinge C [m]".into(),
         misalignment_rows: rows(&p),
         effects: vec![],
     })

@@ -89,6 +89,9 @@ pub(super) struct Scored {
     pub(super) ci_half: Vec<f64>,
     pub(super) held: Vec<f64>,
     pub(super) dbic: f64,
+    /// Effective sample size of `held` and its SSE ratio to the base's.
+    ne: f64,
+    ratio: f64,
 }
 
 /// Score every candidate on top of `base` (whose full simulation is `sim`): screened,
@@ -151,15 +154,24 @@ pub(super) fn score_round(
         let held = ctx.held_residual(&s1sim);
         let ne = n_eff(&held);
         let p = fit.params.len() as f64;
-        let dbic = ne * (sse(&held) / s0).ln() + p * ne.ln();
+        let ratio = sse(&held) / s0;
+        let dbic = ne * ratio.ln() + p * ne.ln();
         scored.push(Scored {
             cand: c,
             ci_half: fit.ci_half,
             held,
             dbic,
+            ne,
+            ratio,
         });
     }
-    scored.sort_by(|x, y| x.dbic.total_cmp(&y.dbic));
+    // Rank on one sample size for all (the median n_eff): each candidate's own n_eff rewards
+    // a whiter leftover, not a better fit; the acceptance test keeps the candidate's own.
+    let mut nes: Vec<f64> = scored.iter().map(|s| s.ne).collect();
+    nes.sort_by(|a, b| a.total_cmp(b));
+    let nc = nes.get(nes.len() / 2).copied().unwrap_or(2.0);
+    let key = |s: &Scored| nc * s.ratio.ln() + s.cand.effect.params.len() as f64 * nc.ln();
+    scored.sort_by(|x, y| key(x).total_cmp(&key(y)));
     scored
 }
 

@@ -92,12 +92,13 @@ pub fn discover(
         }
         let scored = score_round(&ctx, &current(&fixed, &accepted), &sim, opts.shortlist, progress);
         let rivals = rival_sentence(&scored);
-        let Some(best) = scored.into_iter().next() else {
+        // The best-ranked candidate that is significant on its own held-out residual.
+        let Some(best) = scored
+            .into_iter()
+            .find(|c| c.dbic < -opts.bic_threshold && sse(&c.held) < 0.97 * s0)
+        else {
             break;
         };
-        if !(best.dbic < -opts.bic_threshold && sse(&best.held) < 0.97 * s0) {
-            break;
-        }
         accepted.push(Accepted {
             cand: best.cand,
             ci_half: best.ci_half,
@@ -198,6 +199,9 @@ fn exchange(
             };
             let scored = score_round(ctx, &rest, &sim_rest, opts.shortlist, progress);
             let rivals = rival_sentence(&scored);
+            let s_cur = sse(&held_cur);
+            let p_cur = accepted[i].cand.effect.params.len() as f64;
+            // The best-ranked candidate if it is not the incumbent and beats it.
             let Some(best) = scored.into_iter().next() else {
                 continue;
             };
@@ -205,8 +209,8 @@ fn exchange(
                 continue;
             }
             let ne = n_eff(&best.held);
-            let dp = best.cand.effect.params.len() as f64 - accepted[i].cand.effect.params.len() as f64;
-            let dbic = ne * (sse(&best.held) / sse(&held_cur)).ln() + dp * ne.ln();
+            let dp = best.cand.effect.params.len() as f64 - p_cur;
+            let dbic = ne * (sse(&best.held) / s_cur).ln() + dp * ne.ln();
             if dbic < -opts.bic_threshold {
                 accepted[i] = Accepted {
                     cand: best.cand,
