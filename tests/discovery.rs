@@ -89,13 +89,12 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
         );
     }
     eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}; attributions {attributions:?}");
-    // Measured 5/52 causes not hidden (truth-vs-fit form gaps taken up by a second class).
+    // Measured 3/50 causes not hidden (truth-vs-fit form gaps taken up by a second class).
     assert!(
         rate(false_found, found) <= 0.15,
         "false discoveries {false_found}/{found}"
     );
-    // Issue target 95 %; measured 44/45 (the miss: a Preisach loop under steps, where ~7
-    // training steps leave creep and a PI fit within the BIC threshold of each other).
+    // Issue target 95 %; measured 45/45.
     assert!(
         rate(right, n) >= 0.95,
         "right cause and component in {right}/{n}"
@@ -104,8 +103,8 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
         rate(within, compared) >= 0.95,
         "parameters within 10 % in {within}/{compared}"
     );
-    // Issue target 95 % of cases; measured 40/45 (not met: the PI fit leaves 17–25 % of a
-    // Preisach loop's excess, one added mode 11 % of two close ones). Guarded at its level.
+    // Issue target 95 % of cases; measured 42/45 (not met: the PI fit leaves 17–46 % of a
+    // Preisach loop's excess on three records). Guarded at its level.
     assert!(
         rate(reduced, n) >= 0.85,
         "held-out excess reduced >= 90 % in {reduced}/{n}"
@@ -125,7 +124,8 @@ fn two_simultaneous_effects_are_both_found() {
     for r in &res {
         eprintln!("{} hidden {:?} found {:?}", r.model, r.truth, r.found);
     }
-    // Issue target 80 %; measured 6/6 (the exchange step re-contests early greedy picks).
+    // Issue target 80 %; measured 9/10 (the exchange step re-contests early greedy picks; the
+    // miss: a planar coupling + hinge-geometry pair whose DC parts an offset takes first).
     assert!(rate(ok, n) >= 0.8, "both effects found in {ok}/{n}");
 }
 
