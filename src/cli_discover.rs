@@ -40,7 +40,8 @@ pub struct DiscoverArgs {
     /// Training part as fractions of the duration, `a..b`; the rest is held out.
     #[arg(long, default_value = "0..0.6")]
     train: String,
-    /// Write discovery.md and discovery.json into this directory.
+    /// Write discovery.md, discovery.json and the figures (overlay, residual,
+    /// residual_diagnostics, residual_spectrum; PNG + SVG) into this directory.
     #[arg(long)]
     report: Option<PathBuf>,
     /// Write the JSON report here.
@@ -150,7 +151,7 @@ pub fn run(a: DiscoverArgs) -> Result<(), String> {
     let long = ts.len() * model.sensors.len() > 200_000;
     let mut bar = |done: usize, total: usize| {
         if long {
-            let w = 30 * done / total.max(1);
+            let w = (30 * done / total.max(1)).min(30);
             eprint!(
                 "\r[{}{}] {done}/{total} candidates",
                 "#".repeat(w),
@@ -167,9 +168,15 @@ pub fn run(a: DiscoverArgs) -> Result<(), String> {
     let json = serde_json::to_string_pretty(&out.report).map_err(|e| e.to_string())?;
     if let Some(dir) = &a.report {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        if long {
+            // Two more replays and seven charts: about a second on 1e6 samples.
+            eprintln!("discover: drawing the figures into {}", dir.display());
+        }
+        let figures =
+            crate::cli_discover_plots::write_figures(&model, &out.extended, &ts, opts.train, dir)?;
         write(
             &dir.join("discovery.md"),
-            &render(&out.report, &model.description),
+            &render(&out.report, &model.description, &figures),
         )?;
         write(&dir.join("discovery.json"), &json)?;
     }

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 mod cli_analyse;
 mod cli_bag;
 mod cli_discover;
+mod cli_discover_plots;
 mod cli_eval_discovery;
 mod cli_record;
 
