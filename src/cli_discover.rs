@@ -13,6 +13,7 @@ use flexstage_core::discovery::{csv, report::DiscoveryReport};
 use flexstage_core::timeseries::TimeSeries;
 
 const PLANAR_URDF: &str = include_str!("../urdf/planar_3dof.urdf");
+const PLANAR_PARAMS: &str = include_str!("../params/planar_3dof.yaml");
 const TRIPOD_URDF: &str = include_str!("../urdf/tripod_3axis.urdf");
 const DFM_URDF: &str = include_str!("../urdf/dfm_1dof.urdf");
 const DFM_PARAMS: &str = include_str!("../params/dfm_1dof.yaml");
@@ -21,6 +22,7 @@ const DFM_PARAMS: &str = include_str!("../params/dfm_1dof.yaml");
 pub fn stage_files() -> StageFiles<'static> {
     StageFiles {
         planar_urdf: PLANAR_URDF,
+        planar_params: PLANAR_PARAMS,
         tripod_urdf: TRIPOD_URDF,
         dfm_urdf: DFM_URDF,
         dfm_params: DFM_PARAMS,

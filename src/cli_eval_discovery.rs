@@ -83,7 +83,10 @@ pub fn run(a: EvalArgs) -> Result<(), String> {
     // `sensor_gain`, `sensor_offset`, `sensor_misalignment` share their first 4 letters.
     let abbr = |s: &str| {
         if s.starts_with("sensor_") {
-            s.split('_').map(|w| &w[..w.len().min(3)]).collect::<Vec<_>>().join("_")
+            s.split('_')
+                .map(|w| &w[..w.len().min(3)])
+                .collect::<Vec<_>>()
+                .join("_")
         } else {
             s.chars().take(4).collect::<String>()
         }

@@ -150,10 +150,13 @@ fn reproduce(stage: Stage, circles: bool) -> Result<Vec<Row>, String> {
 fn write_bag(
     dir: &std::path::Path,
     r: &flexstage_core::stages::planar_3dof::circle_run::CircleResult,
+    layout: &flexstage_core::stages::planar_3dof::fusion::ProbeLayout,
     seed: u64,
     mode: LoopMode,
 ) -> Result<(), String> {
-    use flexstage_msgs::{ActuatorCommand, Header, Point, Pose, PoseStamped, Quaternion, Time};
+    use flexstage_msgs::{
+        ActuatorCommand, Header, Point, Pose, PoseStamped, Quaternion, SensorReadings, Time,
+    };
     use flexstage_rosbag::qos::Reliability;
     use std::collections::BTreeMap;
     let provenance = BTreeMap::from([
@@ -194,6 +197,10 @@ fn write_bag(
     let act_t = b
         .add_topic::<ActuatorCommand>("/planar_3dof/actuator_command", Reliability::Reliable, 10)
         .map_err(|e| e.to_string())?;
+    let sensors_t = b
+        .add_topic::<SensorReadings>("/planar_3dof/sensors", Reliability::BestEffort, 5)
+        .map_err(|e| e.to_string())?;
+    let probe_names: Vec<String> = vec!["probe_1".into(), "probe_2".into(), "probe_3".into()];
     // Home: the circle's centre at the working pose's rotation (the reference's final θ).
     let home = [
         r.centre[0],
@@ -231,6 +238,17 @@ fn write_bag(
             setpoint: x.command.to_vec(),
         };
         b.write(act_t, ns, &cmd).map_err(|e| e.to_string())?;
+        // The raw probe readings as stage_sim publishes them (absolute gaps changes from
+        // rest): the fused pose came from them exactly, so they are its readings.
+        let raw = SensorReadings {
+            header: Header {
+                stamp: Time::from_secs(x.t),
+                frame_id: "base".into(),
+            },
+            name: probe_names.clone(),
+            value: layout.readings(x.measured).to_vec(),
+        };
+        b.write(sensors_t, ns, &raw).map_err(|e| e.to_string())?;
     }
     let out = b.finish().map_err(|e| e.to_string())?;
     println!("  bag written: {}", out.display());
@@ -292,7 +310,9 @@ fn demo(
         if r.saturated { "yes" } else { "no" }
     );
     if let Some(dir) = bag {
-        write_bag(dir, &r, seed, mode)?;
+        let layout = flexstage_core::stages::planar_3dof::fusion::ProbeLayout::from_model(&s.model)
+            .map_err(|e| e.to_string())?;
+        write_bag(dir, &r, &layout, seed, mode)?;
     }
     Ok(())
 }

@@ -64,6 +64,7 @@ fn demo_bag_is_read_identically_by_rosbags_and_mcap() {
             "/planar_3dof/actuator_command",
             "flexstage_msgs/msg/ActuatorCommand",
         ),
+        ("/planar_3dof/sensors", "flexstage_msgs/msg/SensorReadings"),
     ] {
         let a = &v["rosbags"][topic];
         let b = &v["mcap"][topic];

@@ -19,6 +19,7 @@ use flexstage_core::discovery::report::DiscoveryReport;
 fn files() -> StageFiles<'static> {
     StageFiles {
         planar_urdf: include_str!("../urdf/planar_3dof.urdf"),
+        planar_params: include_str!("../params/planar_3dof.yaml"),
         tripod_urdf: include_str!("../urdf/tripod_3axis.urdf"),
         dfm_urdf: include_str!("../urdf/dfm_1dof.urdf"),
         dfm_params: include_str!("../params/dfm_1dof.yaml"),
@@ -299,15 +300,19 @@ fn cli_finds_a_hidden_creep_in_a_csv_and_the_extended_model_leaves_nothing() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `--data` takes a bag too: the demo's bag goes through the reader and `bag_to_series`, and
-/// the missing probe channel (the demo records no raw sensors) is named, not a crash.
+/// `--data` takes a bag too. The demo's bag (the in-process node suite's topics, raw probe
+/// readings included) replayed through the nominal planar model: the replay reproduces the
+/// simulator's own run to near the noise floor (measured 1.21 ×: the replay lacks the plate
+/// modes, the probe filter and the PPCA internals). A bag without the model's channels (the
+/// reference bags record poses, no actuator commands or raw probes) is refused naming the
+/// missing channel.
 #[test]
-fn discover_reads_a_bag_and_names_a_missing_channel() {
+fn discover_reads_bags_and_the_replay_matches_the_simulators_own_run() {
     let dir = std::env::temp_dir().join(format!("flexstage-discover-bag-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let exe = env!("CARGO_BIN_EXE_flexstage");
     let demo = Command::new(exe)
-        .args(["demo", "--speed", "8", "--bag"])
+        .args(["demo", "--speed", "40", "--bag"])
         .arg(&dir)
         .output()
         .unwrap();
@@ -316,19 +321,40 @@ fn discover_reads_a_bag_and_names_a_missing_channel() {
         "{}",
         String::from_utf8_lossy(&demo.stderr)
     );
+    let json = dir.with_extension("json");
+    run_cli(&[
+        "discover",
+        "--stage",
+        "planar_3dof",
+        "--data",
+        dir.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let r: DiscoveryReport =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let z = r.residual_before.diagnostics["heldout_rms_over_noise"];
+    assert!(
+        z < 1.4,
+        "nominal replay of the demo run: held-out RMS {z:.2} × the noise floor"
+    );
+    let reference = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/bags/planar_circle_8um_s_closed"
+    );
     let out = Command::new(exe)
-        .args(["discover", "--stage", "planar_3dof", "--data"])
-        .arg(&dir)
+        .args(["discover", "--stage", "planar_3dof", "--data", reference])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success(),
-        "discover accepted a bag without probes"
+        "discover accepted a bag without the model's channels"
     );
     assert!(
-        err.contains("meas:probe_1") && !err.contains("only CSV"),
+        err.contains("channel cmd:ppca_1 missing") && !err.contains("only CSV"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_file(&json);
 }

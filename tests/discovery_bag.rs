@@ -27,10 +27,12 @@ use flexstage_rosbag::qos::Reliability;
 use flexstage_rosbag::{BagWriter, WriterOptions};
 
 const PLANAR_URDF: &str = include_str!("../urdf/planar_3dof.urdf");
+const PLANAR_PARAMS: &str = include_str!("../params/planar_3dof.yaml");
 
 fn files() -> StageFiles<'static> {
     StageFiles {
         planar_urdf: PLANAR_URDF,
+        planar_params: PLANAR_PARAMS,
         tripod_urdf: include_str!("../urdf/tripod_3axis.urdf"),
         dfm_urdf: include_str!("../urdf/dfm_1dof.urdf"),
         dfm_params: include_str!("../params/dfm_1dof.yaml"),

@@ -14,6 +14,7 @@ use flexstage_core::discovery::nominal::StageFiles;
 fn files() -> StageFiles<'static> {
     StageFiles {
         planar_urdf: include_str!("../urdf/planar_3dof.urdf"),
+        planar_params: include_str!("../params/planar_3dof.yaml"),
         tripod_urdf: include_str!("../urdf/tripod_3axis.urdf"),
         dfm_urdf: include_str!("../urdf/dfm_1dof.urdf"),
         dfm_params: include_str!("../params/dfm_1dof.yaml"),

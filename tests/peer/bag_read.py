@@ -15,6 +15,8 @@ bag = pathlib.Path(sys.argv[1])
 def value(topic, msg):
     if topic.endswith("actuator_command"):
         return [float(v) for v in msg.setpoint]
+    if topic.endswith("sensors"):
+        return [float(v) for v in msg.value] + list(msg.name)
     return [msg.pose.position.x, msg.pose.position.y, msg.header.stamp.sec, msg.header.stamp.nanosec]
 
 

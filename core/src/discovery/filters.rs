@@ -64,7 +64,13 @@ pub fn play(x: &[f64], r: f64) -> Vec<f64> {
 /// half-width r = (α − β)/2 and centre c = (α + β)/2 [m]: Σ μ·γ(x) [m]. Started demagnetised
 /// at x[0] (relays centred below x[0] up, above down), so minor loops close (wiping-out and
 /// congruency, what piezo stacks show).
-pub fn preisach(x: &[f64], lo: f64, hi: f64, n: usize, density: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+pub fn preisach(
+    x: &[f64],
+    lo: f64,
+    hi: f64,
+    n: usize,
+    density: impl Fn(f64, f64) -> f64,
+) -> Vec<f64> {
     let step = (hi - lo) / n.max(1) as f64;
     let x0 = x.first().copied().unwrap_or(0.0);
     // (α, β, μ, state)

@@ -167,7 +167,9 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
             // as fractions of the swing.
             let (lo, hi) = x
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                    (l.min(v), h.max(v))
+                });
             let swing = hi - lo;
             let hmax = rng.gen_range(0.04..0.10) * x_amp;
             let r0 = rng.gen_range(0.1..0.3) * swing;

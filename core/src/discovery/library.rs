@@ -165,10 +165,12 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             Form::Delay,
             // A dense grid: under a broadband input the SSE has a valley about one sample
             // wide at the true delay, which LM from a far start does not reach.
-            [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 20.0, 30.0, 50.0]
-                .iter()
-                .map(|k| vec![k * d.dt_s])
-                .collect(),
+            [
+                1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 20.0, 30.0, 50.0,
+            ]
+            .iter()
+            .map(|k| vec![k * d.dt_s])
+            .collect(),
             vec![d.dt_s],
             vec![(0.0, 0.2)],
         ));

@@ -56,6 +56,23 @@ pub fn render(r: &DiscoveryReport, description: &str, figures: &[Figure]) -> Str
         r.causes.len(),
         if r.causes.len() == 1 { "" } else { "s" }
     ));
+    let z = |s: &ResidualSummary| {
+        s.diagnostics
+            .get("heldout_rms_over_noise")
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    if r.discrepancy_detected && r.causes.is_empty() {
+        out.push_str(&format!(
+            "The held-out residual is {:.2} × the noise floor, but no effect of the library explains it significantly: the model is wrong in a way the library does not cover (see the figures and diagnostics).\n\n",
+            z(&r.residual_before)
+        ));
+    } else if !r.causes.is_empty() && z(&r.residual_after) > 1.1 {
+        out.push_str(&format!(
+            "Left after the extensions: {:.2} × the noise floor on the held-out part, which no further effect explains significantly.\n\n",
+            z(&r.residual_after)
+        ));
+    }
     out.push_str("## Measured vs simulated (held-out part)\n\n| model | held-out RMS [SI] | noise floor [SI] | RMS / noise | Ljung–Box p |\n|---|---|---|---|---|\n");
     summary_rows(&mut out, "nominal", &r.residual_before);
     summary_rows(&mut out, "extended", &r.residual_after);

@@ -74,6 +74,10 @@ pub struct ReplayModel {
     /// coordinates with no physical axis. `sensor_misalignment` adds it.
     #[serde(default)]
     pub misalignment_rows: Vec<Vec<f64>>,
+    /// Per sensor: the reading at zero actuator displacement of the linearised static map,
+    /// the affine part y = S·J⁻¹·x + y₀ [sensor unit]; empty = 0 (a map linearised at rest).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sensor_zero: Vec<f64>,
     /// Model extensions the simulator runs (those accepted by an earlier `discover`).
     #[serde(default)]
     pub effects: Vec<Effect>,
@@ -128,6 +132,13 @@ impl ReplayModel {
         };
         shape(&self.jacobian, na, "jacobian")?;
         shape(&self.sensor_matrix, ns, "sensor_matrix")?;
+        if !(self.sensor_zero.is_empty()
+            || (self.sensor_zero.len() == ns && self.sensor_zero.iter().all(|v| v.is_finite())))
+        {
+            return Err(bad(format!(
+                "sensor_zero must be empty or {ns} finite numbers"
+            )));
+        }
         if !self.geometry_directions.is_empty() {
             shape(&self.geometry_directions, na, "geometry_directions")?;
         }

@@ -23,8 +23,8 @@ use crate::stages::hexapod_6dof::geometry::HexapodGeometry;
 use crate::stages::hexapod_6dof::plucker::jacobian_rd;
 use crate::stages::hexapod_6dof::probes::probe_matrix_rm;
 use crate::stages::planar_3dof::fusion::ProbeLayout;
-use crate::stages::planar_3dof::kinematics::{Compensation, Kinematics};
-use crate::stages::planar_3dof::PlanarModel;
+use crate::stages::planar_3dof::kinematics::Kinematics;
+use crate::stages::planar_3dof::setup::{PlanarSetup, CALIBRATION_SEED};
 use crate::stages::tripod_3axis::TripodGeometry;
 use crate::urdf::StageUrdf;
 
@@ -45,6 +45,8 @@ pub const MODEL_IDS: [&str; 8] = [
 pub struct StageFiles<'a> {
     /// urdf/planar_3dof.urdf.
     pub planar_urdf: &'a str,
+    /// params/planar_3dof.yaml (PPCA, preload and probe parameters the node suite runs).
+    pub planar_params: &'a str,
     /// urdf/tripod_3axis.urdf.
     pub tripod_urdf: &'a str,
     /// urdf/dfm_1dof.urdf.
@@ -87,7 +89,7 @@ fn sensor(name: &str, unit: &str, noise_rms: f64) -> SensorSpec {
 /// The nominal model `id` (one of [`MODEL_IDS`]).
 pub fn build(id: &str, files: &StageFiles) -> Result<ReplayModel, DiscoveryError> {
     let m = match id {
-        "planar_3dof" => planar(files.planar_urdf)?,
+        "planar_3dof" => planar(files.planar_urdf, files.planar_params)?,
         "tripod_3axis" => tripod(files.tripod_urdf)?,
         "hexapod_6dof" => hexapod(),
         "dfm_1dof" | "vcm" => dfm(files, id)?,
@@ -125,11 +127,14 @@ fn rot2(v: [f64; 2], a: f64) -> [f64; 2] {
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
-fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
+fn planar(urdf: &str, params: &str) -> Result<ReplayModel, DiscoveryError> {
     let id = "planar_3dof";
-    let model = PlanarModel::from_urdf_text(urdf, "planar_3dof.urdf").map_err(|e| err(id, e))?;
-    let kin = Kinematics::from_model(&model, Compensation::NONE).map_err(|e| err(id, e))?;
-    let probes = ProbeLayout::from_model(&model).map_err(|e| err(id, e))?;
+    // The stage as the simulator (stage_sim) runs it, not the ideal lever kinematics.
+    let setup = PlanarSetup::load(urdf, "planar_3dof.urdf", params, "planar_3dof.yaml")
+        .map_err(|e| err(id, e))?;
+    let model = &setup.model;
+    let kin = setup.kin.clone();
+    let probes = ProbeLayout::from_model(model).map_err(|e| err(id, e))?;
     let h = 1e-8;
     let jac_of = |k: &Kinematics| -> Result<DMatrix<f64>, DiscoveryError> {
         let bad = std::cell::Cell::new(false);
@@ -147,7 +152,21 @@ fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         }
         Ok(j)
     };
-    let j = jac_of(&kin)?;
+    let j_kin = jac_of(&kin)?;
+    // The static map the simulator has: the workspace-test calibration (G = pose per PPCA
+    // displacement about half stroke, measured on the FE plant: it carries the chains'
+    // cross-coupling a per-chain loss model cannot) gives J = G⁻¹ and the affine part.
+    // Noise-free probes and no drift: the replay wants the plant's map, not one noisy
+    // estimate of it (40 nm on 2 µm steps is a 0.1 % gain error: 50 nm over a 50 µm circle).
+    let mut quiet = setup.clone();
+    quiet.sim.probe.noise_rms_m = 0.0;
+    quiet.sim.thermal_drift_m_per_sqrt_s = 0.0;
+    let cal = quiet.calibrate(CALIBRATION_SEED).map_err(|e| err(id, e))?;
+    let g_cal = DMatrix::from_fn(3, 3, |r, c| cal.g[(r, c)]);
+    let j = g_cal
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| err(id, "the calibrated static gain G is singular"))?;
     let s_of =
         |pl: &ProbeLayout| numeric(&|p: &[f64]| pl.readings([p[0], p[1], p[2]]).to_vec(), 3, h);
     let s = s_of(&probes);
@@ -161,7 +180,9 @@ fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         let r = (c[0] * c[0] + c[1] * c[1]).sqrt().max(1e-12);
         k2.chains[i].big_c = [c[0] + eps_m * c[0] / r, c[1] + eps_m * c[1] / r];
         let j2 = jac_of(&k2)?;
-        g.set_row(i, &((j2.row(i) - j.row(i)) / eps_m));
+        // Scaled from the lever kinematics to the calibrated row (same relative change).
+        let scale = j.row(i).norm() / j_kin.row(i).norm().max(1e-300);
+        g.set_row(i, &((j2.row(i) - j_kin.row(i)) * (scale / eps_m)));
     }
     let eps = 1e-4;
     let mut p = DMatrix::zeros(3, 3);
@@ -171,11 +192,14 @@ fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         let s2 = s_of(&pl);
         p.set_row(i, &((s2.row(i) - s.row(i)) / eps));
     }
-    let ppca = PpcaParams::default();
-    let noise = 40e-9; // params/planar_3dof.yaml probe.noise_rms_m
+    let ppca = &setup.sim.ppca;
+    let noise = setup.sim.probe.noise_rms_m;
+    let base = nalgebra::DVector::from_column_slice(&cal.base);
+    let pose_at_zero = nalgebra::DVector::from_column_slice(&cal.p0) - &g_cal * base;
+    let y0 = &s * pose_at_zero;
     Ok(ReplayModel {
         id: id.into(),
-        description: "planar 3-DOF: PPCA SGS servo lines (one second-order line at the servo bandwidth, ζ 0.7), kinematics linearised at rest from Kinematics::inverse, probes from ProbeLayout::readings".into(),
+        description: "planar 3-DOF: PPCA SGS servo lines (one second-order line at the servo bandwidth, ζ 0.7), static map of the FE plant from the workspace-test calibration (G about half stroke, J = G⁻¹, affine part as sensor_zero), probes from ProbeLayout::readings".into(),
         actuators: (1..=3)
             .map(|i| act(&format!("ppca_{i}"), "m", 1.0, ppca.servo_bandwidth_hz, 0.7))
             .collect(),
@@ -186,6 +210,7 @@ fn planar(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         geometry_directions: rows(&g),
         geometry_parameter: "radial position of the chain's plate hinge C [m]".into(),
         misalignment_rows: rows(&p),
+        sensor_zero: y0.iter().copied().collect(),
         effects: vec![],
     })
 }
@@ -226,6 +251,7 @@ fn tripod(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         geometry_directions: rows(&gd),
         geometry_parameter: "attachment radius of the APA line [m]".into(),
         misalignment_rows: vec![],
+        sensor_zero: vec![],
         effects: vec![],
     })
 }
@@ -271,6 +297,7 @@ fn hexapod() -> ReplayModel {
         geometry_directions: rows(&gd),
         geometry_parameter: "radial position of the leg's platform joint [m]".into(),
         misalignment_rows: rows(&p),
+        sensor_zero: vec![],
         effects: vec![],
     }
 }
@@ -302,6 +329,7 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
         geometry_directions: vec![],
         geometry_parameter: String::new(),
         misalignment_rows: vec![],
+        sensor_zero: vec![],
         effects: vec![],
     })
 }
@@ -338,6 +366,7 @@ fn single(id: &str) -> ReplayModel {
         geometry_directions: vec![],
         geometry_parameter: String::new(),
         misalignment_rows: vec![],
+        sensor_zero: vec![],
         effects: vec![],
     }
 }

@@ -122,7 +122,19 @@ pub(super) fn score_round(
     for (k, c) in cands.into_iter().enumerate() {
         let f = |p: &[f64]| ctx.train_residual(&with(base, &c.effect, p));
         let mut best: Option<(f64, Vec<f64>)> = None;
-        for s in &c.starts {
+        // Many starts (a grid): one simulation each, LM from the best two only.
+        let starts: Vec<&Vec<f64>> = if c.starts.len() > 3 {
+            let mut at: Vec<(f64, &Vec<f64>)> = c
+                .starts
+                .iter()
+                .filter_map(|s| f(s).map(|r| (sse(&r), s)))
+                .collect();
+            at.sort_by(|x, y| x.0.total_cmp(&y.0));
+            at.into_iter().take(2).map(|(_, s)| s).collect()
+        } else {
+            c.starts.iter().collect()
+        };
+        for s in starts {
             if let Some(fit) = levenberg_marquardt(&f, s, &c.scale, &c.bounds, 2) {
                 if best.as_ref().map_or(true, |b| fit.sse < b.0) {
                     best = Some((fit.sse, fit.params));
@@ -177,7 +189,13 @@ pub(super) fn score_round(
 
 /// The ranking that singled the winner out: its held-out ΔBIC and the runners-up's.
 pub(super) fn rival_sentence(scored: &[Scored]) -> String {
-    let name = |s: &Scored| format!("`{}` at {}", s.cand.effect.id, s.cand.effect.component_label());
+    let name = |s: &Scored| {
+        format!(
+            "`{}` at {}",
+            s.cand.effect.id,
+            s.cand.effect.component_label()
+        )
+    };
     let mut out = match scored.first() {
         Some(b) => format!("held-out ΔBIC {:.1} for {}", b.dbic, name(b)),
         None => return String::new(),
@@ -192,4 +210,3 @@ pub(super) fn rival_sentence(scored: &[Scored]) -> String {
     }
     out
 }
-

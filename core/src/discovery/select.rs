@@ -32,6 +32,9 @@ pub struct Options {
     pub noise_factor: f64,
     /// Required BIC improvement on the held-out part.
     pub bic_threshold: f64,
+    /// A held-out RMS above this factor × the noise floor is a discrepancy even when no
+    /// library effect explains it (the report then says so).
+    pub unexplained_factor: f64,
 }
 
 impl Default for Options {
@@ -42,6 +45,7 @@ impl Default for Options {
             shortlist: 6,
             noise_factor: 1.05,
             bic_threshold: 10.0,
+            unexplained_factor: 1.1,
         }
     }
 }
@@ -56,6 +60,7 @@ pub struct Outcome {
 }
 
 /// An accepted extension with its 95 % half-widths and the ranking that singled it out.
+#[derive(Clone)]
 struct Accepted {
     cand: Candidate,
     ci_half: Vec<f64>,
@@ -90,7 +95,13 @@ pub fn discover(
         if (s0 / held0.len() as f64).sqrt() < opts.noise_factor {
             break;
         }
-        let scored = score_round(&ctx, &current(&fixed, &accepted), &sim, opts.shortlist, progress);
+        let scored = score_round(
+            &ctx,
+            &current(&fixed, &accepted),
+            &sim,
+            opts.shortlist,
+            progress,
+        );
         let rivals = rival_sentence(&scored);
         // The best-ranked candidate that is significant on its own held-out residual.
         let Some(best) = scored
@@ -99,6 +110,7 @@ pub fn discover(
         else {
             break;
         };
+        let kept = accepted.clone();
         accepted.push(Accepted {
             cand: best.cand,
             ci_half: best.ci_half,
@@ -108,7 +120,14 @@ pub fn discover(
             joint_refit(&ctx, &fixed, &mut accepted);
             exchange(&ctx, &fixed, &mut accepted, opts, progress);
         }
-        sim = ctx.full(&current(&fixed, &accepted)).ok_or_else(failed)?;
+        let new_sim = ctx.full(&current(&fixed, &accepted)).ok_or_else(failed)?;
+        // The joint refit is on the training part: if the whole set no longer improves the
+        // held-out part by the acceptance margin, undo this round and stop.
+        if sse(&ctx.held_residual(&new_sim)) >= 0.97 * s0 {
+            accepted = kept;
+            break;
+        }
+        sim = new_sim;
     }
     // The causes in acceptance order, each with the gain it brings on top of the ones
     // before it (final parameters).
@@ -117,7 +136,9 @@ pub fn discover(
     let mut prev = nominal;
     let mut causes = Vec::new();
     for k in 0..accepted.len() {
-        let next = ctx.full(&current(&fixed, &accepted[..=k])).ok_or_else(failed)?;
+        let next = ctx
+            .full(&current(&fixed, &accepted[..=k]))
+            .ok_or_else(failed)?;
         let change: Vec<Vec<f64>> = next
             .meas
             .iter()
@@ -148,7 +169,12 @@ pub fn discover(
     Ok(Outcome {
         report: DiscoveryReport {
             model: model.id.clone(),
-            discrepancy_detected: !causes.is_empty(),
+            // Wrong beyond the noise floor even if no library effect explains it.
+            discrepancy_detected: !causes.is_empty()
+                || before
+                    .diagnostics
+                    .get("heldout_rms_over_noise")
+                    .is_some_and(|&z| z > opts.unexplained_factor),
             causes,
             residual_before: before,
             residual_after: summary,
@@ -181,7 +207,7 @@ fn exchange(
     opts: &Options,
     progress: &mut dyn FnMut(usize, usize),
 ) {
-    for _pass in 0..2 {
+    for _pass in 0..1 {
         let mut swapped = false;
         for i in 0..accepted.len() {
             let Some(sim_cur) = ctx.full(&current(fixed, accepted)) else {

@@ -246,6 +246,9 @@ impl<'a> Compiled<'a> {
                 }
             }
         }
+        for (row, &y0) in meas.iter_mut().zip(&m.sensor_zero) {
+            row.iter_mut().for_each(|y| *y += y0);
+        }
         let t0 = sig.time.first().copied().unwrap_or(0.0);
         for (e, &(i, _)) in effects.iter().zip(&self.index) {
             let row = &mut meas[i];

@@ -41,8 +41,9 @@ use crate::NodeError;
 
 /// Namespace of the stage.
 pub const NAMESPACE: &str = "/planar_3dof";
-/// Seed of the start-up calibration, shared by every node so that all agree on home.
-pub const CALIBRATION_SEED: u64 = 12_345;
+/// Seed of the start-up calibration, shared by every node so that all agree on home (and
+/// with the discovery replay model, which runs the same calibration).
+pub use flexstage_core::stages::planar_3dof::setup::CALIBRATION_SEED;
 
 /// The embedded stage model.
 pub fn setup() -> Result<PlanarSetup, NodeError> {

@@ -160,6 +160,10 @@ fn params_err(e: ParamsError) -> PlanarError {
     PlanarError::Invalid(e.to_string())
 }
 
+/// Noise seed of the workspace-test calibration the node suite runs at start-up (stage_sim's
+/// home pose, the controller's G) and the discovery replay model reuses.
+pub const CALIBRATION_SEED: u64 = 12_345;
+
 impl PlanarSetup {
     /// Build from URDF and params texts (sources name the files in errors).
     pub fn load(
