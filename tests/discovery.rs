@@ -90,7 +90,7 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
         );
     }
     eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}; attributions {attributions:?}");
-    // Measured 3/50 causes not hidden (truth-vs-fit form gaps taken up by a second class).
+    // Measured 2/48 causes not hidden (truth-vs-fit form gaps taken up by a second class).
     assert!(
         rate(false_found, found) <= 0.15,
         "false discoveries {false_found}/{found}"
@@ -104,8 +104,9 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
         rate(within, compared) >= 0.95,
         "parameters within 10 % in {within}/{compared}"
     );
-    // Issue target 95 % of cases; measured 42/45 (not met: the PI fit leaves 17–46 % of a
-    // Preisach loop's excess on three records). Guarded at its level.
+    // Issue target 95 % of cases; measured 41/45 (not met: the PI fit leaves 17–46 % of a
+    // Preisach loop's excess on three records, one added mode 12 % of two close ones).
+    // Guarded at its level.
     assert!(
         rate(reduced, n) >= 0.85,
         "held-out excess reduced >= 90 % in {reduced}/{n}"
@@ -125,8 +126,7 @@ fn two_simultaneous_effects_are_both_found() {
     for r in &res {
         eprintln!("{} hidden {:?} found {:?}", r.model, r.truth, r.found);
     }
-    // Issue target 80 %; measured 9/10 (the exchange step re-contests early greedy picks; the
-    // miss: a planar coupling + hinge-geometry pair whose DC parts an offset takes first).
+    // Issue target 80 %; measured 10/10 (the exchange step re-contests early greedy picks).
     assert!(rate(ok, n) >= 0.8, "both effects found in {ok}/{n}");
 }
 
