@@ -198,57 +198,45 @@ fn same(a: &Effect, b: &Effect) -> bool {
 
 /// Exchange step: with two or more causes accepted, an early greedy pick may have absorbed
 /// part of a later effect (a creep standing in for a gain loss on a neighbouring line). For
-/// each accepted cause, refit the best candidate in its place on top of the others; swap if
-/// the held-out BIC of the whole set improves by the threshold. Repeats until stable.
+/// each accepted cause in turn, score the candidates in its place on top of the others; swap
+/// for the best-ranked one if it is not the incumbent and the held-out BIC of the whole set
+/// improves by the threshold (one pass per acceptance: a second pass never changed the fixed-
+/// seed suites and doubled the cost).
 fn exchange(
     ctx: &Ctx,
     fixed: &[Effect],
-    accepted: &mut Vec<Accepted>,
+    accepted: &mut [Accepted],
     opts: &Options,
     progress: &mut dyn FnMut(usize, usize),
 ) {
-    for _pass in 0..1 {
-        let mut swapped = false;
-        for i in 0..accepted.len() {
-            let Some(sim_cur) = ctx.full(&current(fixed, accepted)) else {
-                return;
-            };
-            let held_cur = ctx.held_residual(&sim_cur);
-            let rest: Vec<Effect> = current(fixed, accepted)
-                .into_iter()
-                .enumerate()
-                .filter(|&(k, _)| k != fixed.len() + i)
-                .map(|(_, e)| e)
-                .collect();
-            let Some(sim_rest) = ctx.full(&rest) else {
-                continue;
-            };
-            let scored = score_round(ctx, &rest, &sim_rest, opts.shortlist, progress);
-            let rivals = rival_sentence(&scored);
-            let s_cur = sse(&held_cur);
-            let p_cur = accepted[i].cand.effect.params.len() as f64;
-            // The best-ranked candidate if it is not the incumbent and beats it.
-            let Some(best) = scored.into_iter().next() else {
-                continue;
-            };
-            if same(&best.cand.effect, &accepted[i].cand.effect) {
-                continue;
-            }
-            let ne = n_eff(&best.held);
-            let dp = best.cand.effect.params.len() as f64 - p_cur;
-            let dbic = ne * (sse(&best.held) / s_cur).ln() + dp * ne.ln();
-            if dbic < -opts.bic_threshold {
-                accepted[i] = Accepted {
-                    cand: best.cand,
-                    ci_half: best.ci_half,
-                    rivals,
-                };
-                joint_refit(ctx, fixed, accepted);
-                swapped = true;
-            }
+    for i in 0..accepted.len() {
+        let Some(sim_cur) = ctx.full(&current(fixed, accepted)) else {
+            return;
+        };
+        let s_cur = sse(&ctx.held_residual(&sim_cur));
+        let mut rest = current(fixed, accepted);
+        rest.remove(fixed.len() + i);
+        let Some(sim_rest) = ctx.full(&rest) else {
+            continue;
+        };
+        let scored = score_round(ctx, &rest, &sim_rest, opts.shortlist, progress);
+        let rivals = rival_sentence(&scored);
+        let Some(best) = scored.into_iter().next() else {
+            continue;
+        };
+        if same(&best.cand.effect, &accepted[i].cand.effect) {
+            continue;
         }
-        if !swapped {
-            break;
+        let ne = n_eff(&best.held);
+        let dp = best.cand.effect.params.len() as f64 - accepted[i].cand.effect.params.len() as f64;
+        let dbic = ne * (sse(&best.held) / s_cur).ln() + dp * ne.ln();
+        if dbic < -opts.bic_threshold {
+            accepted[i] = Accepted {
+                cand: best.cand,
+                ci_half: best.ci_half,
+                rivals,
+            };
+            joint_refit(ctx, fixed, accepted);
         }
     }
 }
