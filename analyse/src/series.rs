@@ -8,9 +8,9 @@
 //! | `…/setpoint` PoseStamped | `cmd:x` … `cmd:theta_z` | m, rad |
 //! | other PoseStamped `…/<t>` | `aux:<t>.x` … | m, rad |
 //! | JointState | `meas:<joint>` (+ `aux:<joint>.velocity`, `aux:<joint>.effort` if sent) | m (prismatic) or rad (revolute) from the bag's URDF |
-//! | ActuatorCommand | `cmd:<actuator>` | m (ppca, apa), A (vcm) |
-//! | ActuatorState | `aux:<actuator>.output`, `meas:<actuator>.sensor`, `aux:<actuator>.drive`, `aux:<actuator>.status` | m or N; m; V or A; – |
-//! | SensorReadings | `meas:<sensor>` | m |
+//! | ActuatorCommand | `cmd:<actuator>` | m (ppca, leg), V (apa), A (vcm) |
+//! | ActuatorState | `aux:<actuator>.output`, `meas:<actuator>.sensor`, `aux:<actuator>.drive`, `aux:<actuator>.status` | m, V, A or N; m; V, A or Pa; – |
+//! | SensorReadings | `meas:<sensor>` | Pa (gauge…), m/s² (accel…), else m |
 //! | TaskCommand | `aux:task.<axis>` | m, rad |
 //!
 //! Pose components that are exactly zero on every pose topic (a planar stage's z, θx, θy) are
@@ -50,13 +50,33 @@ struct Track {
 }
 
 /// Units of an actuator's (command, output, drive) by its name.
+/// (command, state output, state drive) units of an actuator, as the node suite publishes
+/// them (README topic tables): PPCA SGS set-point [m]; APA voltage [V] (the state's output
+/// and drive are the applied voltage); hexapod leg elongation [m] (output the valve coil
+/// current [A], drive the pressure demand [Pa]); VCM coil current [A] (output the force [N]).
 fn actuator_units(name: &str) -> (&'static str, &'static str, &'static str) {
     if name.starts_with("vcm") {
         ("A", "N", "A")
-    } else if name.starts_with("ppca") || name.starts_with("apa") {
+    } else if name.starts_with("ppca") {
         ("m", "m", "V")
+    } else if name.starts_with("apa") {
+        ("V", "V", "V")
+    } else if name.starts_with("leg") {
+        ("m", "A", "Pa")
     } else {
         ("SI", "SI", "SI")
+    }
+}
+
+/// Unit of a `SensorReadings` channel from its name: pressure gauges [Pa], accelerometers
+/// [m/s²], the rest (probes, LVDTs, strain gauges, encoders) displacement [m].
+fn sensor_unit(name: &str) -> &'static str {
+    if name.starts_with("gauge") {
+        "Pa"
+    } else if name.starts_with("accel") {
+        "m/s²"
+    } else {
+        "m"
     }
 }
 
@@ -220,7 +240,14 @@ pub fn bag_to_series(bag: &Bag) -> Result<BagSeries, AnalyseError> {
             }
             Decoded::SensorReadings(s) => {
                 for (n, &v) in s.name.iter().zip(&s.value) {
-                    push(ChannelKind::Measurement, n.clone(), "m", topic, t, v);
+                    push(
+                        ChannelKind::Measurement,
+                        n.clone(),
+                        sensor_unit(n),
+                        topic,
+                        t,
+                        v,
+                    );
                 }
             }
             Decoded::TaskCommand(c) => {
@@ -332,4 +359,22 @@ fn resample(s: &[(i128, f64)], t: i128, hold: bool) -> f64 {
     }
     let (tb, vb) = s[k];
     va + (vb - va) * ((t - ta) as f64 / (tb - ta) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The units the node suite's README topic tables give for each stage's actuators/sensors.
+    #[test]
+    fn units_follow_the_node_suites_topic_tables() {
+        assert_eq!(actuator_units("ppca_2").0, "m");
+        assert_eq!(actuator_units("apa_b"), ("V", "V", "V"));
+        assert_eq!(actuator_units("leg4_actuator"), ("m", "A", "Pa"));
+        assert_eq!(actuator_units("vcm"), ("A", "N", "A"));
+        assert_eq!(sensor_unit("gauge_3"), "Pa");
+        assert_eq!(sensor_unit("accel_a"), "m/s²");
+        assert_eq!(sensor_unit("probe_1"), "m");
+        assert_eq!(sensor_unit("lvdt_6"), "m");
+    }
 }
