@@ -358,3 +358,63 @@ fn discover_reads_bags_and_the_replay_matches_the_simulators_own_run() {
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_file(&json);
 }
+
+/// The DFM replay takes its command as the paper's GUI volt or as the coil current the node
+/// suite's `actuator_command` carries (`alt_cmd`): the same record in mA replays exactly as in V.
+#[test]
+fn dfm_command_in_coil_current_replays_as_in_gui_volts() {
+    let g = generate(&files(), "dfm_1dof", &["damping"], 77).expect("generate");
+    let a = &g.model.actuators[0];
+    let amps_per_volt = a.gain / a.alt_cmd[0].gain;
+    let dir = tmp("dfm_amps");
+    let volts = dir.join("volts.csv");
+    std::fs::write(&volts, csv::write(&g.ts)).unwrap();
+    let text = csv::write(&g.ts);
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let col = header
+        .split(',')
+        .position(|h| h == "cmd:vcm[V]")
+        .expect("cmd:vcm[V] column");
+    let mut out = header.replace("cmd:vcm[V]", "cmd:vcm[mA]") + "\n";
+    for l in lines {
+        let f: Vec<String> = l
+            .split(',')
+            .enumerate()
+            .map(|(i, v)| {
+                if i == col {
+                    format!("{:e}", v.parse::<f64>().unwrap() * amps_per_volt * 1e3)
+                } else {
+                    v.to_string()
+                }
+            })
+            .collect();
+        out.push_str(&(f.join(",") + "\n"));
+    }
+    let amps = dir.join("amps.csv");
+    std::fs::write(&amps, out).unwrap();
+    let report = |data: &PathBuf, name: &str| -> DiscoveryReport {
+        let json = dir.join(name);
+        run_cli(&[
+            "discover",
+            "--stage",
+            "dfm_1dof",
+            "--data",
+            data.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ]);
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let (rv, ra) = (report(&volts, "v.json"), report(&amps, "a.json"));
+    let (bv, ba) = (
+        rv.residual_before.heldout_rms,
+        ra.residual_before.heldout_rms,
+    );
+    assert!((bv - ba).abs() < 1e-6 * bv, "nominal {bv} (V) vs {ba} (mA)");
+    assert_eq!(
+        (ra.causes[0].id.as_str(), ra.causes[0].component.as_str()),
+        ("damping", "vcm")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -76,10 +76,19 @@ impl Prepared {
             }
             Ok(c.values.clone())
         };
+        // A command in one of the actuator's other units is rescaled to the model's unit.
         let cmd = model
             .actuators
             .iter()
-            .map(|a| get(ChannelKind::Command, &a.name, &a.cmd_unit))
+            .map(|a| {
+                let alt = ts
+                    .get(ChannelKind::Command, &a.name)
+                    .and_then(|c| a.alt_cmd.iter().find(|u| u.unit == c.unit).map(|u| (c, u)));
+                match alt {
+                    Some((c, u)) => Ok(c.values.iter().map(|v| v * u.gain / a.gain).collect()),
+                    None => get(ChannelKind::Command, &a.name, &a.cmd_unit),
+                }
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let meas = model
             .sensors

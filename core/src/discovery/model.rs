@@ -29,6 +29,20 @@ pub struct ActuatorSpec {
     /// Damping ratio of that mode [-].
     #[serde(default)]
     pub mode_zeta: f64,
+    /// Other units the command may come in, each with its own gain (the DFM's GUI volt of the
+    /// paper's experiments, or the coil current the node suite's `actuator_command` carries).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub alt_cmd: Vec<AltCommand>,
+}
+
+/// An alternative unit of an actuator's command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AltCommand {
+    /// SI unit of the command channel.
+    pub unit: String,
+    /// Nominal displacement per unit of it [m per unit].
+    pub gain: f64,
 }
 
 /// One sensor (an output channel `meas:<name>`).

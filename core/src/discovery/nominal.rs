@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, Vector3};
 
-use super::model::{ActuatorSpec, ReplayModel, SensorSpec};
+use super::model::{ActuatorSpec, AltCommand, ReplayModel, SensorSpec};
 use super::DiscoveryError;
 use crate::actuator::apa::ApaParams;
 use crate::actuator::hydraulic_leg::HydraulicLegParams;
@@ -75,6 +75,7 @@ fn act(name: &str, unit: &str, gain: f64, mode_hz: f64, zeta: f64) -> ActuatorSp
         gain,
         mode_hz,
         mode_zeta: zeta,
+        alt_cmd: vec![],
     }
 }
 
@@ -321,7 +322,14 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
     Ok(ReplayModel {
         id: id.into(),
         description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping; encoder quantisation as noise".into(),
-        actuators: vec![act("vcm", "V", chain.force_per_gui_volt() / k, f, zeta)],
+        actuators: vec![ActuatorSpec {
+            // The node suite's actuator_command is the coil current: force_constant per A.
+            alt_cmd: vec![AltCommand {
+                unit: "A".into(),
+                gain: chain.force_constant / k,
+            }],
+            ..act("vcm", "V", chain.force_per_gui_volt() / k, f, zeta)
+        }],
         sensors: vec![sensor("encoder", "m", 0.5e-6 / 12f64.sqrt())],
         pose: vec!["x".into()],
         jacobian: vec![vec![1.0]],
