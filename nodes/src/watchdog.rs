@@ -1,7 +1,7 @@
-//! The drivers' command watchdog and safe state, shared by the tripod's `apa_driver` and the
-//! hexapod's `hydraulic_valve_driver`: no command for `limit` periods → safe state: the last
-//! drive values are held for `hold_s`, then ramped linearly to zero over `ramp_s`; a new
-//! command leaves the safe state.
+//! The drivers' command watchdog and safe state, shared by the planar `ppca_driver`, the
+//! tripod's `apa_driver` and the hexapod's `hydraulic_valve_driver`: no command for `limit`
+//! periods → safe state: the last drive values are held for `hold_s`, then ramped linearly to
+//! zero over `ramp_s`; a new command leaves the safe state.
 
 /// The watchdog of one driver (any number of channels).
 #[derive(Debug, Clone)]

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::lockstep::next_input;
 use crate::shell::{header, reliable_qos, sensor_qos, Rate, Shell};
+use crate::watchdog::Watchdog;
 use crate::NodeError;
 
 /// Parameters of the driver node.
@@ -81,9 +82,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let dt = 1.0 / (p.rate_hz * p.substeps as f64);
     let stroke = p.ppca.closed_loop_stroke_m;
     let mut setpoint = [0.0; 3];
-    let mut silent = 0u32;
-    let mut safe_since: Option<f64> = None;
-    let mut safe_from = [0.0; 3];
+    let mut watchdog = Watchdog::new(p.watchdog_periods, p.hold_s, p.ramp_s);
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         let (cmd, _) = next_input(&sh, &cmd_sub, &mut rate);
@@ -99,8 +98,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     setpoint[i] = m.setpoint[i].clamp(0.0, stroke);
                     clamped[i] = setpoint[i] != m.setpoint[i];
                 }
-                silent = 0;
-                if safe_since.take().is_some() {
+                if watchdog.fed() {
                     sh.diagnose(
                         t,
                         DiagnosticStatus::OK,
@@ -120,18 +118,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     &[],
                 );
             }
-            None => silent += 1,
+            None => watchdog.starve_reported(&sh, t, &setpoint),
         }
-        if silent >= p.watchdog_periods && safe_since.is_none() {
-            safe_since = Some(t);
-            safe_from = setpoint;
-            sh.diagnose(t, DiagnosticStatus::WARN, &format!("watchdog: no command for {silent} periods; safe state (hold {} s, ramp to 0 in {} s)", p.hold_s, p.ramp_s), &[]);
-        }
-        if let Some(t0) = safe_since {
-            let f = ((t - t0 - p.hold_s) / p.ramp_s).clamp(0.0, 1.0);
-            for i in 0..3 {
-                setpoint[i] = safe_from[i] * (1.0 - f);
-            }
+        if let Some(safe) = watchdog.output(t) {
+            setpoint.copy_from_slice(&safe);
         }
         let mut out = Vec::with_capacity(3);
         for _ in 0..p.substeps {
@@ -141,7 +131,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         let status = (0..3)
             .map(|i| {
-                if safe_since.is_some() {
+                if watchdog.safe() {
                     ActuatorState::SAFE_STATE
                 } else if clamped[i] || out[i].saturated {
                     ActuatorState::CLAMPED
