@@ -68,9 +68,10 @@ class Stage:
     def check_graph(self, nodes, topics):
         wait_for(lambda: all(ty in dict(node.get_topic_names_and_types()).get(t, []) for t, ty in topics.items()),
                  10, "documented topics")
-        # Node names come from ros_discovery_info, which can lag the topics' discovery.
+        # Node names come from ros_discovery_info, which can lag the topics' discovery (more
+        # than 10 s once on a loaded 2-core machine); the wait ends as soon as all are seen.
         wait_for(lambda: all((n, self.ns) in set(node.get_node_names_and_namespaces()) for n in nodes),
-                 10, "documented nodes")
+                 30, "documented nodes")
         names = set(node.get_node_names_and_namespaces())
         for n in nodes:
             if (n, self.ns) not in names:

@@ -71,7 +71,10 @@ spin(2.7)
 end = [j for t, j in st.joints if t > time.time() - 0.2]
 if not held or not end:
     st.fail("joint_states stopped after the controller was killed")
-if max(abs(h - apa_before) for h in held) > 0.02 * abs(apa_before):
+# Held: the samples agree with each other within 2 % (the APA's vibration), and with the last
+# sample before the kill within 5 % (that one is up to a joint_states period stale).
+held_mid = sorted(held)[len(held) // 2]
+if max(abs(h - held_mid) for h in held) > 0.02 * abs(held_mid) or abs(held_mid - apa_before) > 0.05 * abs(apa_before):
     st.fail(f"APA a not held during the hold time: {apa_before:.4e} -> {held}")
 if abs(end[-1]["apa_a"]) > 0.1 * abs(apa_before) or abs(end[-1]["platform_z"]) > 2e-6:
     st.fail(f"not ramped to zero: apa_a {end[-1]['apa_a']:.3e} m, z {end[-1]['platform_z']:.3e} m")
