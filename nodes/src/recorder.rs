@@ -6,6 +6,7 @@
 //! full disk) stops the node with an error naming the file, after writing a metadata.yaml
 //! that lists what reached the disk. Lost samples are counted and reported, never hidden.
 
+mod params;
 mod provenance;
 mod raw;
 mod topics;
@@ -17,106 +18,16 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use flexstage_msgs::DiagnosticStatus;
 use flexstage_rosbag::qos::{offered_qos_yaml, Reliability};
-use flexstage_rosbag::{BagWriter, Compression, Split, TopicId, WriterOptions};
+use flexstage_rosbag::{BagWriter, TopicId};
 use ros2_client::qos::History;
-use serde::{Deserialize, Serialize};
 
 use crate::shell::{reliable_qos, sensor_qos, Shell};
 use crate::NodeError;
+pub use params::RecorderParams;
+use params::{validate, writer_options};
 use provenance::provenance;
 use raw::RawTopicReader;
 pub use topics::{select_topics, STAGE_TOPICS};
-
-/// Parameters of the recorder node.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RecorderParams {
-    /// Bag directory to create (must not exist).
-    pub output: String,
-    /// Topics to record (relative names resolve in the stage namespace); empty = all known.
-    pub topics: Vec<String>,
-    /// Only the known topics whose resolved name matches this regex (empty = no filter).
-    pub regex: String,
-    /// Chunk compression: zstd | lz4 | none.
-    pub compression: String,
-    /// Compressor level (0 = default; zstd 1–22).
-    pub compression_level: u32,
-    /// Uncompressed chunk size [bytes].
-    pub chunk_size_bytes: u64,
-    /// Start the next .mcap file at this size [bytes] (0 = never).
-    pub split_max_bytes: u64,
-    /// Start the next .mcap file after this much recorded time [s] (0 = never).
-    pub split_max_duration_s: f64,
-    /// Complete the open chunk at least this often [s]: the most a SIGKILL loses.
-    pub flush_interval_s: f64,
-    /// Reader queue per topic [messages] (overflow is counted as lost).
-    pub queue_depth: u32,
-    /// Provenance: URDF file stored in the bag (empty = none).
-    pub urdf_file: String,
-    /// Provenance: params file stored in the bag (empty = none).
-    pub params_file: String,
-    /// Provenance: the run's noise seed (-1 = unknown).
-    pub seed: i64,
-    /// Provenance: free text describing the run.
-    pub note: String,
-}
-
-impl Default for RecorderParams {
-    fn default() -> Self {
-        RecorderParams {
-            output: String::new(),
-            topics: vec![],
-            regex: String::new(),
-            compression: "zstd".into(),
-            compression_level: 0,
-            chunk_size_bytes: 256 * 1024,
-            split_max_bytes: 0,
-            split_max_duration_s: 0.0,
-            flush_interval_s: 1.0,
-            queue_depth: 1000,
-            urdf_file: String::new(),
-            params_file: String::new(),
-            seed: -1,
-            note: String::new(),
-        }
-    }
-}
-
-fn validate(p: &RecorderParams) -> Result<(), String> {
-    if p.output.trim().is_empty() {
-        return Err("output must name the bag directory to create".into());
-    }
-    p.compression.parse::<Compression>()?;
-    if p.compression_level > 22 {
-        return Err(format!(
-            "compression_level = {} must be in [0, 22]",
-            p.compression_level
-        ));
-    }
-    if !(1024..=64 * 1024 * 1024).contains(&p.chunk_size_bytes) {
-        return Err(format!(
-            "chunk_size_bytes = {} must be in [1024, 64 MiB]",
-            p.chunk_size_bytes
-        ));
-    }
-    if !(p.split_max_duration_s >= 0.0 && p.split_max_duration_s.is_finite()) {
-        return Err(format!(
-            "split_max_duration_s = {} must be ≥ 0",
-            p.split_max_duration_s
-        ));
-    }
-    if !(p.flush_interval_s > 0.0 && p.flush_interval_s <= 3600.0) {
-        return Err(format!(
-            "flush_interval_s = {} must be in (0, 3600]",
-            p.flush_interval_s
-        ));
-    }
-    if p.queue_depth == 0 {
-        return Err("queue_depth must be ≥ 1".into());
-    }
-    regex::Regex::new(&p.regex).map_err(|e| format!("regex {:?}: {e}", p.regex))?;
-    Ok(())
-}
 
 fn wall_ns() -> u64 {
     SystemTime::now()
@@ -165,19 +76,7 @@ pub fn record(
         Shell::start::<RecorderParams>("recorder", default_ns, argv, validate, stop)?;
     let (p, _) = params.get();
     let topics = select_topics(&sh, &p)?;
-    let compression: Compression = p.compression.parse().map_err(NodeError::Params)?;
-    let opts = WriterOptions {
-        chunk_size: p.chunk_size_bytes,
-        compress: compression != Compression::None,
-        lz4: compression == Compression::Lz4,
-        compression_level: p.compression_level,
-        split: Split {
-            max_bytes: (p.split_max_bytes > 0).then_some(p.split_max_bytes),
-            max_duration_ns: (p.split_max_duration_s > 0.0)
-                .then(|| (p.split_max_duration_s * 1e9).round() as u64),
-        },
-        provenance: provenance(&sh, &p)?,
-    };
+    let opts = writer_options(&p, provenance(&sh, &p)?)?;
     let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
     let mut bag = BagWriter::create(std::path::Path::new(&p.output), opts).map_err(bag_err)?;
     // The raw readers live on their own participant: ros2-client's node keeps its own private.
