@@ -14,6 +14,7 @@ pub mod control;
 pub mod creep;
 pub mod discovery;
 pub mod fe;
+pub mod fft;
 pub mod flexure;
 pub mod hysteresis;
 pub mod linear_dynamics;

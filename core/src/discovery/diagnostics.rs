@@ -142,40 +142,6 @@ pub fn loop_area(r: &[f64], u: &[f64]) -> f64 {
     }
 }
 
-/// In-place iterative radix-2 FFT of (re, im), length a power of two.
-fn fft(re: &mut [f64], im: &mut [f64]) {
-    let n = re.len();
-    let mut j = 0;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
-    }
-    let mut len = 2;
-    while len <= n {
-        let ang = -2.0 * PI / len as f64;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (ang * k as f64).sin_cos();
-                let (a, b) = (start + k, start + k + len / 2);
-                let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
-                re[b] = re[a] - tr;
-                im[b] = im[a] - ti;
-                re[a] += tr;
-                im[a] += ti;
-            }
-        }
-        len <<= 1;
-    }
-}
-
 /// Power spectrum of `x` (mean removed, Hann window, zero-padded to a power of two, at most
 /// 2¹⁸ samples from the start): (frequencies [Hz], power).
 pub fn spectrum(x: &[f64], dt_s: f64) -> (Vec<f64>, Vec<f64>) {
@@ -185,16 +151,15 @@ pub fn spectrum(x: &[f64], dt_s: f64) -> (Vec<f64>, Vec<f64>) {
     }
     let size = n.next_power_of_two();
     let m = mean(&x[..n]);
-    let mut re = vec![0.0; size];
-    let mut im = vec![0.0; size];
-    for i in 0..n {
+    let mut buf = vec![nalgebra::Complex::new(0.0, 0.0); size];
+    for (i, b) in buf.iter_mut().take(n).enumerate() {
         let w = 0.5 - 0.5 * (2.0 * PI * i as f64 / n as f64).cos();
-        re[i] = (x[i] - m) * w;
+        b.re = (x[i] - m) * w;
     }
-    fft(&mut re, &mut im);
+    crate::fft::fft(&mut buf);
     let half = size / 2;
     let f: Vec<f64> = (0..half).map(|k| k as f64 / (size as f64 * dt_s)).collect();
-    let p: Vec<f64> = (0..half).map(|k| re[k] * re[k] + im[k] * im[k]).collect();
+    let p: Vec<f64> = buf[..half].iter().map(|c| c.norm_sqr()).collect();
     (f, p)
 }
 
