@@ -59,9 +59,10 @@ controller:
     reference_max_frequency_hz: 50.0 # [S] band a sampled setpoint may use to count as C3
     non_c3_policy: smooth            # reject | smooth (smoothed with a warning)
     # node set: 1 kHz loop; K_fl lower than Table 1's 200 because the DDS chain delays the
-    # feedback by 5-20 ms on a shared machine (loop K_fl e^-st/s: 33 deg margin at 50 1/s, 20 ms)
+    # feedback by 5-20 ms on a shared machine (loop K_fl e^-st/s: 61 deg margin at 25 1/s, 20 ms;
+    # 50 1/s left 33 deg and failed the peer settle checks in about half of the runs)
     rate_hz: 1000.0
-    node_k_fl_per_s: [50.0, 50.0, 50.0]
+    node_k_fl_per_s: [25.0, 25.0, 25.0]
     stale_periods: 20                # no state estimate for 20 ms -> hold
     workspace_min: [-10.0e-6, -1.0e-3, -1.0e-3]   # [S] accepted set-points z, theta_x, theta_y
     workspace_max: [80.0e-6, 1.0e-3, 1.0e-3]      # [S] (APA range -20..150 V about rest)

@@ -123,7 +123,7 @@ impl Default for ControllerParams {
             reference_max_frequency_hz: 50.0,
             non_c3_policy: NonSmoothPolicy::Smooth,
             rate_hz: NODE_RATE_HZ,
-            node_k_fl_per_s: [50.0; 3],
+            node_k_fl_per_s: [25.0; 3],
             stale_periods: 20,
             workspace_min: [-10e-6, -1e-3, -1e-3],
             workspace_max: [80e-6, 1e-3, 1e-3],
