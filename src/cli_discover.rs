@@ -71,13 +71,23 @@ pub fn load_model(stage: &str) -> Result<ReplayModel, String> {
     if MODEL_IDS.contains(&stage) {
         return build(stage, &stage_files()).map_err(|e| e.to_string());
     }
-    let text = std::fs::read_to_string(stage).map_err(|e| {
-        format!(
-            "--stage {stage}: not a model id ({}) and not a readable file: {e}",
+    if !Path::new(stage).is_file() {
+        return Err(format!(
+            "--stage {}: not a model id ({}) and not a readable file",
+            csv::quote(stage),
             MODEL_IDS.join(", ")
-        )
-    })?;
-    ReplayModel::from_yaml(&text, stage).map_err(|e| e.to_string())
+        ));
+    }
+    let text = read_text(Path::new(stage), "--stage")?;
+    let model = ReplayModel::from_yaml(&text, stage).map_err(|e| e.to_string())?;
+    if !MODEL_IDS.contains(&model.id.as_str()) {
+        eprintln!(
+            "discover: note: model id {} is not a built-in model ({}): replaying it as the file describes it",
+            csv::quote(&model.id),
+            MODEL_IDS.join(", ")
+        );
+    }
+    Ok(model)
 }
 
 /// The series of `--data`: a CSV (README format), or a bag (rosbag2 directory or `.mcap`)
@@ -97,9 +107,42 @@ pub fn load_data(path: &Path) -> Result<TimeSeries, String> {
         }
         return Ok(bs.series);
     }
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("--data {}: {e}", path.display()))?;
+    let text = read_text(path, "--data")?;
     csv::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())
+}
+
+/// Largest CSV or model file `discover` reads [bytes] (1e7 samples × 4 columns as text).
+const MAX_TEXT_BYTES: u64 = 1 << 30;
+
+/// The text of a file given on the command line, refused with a clear error (never echoed)
+/// when it is larger than [`MAX_TEXT_BYTES`], not UTF-8, or has NUL bytes in its first 64 KiB.
+fn read_text(path: &Path, flag: &str) -> Result<String, String> {
+    use std::io::Read;
+    let place = || format!("{flag} {}", path.display());
+    let mut f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", place()))?;
+    let len = f.metadata().map_err(|e| format!("{}: {e}", place()))?.len();
+    if len > MAX_TEXT_BYTES {
+        return Err(format!(
+            "{}: {len} bytes; discover reads text files up to {MAX_TEXT_BYTES} bytes",
+            place()
+        ));
+    }
+    let mut head = vec![0u8; 65536.min(len as usize)];
+    f.read_exact(&mut head)
+        .map_err(|e| format!("{}: {e}", place()))?;
+    if head.contains(&0) {
+        return Err(format!("{}: not a text file (NUL bytes)", place()));
+    }
+    let mut bytes = head;
+    f.read_to_end(&mut bytes)
+        .map_err(|e| format!("{}: {e}", place()))?;
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "{}: not UTF-8 text (invalid byte at offset {})",
+            place(),
+            e.utf8_error().valid_up_to()
+        )
+    })
 }
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
@@ -165,6 +208,12 @@ pub fn run(a: DiscoverArgs) -> Result<(), String> {
     let out = discover(&model, &ts, &opts, &mut bar).map_err(|e| e.to_string())?;
     if long {
         eprintln!();
+    }
+    for w in &out.report.warnings {
+        eprintln!("discover: warning: {w}");
+    }
+    for n in out.report.noise.iter().filter_map(|n| n.finding.as_ref()) {
+        eprintln!("discover: finding: {n}");
     }
     print_summary(&out.report);
     let json = serde_json::to_string_pretty(&out.report).map_err(|e| e.to_string())?;

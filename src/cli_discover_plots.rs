@@ -172,7 +172,7 @@ pub fn write_figures(
     let nominal = unsim(model)?.meas;
     let ext = unsim(extended)?.meas;
     let before = residual(&data, &nominal);
-    data.estimate_missing_sigma(&before);
+    data.set_noise_from_data(&before);
     let after = residual(&data, &ext);
     let t = &data.sig.time;
     let (t0, t1) = (t[0], t[t.len() - 1]);

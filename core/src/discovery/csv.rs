@@ -1,7 +1,13 @@
 //! Lab CSV → [`TimeSeries`]: a `time` column [s] (a unit suffix `[s]`/`[ms]` is allowed) and
 //! `cmd:<actuator>[unit]`, `meas:<sensor>[unit]`, `aux:<name>[unit]` columns. Units are checked
-//! and converted to SI; an unknown unit is an error naming the column. Comma separated, one
-//! header line, `#` comment lines ignored.
+//! and converted to SI; an unknown unit is an error naming the column. Comma, semicolon or
+//! tab separated (the header's separator holds for the file), one header line, `#` comment
+//! lines ignored, a UTF-8 byte-order mark accepted. Sampling convention: the measurement in a
+//! row was sampled at that row's time, before the row's command was written (a DAQ samples,
+//! then writes the command it holds until the next row): it reflects the commands of the
+//! earlier rows.
+//!
+//! Errors quote at most [`QUOTE_CHARS`] characters of the file: its content is untrusted.
 
 use super::DiscoveryError;
 use crate::timeseries::{Channel, ChannelKind, TimeSeries};
@@ -32,30 +38,72 @@ pub fn unit_to_si(unit: &str) -> Option<(f64, &'static str)> {
     })
 }
 
+/// At most this many characters of the file's content are quoted in an error.
+pub const QUOTE_CHARS: usize = 60;
+
+/// `s` cut to [`QUOTE_CHARS`] characters (with `…` when cut), control characters escaped.
+pub fn quote(s: &str) -> String {
+    let mut out: String = s
+        .chars()
+        .take(QUOTE_CHARS)
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_default().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect();
+    if s.chars().nth(QUOTE_CHARS).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+/// The separator of a header line: the first of tab, semicolon and comma it contains (a
+/// header without any is one column, comma separated).
+fn separator(header: &str) -> char {
+    ['\t', ';', ',']
+        .into_iter()
+        .find(|c| header.contains(*c))
+        .unwrap_or(',')
+}
+
 /// Parse CSV text; `source_name` names the file in errors.
 pub fn parse(text: &str, source_name: &str) -> Result<TimeSeries, DiscoveryError> {
     let err = |message: String| DiscoveryError::Csv {
         source_name: source_name.into(),
         message,
     };
+    if text.contains('\0') {
+        return Err(err("not a text file (it contains NUL bytes)".into()));
+    }
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, header) = lines.next().ok_or_else(|| err("no header line".into()))?;
+    let sep = separator(header);
     let mut cols: Vec<(Option<ChannelKind>, String, f64, &'static str)> = Vec::new();
-    for raw in header.split(',') {
+    for raw in header.split(sep) {
         let h = raw.trim();
+        let q = quote(h);
         let (name, unit) = match h.find('[') {
             Some(i) if h.ends_with(']') => (&h[..i], &h[i + 1..h.len() - 1]),
             _ if h == "time" => ("time", "s"),
-            _ => return Err(err(format!("column \"{h}\": expected <kind>:<name>[unit]"))),
+            _ => {
+                return Err(err(format!(
+                    "column \"{q}\": expected <kind>:<name>[unit] (separator '{}')",
+                    sep.escape_default()
+                )))
+            }
         };
         let (factor, si) = unit_to_si(unit.trim())
-            .ok_or_else(|| err(format!("column \"{h}\": unknown unit \"{unit}\"")))?;
+            .ok_or_else(|| err(format!("column \"{q}\": unknown unit \"{}\"", quote(unit))))?;
         if name == "time" {
             if si != "s" {
-                return Err(err(format!("column \"{h}\": time must be in s or ms")));
+                return Err(err(format!("column \"{q}\": time must be in s or ms")));
             }
             cols.push((None, "time".into(), factor, si));
             continue;
@@ -66,12 +114,12 @@ pub fn parse(text: &str, source_name: &str) -> Result<TimeSeries, DiscoveryError
             Some(("aux", n)) => (ChannelKind::Aux, n),
             _ => {
                 return Err(err(format!(
-                    "column \"{h}\": prefix must be cmd:, meas: or aux:"
+                    "column \"{q}\": prefix must be cmd:, meas: or aux:"
                 )))
             }
         };
         if n.is_empty() {
-            return Err(err(format!("column \"{h}\": empty name")));
+            return Err(err(format!("column \"{q}\": empty name")));
         }
         cols.push((Some(kind), n.to_string(), factor, si));
     }
@@ -81,7 +129,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<TimeSeries, DiscoveryError
         .ok_or_else(|| err("no time column".into()))?;
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); cols.len()];
     for (ln, line) in lines {
-        let fields: Vec<&str> = line.split(',').collect();
+        let fields: Vec<&str> = line.split(sep).collect();
         if fields.len() != cols.len() {
             return Err(err(format!(
                 "line {}: {} fields, the header has {}",
@@ -91,14 +139,19 @@ pub fn parse(text: &str, source_name: &str) -> Result<TimeSeries, DiscoveryError
             )));
         }
         for (c, f) in fields.iter().enumerate() {
-            let v: f64 = f.trim().parse().map_err(|_| {
-                err(format!(
-                    "line {}, column {}: \"{}\" is not a number",
-                    ln + 1,
-                    c + 1,
-                    f.trim()
-                ))
-            })?;
+            let v: f64 = f
+                .trim()
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    err(format!(
+                        "line {}, column {}: \"{}\" is not a finite number",
+                        ln + 1,
+                        c + 1,
+                        quote(f.trim())
+                    ))
+                })?;
             values[c].push(v * cols[c].2);
         }
     }
@@ -155,5 +208,32 @@ mod tests {
         assert!(e.to_string().contains("meas:x[furlong]"), "{e}");
         let e = parse("time,meas:x[m]\n0,1\n1,zz\n", "t.csv").unwrap_err();
         assert!(e.to_string().contains("line 3, column 2"), "{e}");
+        let e = parse("time,meas:x[m]\n0,1\n1,NaN\n", "t.csv").unwrap_err();
+        assert!(e.to_string().contains("not a finite number"), "{e}");
+    }
+
+    /// A byte-order mark and `;` or tab separators read as commas do.
+    #[test]
+    fn bom_and_other_separators() {
+        let comma = parse("time,cmd:a[V],meas:b[um]\n0,1,2\n0.001,3,4\n", "t.csv").unwrap();
+        for text in [
+            "\u{feff}time,cmd:a[V],meas:b[um]\n0,1,2\n0.001,3,4\n",
+            "time;cmd:a[V];meas:b[um]\n0;1;2\n0.001;3;4\n",
+            "time\tcmd:a[V]\tmeas:b[um]\n0\t1\t2\n0.001\t3\t4\n",
+        ] {
+            assert_eq!(parse(text, "t.csv").unwrap(), comma);
+        }
+    }
+
+    /// Untrusted content is quoted in bounded pieces: a 1 MB header gives a short error.
+    #[test]
+    fn errors_quote_a_bounded_piece() {
+        let huge = format!("time,{}\n0,1\n", "x".repeat(1_000_000));
+        let e = parse(&huge, "t.csv").unwrap_err().to_string();
+        assert!(e.len() < 200, "{} bytes", e.len());
+        let e = parse("time,meas:a[m]\n\0\0", "t.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a text file"), "{e}");
     }
 }

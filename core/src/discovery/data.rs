@@ -4,6 +4,9 @@
 use std::collections::BTreeMap;
 
 use super::model::ReplayModel;
+use super::noise::{estimate, NoiseEstimate};
+use super::report::NoiseFloor;
+use super::resample::{jitter, to_uniform};
 use super::simulate::Signals;
 use super::DiscoveryError;
 use crate::timeseries::{ChannelKind, TimeSeries};
@@ -17,23 +20,17 @@ pub struct Prepared {
     pub meas: Vec<Vec<f64>>,
     /// Auxiliary channels by name [SI].
     pub aux: BTreeMap<String, Vec<f64>>,
-    /// Noise floor per sensor [sensor unit] (params, or estimated from the data).
+    /// Noise floor per sensor the residuals are judged against [sensor unit]: the data's own
+    /// estimate once [`Prepared::set_noise_from_data`] ran, the params' value before.
     pub sigma: Vec<f64>,
-    /// Whether each σ came from the params (else estimated).
-    pub sigma_from_params: Vec<bool>,
+    /// The params' noise RMS per sensor [sensor unit] (0 = the params give none).
+    pub sigma_params: Vec<f64>,
+    /// The noise estimated from the record per sensor (empty before the estimate).
+    pub noise: Vec<NoiseEstimate>,
+    /// What was done to the record or looks wrong in it (resampling, implausible magnitudes).
+    pub warnings: Vec<String>,
     /// Training sample range [start, end).
     pub train: (usize, usize),
-}
-
-/// σ from the sample-to-sample differences of a residual, robust (MAD): for white noise on a
-/// slowly varying error, diff has σ√2.
-pub fn noise_from_differences(r: &[f64]) -> f64 {
-    if r.len() < 4 {
-        return 0.0;
-    }
-    let mut d: Vec<f64> = r.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
-    d.sort_by(|a, b| a.total_cmp(b));
-    d[d.len() / 2] * 1.4826 / std::f64::consts::SQRT_2
 }
 
 impl Prepared {
@@ -51,13 +48,19 @@ impl Prepared {
                 "{n} samples; discover needs at least 50"
             )));
         }
+        let mut warnings = Vec::new();
+        // Jittered sample times (a wall-clock bag) go onto a uniform grid, with a warning.
+        let uniform;
+        let ts = if jitter(&ts.time) > 0.01 {
+            let (u, note) = to_uniform(ts);
+            warnings.push(note);
+            uniform = u;
+            &uniform
+        } else {
+            ts
+        };
+        let n = ts.len();
         let dt = (ts.time[n - 1] - ts.time[0]) / (n - 1) as f64;
-        if let Some(i) = (1..n).find(|&i| ((ts.time[i] - ts.time[i - 1]) - dt).abs() > 0.01 * dt) {
-            return Err(DiscoveryError::Data(format!(
-                "time sample {i}: interval {} s differs from the mean {dt} s by more than 1 % (resample the record uniformly)",
-                ts.time[i] - ts.time[i - 1]
-            )));
-        }
         let get = |kind: ChannelKind, name: &str, unit: &str| -> Result<Vec<f64>, DiscoveryError> {
             let c = ts.get(kind, name).ok_or_else(|| {
                 DiscoveryError::Data(format!(
@@ -116,24 +119,110 @@ impl Prepared {
             dt_s: dt,
             cmd,
         };
-        let sigma_from_params: Vec<bool> =
-            model.sensors.iter().map(|s| s.noise_rms > 0.0).collect();
-        let sigma = model.sensors.iter().map(|s| s.noise_rms).collect();
+        let sigma_params: Vec<f64> = model.sensors.iter().map(|s| s.noise_rms).collect();
         Ok(Prepared {
             sig,
             meas,
             aux,
-            sigma,
-            sigma_from_params,
+            sigma: sigma_params.clone(),
+            sigma_params,
+            noise: Vec::new(),
+            warnings,
             train,
         })
     }
 
-    /// Fill in the σ's the params did not give, from the nominal residual's differences.
-    pub fn estimate_missing_sigma(&mut self, residual: &[Vec<f64>]) {
-        for (s, r) in residual.iter().enumerate() {
-            if !self.sigma_from_params[s] {
-                self.sigma[s] = noise_from_differences(r).max(1e-300);
+    /// Estimate each channel's noise from the record ([`super::noise`]; `residual` is the
+    /// nominal replay's) and judge against it from now on. A channel whose record gives no
+    /// estimate (a constant reading) keeps the params' value.
+    pub fn set_noise_from_data(&mut self, residual: &[Vec<f64>]) {
+        self.noise = self
+            .meas
+            .iter()
+            .zip(residual)
+            .map(|(m, r)| estimate(m, r))
+            .collect();
+        for (s, e) in self.noise.iter().enumerate() {
+            self.sigma[s] = if e.rms > 0.0 {
+                e.rms
+            } else {
+                self.sigma_params[s].max(1e-300)
+            };
+        }
+    }
+
+    /// The noise floors for the report (after [`Prepared::set_noise_from_data`]), with a
+    /// finding where the params' sensor model and the record disagree by more than 2 ×.
+    pub fn noise_floors(&self, model: &ReplayModel) -> Vec<NoiseFloor> {
+        model
+            .sensors
+            .iter()
+            .enumerate()
+            .map(|(s, spec)| {
+                let e = self.noise.get(s).copied().unwrap_or(NoiseEstimate {
+                    rms: 0.0,
+                    lsb: None,
+                });
+                let p = self.sigma_params[s];
+                let finding = (p > 0.0 && e.rms > 0.0 && (e.rms / p > 2.0 || p / e.rms > 2.0))
+                    .then(|| {
+                        format!(
+                            "{}: the record's noise ({:.3e} {u}) is {:.1} × the params' {:.3e} {u}: the sensor is {} than its model says",
+                            spec.name,
+                            e.rms,
+                            e.rms / p,
+                            p,
+                            if e.rms > p { "noisier" } else { "quieter" },
+                            u = spec.unit
+                        )
+                    });
+                NoiseFloor {
+                    sensor: spec.name.clone(),
+                    params_rms: (p > 0.0).then_some(p),
+                    data_rms: e.rms,
+                    lsb: e.lsb,
+                    used_rms: self.sigma[s],
+                    finding,
+                }
+            })
+            .collect()
+    }
+
+    /// Warnings about magnitudes no stage of this kind produces (µm values labelled `[m]`),
+    /// judged against the nominal replay `sim` of the same commands.
+    pub fn check_magnitudes(&mut self, model: &ReplayModel, sim: &[Vec<f64>]) {
+        let peak = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt();
+        for (s, spec) in model.sensors.iter().enumerate() {
+            let m = &self.meas[s];
+            // A precision stage moves by well under a metre, and turns by well under a radian.
+            if peak(m) > 1.0 && (spec.unit == "m" || spec.unit == "rad") {
+                self.warnings.push(format!(
+                    "meas:{} reaches {:.3e} {}: implausible for this stage (a value in µm or mm labelled [{}]?)",
+                    spec.name,
+                    peak(m),
+                    spec.unit,
+                    spec.unit
+                ));
+            }
+            let (rm, rs) = (rms(m), rms(&sim[s]));
+            if rs > 0.0 && rm > 0.0 && (rm / rs > 100.0 || rs / rm > 100.0) {
+                self.warnings.push(format!(
+                    "meas:{}: the measured RMS {:.3e} {} is {:.3e} × what the nominal model predicts for the recorded commands: check the units of the command and measured channels",
+                    spec.name,
+                    rm,
+                    spec.unit,
+                    rm / rs
+                ));
+            }
+        }
+        for (a, spec) in model.actuators.iter().enumerate() {
+            let x = peak(&self.sig.cmd[a]) * spec.gain.abs();
+            if x > 1.0 {
+                self.warnings.push(format!(
+                    "cmd:{} asks for {:.3e} m of actuator displacement: implausible (check its unit, {})",
+                    spec.name, x, spec.cmd_unit
+                ));
             }
         }
     }

@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The stable effect ids, in the order the library tries them.
-pub const EFFECT_IDS: [&str; 15] = [
+pub const EFFECT_IDS: [&str; 16] = [
     "hysteresis",
     "creep",
     "gain_loss",
@@ -24,6 +24,7 @@ pub const EFFECT_IDS: [&str; 15] = [
     "nonlinear_stiffness",
     "saturation",
     "friction",
+    "quantization",
 ];
 
 /// Where an effect enters the model.
@@ -43,8 +44,15 @@ pub enum Insertion {
 pub enum Form {
     /// Pure delay of the command; params `[delay_s]` [s].
     Delay,
-    /// Upper limit of the command (amplifier/valve saturation); params `[limit]` [cmd unit].
+    /// Upper limit of the command (a unipolar stack's or valve's saturation); params
+    /// `[limit]` [cmd unit].
     Saturation,
+    /// Symmetric limit ±limit of a bipolar drive (an amplifier's current limit); params
+    /// `[limit]` [cmd unit].
+    SymmetricSaturation,
+    /// The command rounded to a step (a DAC's least significant bit, mid-tread); params
+    /// `[lsb]` [cmd unit].
+    Quantization,
     /// Prandtl–Ishlinskii hysteresis on the actuator displacement: x + Σ wᵢ(F_rᵢ(x) − x);
     /// params `[w_1..w_n]` [-].
     PlayHysteresis {
@@ -134,6 +142,8 @@ impl Form {
         match self {
             Form::Delay
             | Form::Saturation
+            | Form::SymmetricSaturation
+            | Form::Quantization
             | Form::PlayHysteresis { .. }
             | Form::KvCreep { .. }
             | Form::Friction { .. }
@@ -157,7 +167,8 @@ impl Form {
         let fixed = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
         match self {
             Form::Delay => fixed(&["delay_s"]),
-            Form::Saturation => vec![format!("limit_{cmd_unit}")],
+            Form::Saturation | Form::SymmetricSaturation => vec![format!("limit_{cmd_unit}")],
+            Form::Quantization => vec![format!("lsb_{cmd_unit}")],
             Form::PlayHysteresis { .. } => (1..=n).map(|i| format!("w_{i}")).collect(),
             Form::KvCreep { .. } => (1..=n).map(|i| format!("g_{i}")).collect(),
             Form::Friction { .. } => fixed(&["friction_m"]),
@@ -173,6 +184,58 @@ impl Form {
             Form::Drift => vec![format!("amplitude_{sensor_unit}"), "tau_s".into()],
             Form::TruthPreisach { .. } => fixed(&["h_max_m", "r0_m", "spread_m"]),
             Form::TruthStiffening { .. } => fixed(&["kappa"]),
+        }
+    }
+}
+
+/// χ²(k) 95 % quantiles for k = 1..=10 degrees of freedom.
+const CHI2_95: [f64; 10] = [
+    3.841, 5.991, 7.815, 9.488, 11.070, 12.592, 14.067, 15.507, 16.919, 18.307,
+];
+
+/// The 95 % quantile of χ² with `k` degrees of freedom (Wilson–Hilferty beyond the table).
+pub fn chi2_95(k: usize) -> f64 {
+    match k {
+        0 => 0.0,
+        1..=10 => CHI2_95[k - 1],
+        _ => {
+            let k = k as f64;
+            let z = 1.6449;
+            k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3)
+        }
+    }
+}
+
+impl Form {
+    /// How many parameters the form takes (the variable-length ones: one per threshold or
+    /// time constant).
+    pub fn param_count(&self) -> usize {
+        match self {
+            Form::PlayHysteresis { thresholds_m } => thresholds_m.len(),
+            Form::KvCreep { taus_s } => taus_s.len(),
+            Form::Resonance | Form::TruthTwoModes { .. } | Form::TruthPreisach { .. } => 3,
+            Form::Drift => 2,
+            _ => 1,
+        }
+    }
+
+    /// The parameters that say "no effect" and their null values: an interval test of the
+    /// cause is made on these (`nominal_zeta` is the line's own damping ratio, the null of
+    /// `damping`). Empty where "no effect" is not a parameter value (a limit above the
+    /// command, a truth-only form): those are judged on their held-out gain alone.
+    pub fn null_params(&self, n: usize, nominal_zeta: f64) -> Vec<(usize, f64)> {
+        match self {
+            Form::Saturation
+            | Form::SymmetricSaturation
+            | Form::TruthPreisach { .. }
+            | Form::TruthTwoModes { .. }
+            | Form::TruthStiffening { .. } => vec![],
+            Form::PlayHysteresis { .. } | Form::KvCreep { .. } => {
+                (0..n).map(|i| (i, 0.0)).collect()
+            }
+            Form::Damping => vec![(0, nominal_zeta)],
+            Form::Resonance => vec![(2, 0.0)],
+            _ => vec![(0, 0.0)],
         }
     }
 }

@@ -119,6 +119,7 @@ pub fn sentences(
         "friction" => out.push(format!("residual on {s} correlates with the sign of the rate of cmd:{an} (r = {:.2})", d(format!("xcorr_sign_rate:{s}:{an}")))),
         "delay" => out.push(format!("residual on {s} correlates with the rate of cmd:{an} (r = {:.2}); measured lags simulated by {} samples", d(format!("xcorr_rate:{s}:{an}")), d(format!("lag_samples:{s}")))),
         "resonance" | "damping" => out.push(format!("residual spectrum on {s} peaks at {:.1} Hz ({:.0} × the median power)", d(format!("spectral_peak_hz:{s}")), d(format!("spectral_peak_ratio:{s}")))),
+        "quantization" => out.push(format!("cmd:{an} is finely resolved, but the response on {s} follows a staircase of it (fitted step {:.3e})", e.params[0])),
         "drift" => out.push(format!("residual on {s} correlates with time (r = {:.2})", d(format!("xcorr_time:{s}")))),
         "coupling" => {
             if let super::effect::Form::Coupling { from } = &e.form {

@@ -1,10 +1,128 @@
-//! Sample-by-sample building blocks of the replay simulator: a second-order low-pass
-//! (bilinear, prewarped at its natural frequency), a fractional delay and the play operator.
+//! Sample-by-sample building blocks of the replay simulator: the exact zero-order-hold
+//! response of an actuator line's linear modes, a fractional delay, the play and Preisach
+//! operators and a first-order lag.
+//!
+//! Sampling convention (the one a DAQ has): a command written at t_i is held until t_{i+1},
+//! and the measurement sampled at t_i reflects the commands up to t_{i−1}. The filters here
+//! take their input already on that footing — `x[i]` is the value held over (t_{i−1}, t_i] —
+//! so a linear block driven by it is exact (no Tustin warping, no half-sample phase error).
 
 use std::f64::consts::PI;
 
-/// Second-order low-pass ω²/(s² + 2ζωs + ω²), Tustin with prewarping, DC gain 1, started at
-/// steady state on the first sample (the record is assumed to start at rest).
+use nalgebra::DMatrix;
+
+use crate::linear_dynamics::DiscreteMechanics;
+
+/// One second-order mode ω²/(s² + 2ζωs + ω²): natural frequency [Hz] and damping ratio [-].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// Natural frequency [Hz].
+    pub freq_hz: f64,
+    /// Damping ratio [-].
+    pub zeta: f64,
+}
+
+/// An added mode of a line: y = q + w·(H_r q − q), H_r driven by the line's own response q.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AddedMode {
+    /// The mode.
+    pub mode: Mode,
+    /// Weight w of its contribution [-].
+    pub weight: f64,
+}
+
+/// Response of an actuator line to the held input `x` (see the module's convention): the
+/// line's own mode (`None` = quasi-static) in series with added modes that it drives, as
+/// one linear system discretised exactly for a zero-order-hold input (Van Loan, through
+/// [`DiscreteMechanics`]). The added modes are driven by the line's continuous response, not
+/// by a held signal, which is why they are part of the same state space rather than filters
+/// applied afterwards. Started at rest at the first sample's static equilibrium (DC gain 1).
+/// Modes at or above the Nyquist frequency are outside the record's band and are left out
+/// (quasi-static). Returns `None` for a non-finite or non-positive mode.
+pub fn line_response(
+    x: &[f64],
+    line: Option<Mode>,
+    added: &[AddedMode],
+    dt_s: f64,
+) -> Option<Vec<f64>> {
+    let nyquist_hz = 0.5 / dt_s;
+    let in_band = |m: &Mode| -> Option<bool> {
+        if !(m.freq_hz > 0.0 && m.zeta > 0.0 && m.freq_hz.is_finite() && m.zeta.is_finite()) {
+            return None;
+        }
+        Some(m.freq_hz < nyquist_hz)
+    };
+    let line = match line {
+        Some(m) if in_band(&m)? => Some(m),
+        _ => None,
+    };
+    let mut kept = Vec::with_capacity(added.len());
+    for a in added {
+        if !a.weight.is_finite() {
+            return None;
+        }
+        if in_band(&a.mode)? {
+            kept.push(*a);
+        }
+    }
+    if x.is_empty() || (line.is_none() && kept.is_empty()) {
+        return Some(x.to_vec());
+    }
+    // Coordinates: q_0 the line mode (when it has one), then one per added mode.
+    let off = usize::from(line.is_some());
+    let n = off + kept.len();
+    let w = |m: &Mode| 2.0 * PI * m.freq_hz;
+    let mut c = DMatrix::zeros(n, n);
+    let mut k = DMatrix::zeros(n, n);
+    let mut b = DMatrix::zeros(n, 1);
+    if let Some(m) = &line {
+        c[(0, 0)] = 2.0 * m.zeta * w(m);
+        k[(0, 0)] = w(m).powi(2);
+        b[(0, 0)] = w(m).powi(2);
+    }
+    for (j, a) in kept.iter().enumerate() {
+        let (r, wr) = (off + j, w(&a.mode));
+        c[(r, r)] = 2.0 * a.mode.zeta * wr;
+        k[(r, r)] = wr * wr;
+        if line.is_some() {
+            k[(r, 0)] = -wr * wr;
+        } else {
+            b[(r, 0)] = wr * wr;
+        }
+    }
+    let sys = DiscreteMechanics::new(&DMatrix::identity(n, n), &c, &k, &b, dt_s).ok()?;
+    // Flat copies: the loop below runs a million samples per line.
+    let dim = 2 * n;
+    let ad: Vec<f64> = (0..dim * dim).map(|i| sys.ad[(i / dim, i % dim)]).collect();
+    let bd: Vec<f64> = (0..dim).map(|i| sys.bd[(i, 0)]).collect();
+    let mut s = vec![0.0; dim];
+    s[..n].iter_mut().for_each(|v| *v = x[0]);
+    let mut next = vec![0.0; dim];
+    let out = |s: &[f64], xi: f64| -> f64 {
+        let q0 = if line.is_some() { s[0] } else { xi };
+        q0 + kept
+            .iter()
+            .enumerate()
+            .map(|(j, a)| a.weight * (s[off + j] - q0))
+            .sum::<f64>()
+    };
+    Some(
+        x.iter()
+            .map(|&xi| {
+                for (r, nr) in next.iter_mut().enumerate() {
+                    let row = &ad[r * dim..(r + 1) * dim];
+                    *nr = row.iter().zip(&s).map(|(a, v)| a * v).sum::<f64>() + bd[r] * xi;
+                }
+                std::mem::swap(&mut s, &mut next);
+                out(&s, xi)
+            })
+            .collect(),
+    )
+}
+
+/// Second-order low-pass ω²/(s² + 2ζωs + ω²) of a *continuous* signal given by its samples
+/// (Tustin with prewarping, DC gain 1, started at steady state): used only to shape
+/// excitations, where the signal being filtered is not a held command.
 pub fn second_order_lowpass(x: &[f64], freq_hz: f64, zeta: f64, dt_s: f64) -> Vec<f64> {
     let w = 2.0 * PI * freq_hz;
     if !(w > 0.0) || !(w * dt_s / 2.0 < 0.49 * PI) || x.is_empty() {
@@ -28,6 +146,17 @@ pub fn second_order_lowpass(x: &[f64], freq_hz: f64, zeta: f64, dt_s: f64) -> Ve
             y
         })
         .collect()
+}
+
+/// The held-input footing of the convention: `x` delayed by one sample (the command written
+/// at t_{i−1} is what acts over (t_{i−1}, t_i]); the first sample is held before the start.
+pub fn held(x: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(x.len());
+    if let Some(&first) = x.first() {
+        out.push(first);
+        out.extend_from_slice(&x[..x.len() - 1]);
+    }
+    out
 }
 
 /// x delayed by `delay_s` [s] with linear interpolation; before the start the first sample is
@@ -126,6 +255,66 @@ mod tests {
         // Overshoot of a ζ = 0.05 second-order step: exp(−ζπ/√(1−ζ²)) = 0.854.
         let peak = y.iter().cloned().fold(0.0, f64::max) - 1.0;
         assert!((peak - 0.854).abs() < 0.01, "overshoot {peak}");
+    }
+
+    /// A step held from t = 0: the sampled response of ω²/(s² + 2ζωs + ω²) is the analytic
+    /// step response at the sample instants, to rounding, at a step of a fifth of the period.
+    #[test]
+    fn line_response_is_exact_for_held_steps() {
+        let (f, zeta, dt) = (200.0, 0.05, 1e-3);
+        let x: Vec<f64> = (0..400).map(|n| if n == 0 { 0.0 } else { 1.0 }).collect();
+        let y = line_response(&x, Some(Mode { freq_hz: f, zeta }), &[], dt).unwrap();
+        let w = 2.0 * PI * f;
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        for (n, yn) in y.iter().enumerate().skip(1) {
+            // x[1] is held over (t_0, t_1]: at sample n the step has acted for n·dt.
+            let t = n as f64 * dt;
+            let exact =
+                1.0 - (-zeta * w * t).exp() * ((wd * t).cos() + zeta * w / wd * (wd * t).sin());
+            assert!((yn - exact).abs() < 1e-9, "n={n}: {yn} vs {exact}");
+        }
+    }
+
+    /// An added mode driven by a quasi-static line is that mode alone (weight 1), and its
+    /// DC gain is 1 either way.
+    #[test]
+    fn added_modes_keep_unit_dc_gain() {
+        let x = vec![2.0; 3000];
+        let m = Mode {
+            freq_hz: 50.0,
+            zeta: 0.1,
+        };
+        let y = line_response(
+            &x,
+            Some(Mode {
+                freq_hz: 30.0,
+                zeta: 0.7,
+            }),
+            &[AddedMode {
+                mode: m,
+                weight: 0.3,
+            }],
+            1e-3,
+        )
+        .unwrap();
+        assert!(y.iter().all(|v| (v - 2.0).abs() < 1e-12));
+        let mut step = vec![0.0; 3000];
+        step[1..].iter_mut().for_each(|v| *v = 1.0);
+        let a = line_response(
+            &step,
+            None,
+            &[AddedMode {
+                mode: m,
+                weight: 1.0,
+            }],
+            1e-3,
+        )
+        .unwrap();
+        let b = line_response(&step, Some(m), &[], 1e-3).unwrap();
+        for (p, q) in a.iter().zip(&b) {
+            assert!((p - q).abs() < 1e-12);
+        }
+        assert!((a[2999] - 1.0).abs() < 1e-6);
     }
 
     #[test]

@@ -14,8 +14,12 @@ pub struct Fit {
     pub params: Vec<f64>,
     /// Sum of squared residuals at `params`.
     pub sse: f64,
-    /// Half-widths of the 95 % intervals (same order as `params`).
+    /// Half-widths of the 95 % intervals (same order as `params`); infinite where the data
+    /// do not determine the parameter (a singular JᵀJ).
     pub ci_half: Vec<f64>,
+    /// Covariance of the parameters [their units squared], inflated by n/n_eff; `None` where
+    /// JᵀJ is singular.
+    pub cov: Option<DMatrix<f64>>,
 }
 
 /// Lag-1 autocorrelation of a residual (clamped to [0, 0.999]).
@@ -132,16 +136,18 @@ pub fn levenberg_marquardt(
     let dof = (n - np as f64).max(1.0);
     let sigma2 = s / dof * (n / n_eff(&r));
     let jtj = jac.transpose() * &jac;
-    let ci_half = match jtj.clone().try_inverse() {
-        Some(cov) => (0..np)
-            .map(|k| 1.96 * (cov[(k, k)].max(0.0) * sigma2).sqrt() * scale[k])
-            .collect(),
+    let cov = jtj
+        .try_inverse()
+        .map(|c| DMatrix::from_fn(np, np, |i, j| c[(i, j)] * sigma2 * scale[i] * scale[j]));
+    let ci_half = match &cov {
+        Some(c) => (0..np).map(|k| 1.96 * c[(k, k)].max(0.0).sqrt()).collect(),
         None => vec![f64::INFINITY; np],
     };
     Some(Fit {
         params: p,
         sse: s,
         ci_half,
+        cov,
     })
 }
 

@@ -37,8 +37,9 @@ pub fn physical_models(id: &str) -> &'static [&'static str] {
         "sensor_misalignment" => &["planar_3dof", "hexapod_6dof"],
         "drift" => &["planar_3dof", "dfm_1dof", "hexapod_6dof", "ppca"],
         "nonlinear_stiffness" => &["dfm_1dof", "vcm", "hydraulic_leg"],
-        "saturation" => &["apa", "hydraulic_leg", "ppca"],
-        "friction" => &["hydraulic_leg", "hexapod_6dof"],
+        "saturation" => &["apa", "hydraulic_leg", "ppca", "vcm"],
+        "friction" => &["hydraulic_leg", "hexapod_6dof", "dfm_1dof"],
+        "quantization" => &["dfm_1dof", "vcm"],
         _ => &[],
     }
 }
@@ -47,7 +48,9 @@ pub fn physical_models(id: &str) -> &'static [&'static str] {
 /// unipolar (piezo/hydraulic: the command stays positive).
 fn amplitude(model: &ReplayModel) -> (f64, bool) {
     match model.id.as_str() {
-        "dfm_1dof" | "vcm" => (200e-6, false),
+        // Paper 003's scans are 0.5–3 mm: 1 mm keeps the DAC's code step (≈ 65 µm of static
+        // deflection) a small part of the motion.
+        "dfm_1dof" | "vcm" => (1e-3, false),
         "apa" => (20e-6, true),
         _ => (10e-6, true),
     }
@@ -315,13 +318,40 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
             )
         }
         "saturation" => {
-            let mut u = sig.cmd[a].clone();
+            // A bipolar drive limits at ±limit, a unipolar one at its top.
+            let bipolar = matches!(model.id.as_str(), "dfm_1dof" | "vcm");
+            let mut u: Vec<f64> = if bipolar {
+                sig.cmd[a].iter().map(|v| v.abs()).collect()
+            } else {
+                sig.cmd[a].clone()
+            };
             u.sort_by(|p, q| p.total_cmp(q));
             let lim = u[(u.len() as f64 * rng.gen_range(0.75..0.9)) as usize];
             let unit = model.actuators[a].cmd_unit.clone();
+            let form = if bipolar {
+                Form::SymmetricSaturation
+            } else {
+                Form::Saturation
+            };
             (
-                Effect::new(id, &act, Form::Saturation, vec![lim]),
+                Effect::new(id, &act, form, vec![lim]),
                 cmp(&format!("limit_{unit}"), lim),
+            )
+        }
+        "quantization" => {
+            // A coarser DAC than the params say (2–4 bits fewer), or one where they say none:
+            // 3–10 % of the command amplitude per step.
+            let umax = sig.cmd[a].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let q0 = model.actuators[a].quantum;
+            let q = if q0 > 0.0 {
+                q0 * [4.0, 8.0, 16.0][rng.gen_range(0..3)]
+            } else {
+                rng.gen_range(0.03..0.1) * umax
+            };
+            let unit = model.actuators[a].cmd_unit.clone();
+            (
+                Effect::new(id, &act, Form::Quantization, vec![q]),
+                cmp(&format!("lsb_{unit}"), q),
             )
         }
         "friction" => {

@@ -146,17 +146,57 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             vec![(-0.5, 0.5)],
         ));
         let (ulo, uhi) = range(u);
+        let umax = ulo.abs().max(uhi.abs());
+        // A bipolar drive (a VCM amplifier) limits at ±I_max; a unipolar stack or valve only
+        // at its top. Which one the command is tells the form.
+        let bipolar = ulo < 0.0 && uhi > 0.0 && ulo.abs().min(uhi) > 0.2 * umax;
         if uhi > ulo {
+            let (form, starts, bounds) = if bipolar {
+                let mag: Vec<f64> = u.iter().map(|v| v.abs()).collect();
+                (
+                    Form::SymmetricSaturation,
+                    [0.6, 0.75, 0.85, 0.95]
+                        .iter()
+                        .map(|&q| vec![quantile(&mag, q)])
+                        .collect(),
+                    vec![(1e-3 * umax, umax)],
+                )
+            } else {
+                (
+                    Form::Saturation,
+                    [0.6, 0.75, 0.85, 0.95]
+                        .iter()
+                        .map(|&q| vec![quantile(u, q)])
+                        .collect(),
+                    vec![(ulo, uhi)],
+                )
+            };
             out.push(cand(
                 "saturation",
                 name,
-                Form::Saturation,
-                [0.6, 0.75, 0.85, 0.95]
-                    .iter()
-                    .map(|&q| vec![quantile(u, q)])
-                    .collect(),
+                form,
+                starts,
                 vec![0.01 * (uhi - ulo)],
-                vec![(ulo, uhi)],
+                bounds,
+            ));
+        }
+        // An electrical drive (volt or ampere command) has a DAC and an amplifier: a coarse
+        // LSB shows as a staircase the continuous command does not have. Steps from 1/2 to
+        // 1/16384 of the command's peak in half-octaves, coarser than the drive's own
+        // (the SSE is a staircase in the LSB: the grid finds it, the fit cannot).
+        let starts: Vec<Vec<f64>> = (2..=28)
+            .map(|k| umax * 2f64.powf(-(k as f64) / 2.0))
+            .filter(|&q| q > 1.5 * spec.quantum)
+            .map(|q| vec![q])
+            .collect();
+        if matches!(spec.cmd_unit.as_str(), "V" | "A") && umax > 0.0 && !starts.is_empty() {
+            out.push(cand(
+                "quantization",
+                name,
+                Form::Quantization,
+                starts,
+                vec![1e-3 * umax],
+                vec![(1e-6 * umax, umax)],
             ));
         }
         out.push(cand(

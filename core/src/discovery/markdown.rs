@@ -47,6 +47,28 @@ fn summary_rows(out: &mut String, label: &str, s: &ResidualSummary) {
     ));
 }
 
+fn noise_table(out: &mut String, r: &DiscoveryReport) {
+    if r.noise.is_empty() {
+        return;
+    }
+    out.push_str("## Noise floor (params vs the record)\n\n| sensor | params RMS [SI] | from the record [SI] | quantisation step [SI] | judged against [SI] |\n|---|---|---|---|---|\n");
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3e}"));
+    for n in &r.noise {
+        out.push_str(&format!(
+            "| {} | {} | {:.3e} | {} | {:.3e} |\n",
+            n.sensor,
+            opt(n.params_rms),
+            n.data_rms,
+            opt(n.lsb),
+            n.used_rms
+        ));
+    }
+    out.push('\n');
+    for f in r.noise.iter().filter_map(|n| n.finding.as_ref()) {
+        out.push_str(&format!("Finding: {f}.\n\n"));
+    }
+}
+
 /// Render the report, linking `figures` (may be empty) in their sections.
 pub fn render(r: &DiscoveryReport, description: &str, figures: &[Figure]) -> String {
     let mut out = format!("# Discovery report: {}\n\n{description}\n\n", r.model);
@@ -73,6 +95,10 @@ pub fn render(r: &DiscoveryReport, description: &str, figures: &[Figure]) -> Str
             z(&r.residual_after)
         ));
     }
+    for w in &r.warnings {
+        out.push_str(&format!("Warning: {w}.\n\n"));
+    }
+    noise_table(&mut out, r);
     out.push_str("## Measured vs simulated (held-out part)\n\n| model | held-out RMS [SI] | noise floor [SI] | RMS / noise | Ljung–Box p |\n|---|---|---|---|---|\n");
     summary_rows(&mut out, "nominal", &r.residual_before);
     summary_rows(&mut out, "extended", &r.residual_after);
@@ -87,11 +113,14 @@ pub fn render(r: &DiscoveryReport, description: &str, figures: &[Figure]) -> Str
         if let Some(a) = &c.attribution {
             out.push_str(&format!("Attribution: {a}\n\n"));
         }
-        out.push_str("| parameter | value | 95 % interval |\n|---|---|---|\n");
+        out.push_str("| parameter | value | 95 % interval | note |\n|---|---|---|---|\n");
         for (n, e) in &c.parameters {
             out.push_str(&format!(
-                "| {n} | {:.5e} | [{:.5e}, {:.5e}] |\n",
-                e.value, e.ci95[0], e.ci95[1]
+                "| {n} | {:.5e} | [{:.5e}, {:.5e}] | {} |\n",
+                e.value,
+                e.ci95[0],
+                e.ci95[1],
+                e.note.as_deref().unwrap_or("")
             ));
         }
         out.push_str("\nEvidence:\n");
@@ -104,6 +133,12 @@ pub fn render(r: &DiscoveryReport, description: &str, figures: &[Figure]) -> Str
             c.gain.heldout_rms_after,
             100.0 * (1.0 - c.gain.heldout_rms_after / c.gain.heldout_rms_before.max(1e-300))
         ));
+    }
+    if !r.dropped.is_empty() {
+        out.push_str("\n## Considered and dropped\n\n");
+        for d in &r.dropped {
+            out.push_str(&format!("- {d}\n"));
+        }
     }
     out.push_str("\n## Residual diagnostics (before → after)\n\n| diagnostic | nominal | extended |\n|---|---|---|\n");
     for (k, v) in &r.residual_before.diagnostics {

@@ -1,4 +1,4 @@
-//! Model-discrepancy identification ("what does the simulation get wrong?", shared/DESIGN.md):
+//! Model-discrepancy identification ("what does the simulation get wrong?"):
 //! replay the recorded commands through the nominal model, diagnose the residual, fit the
 //! effect library's candidate extensions on a training part, score them on a held-out part,
 //! accept the best significant one and repeat; report the named causes and the gain.
@@ -17,13 +17,16 @@ pub mod generator;
 pub mod library;
 pub mod markdown;
 pub mod model;
+pub mod noise;
 pub mod nominal;
 pub mod paper_cases;
 pub mod report;
+pub mod resample;
 mod round;
 pub mod select;
 pub mod simulate;
 pub mod summary;
+mod support;
 
 /// A discovery input that cannot be used, naming the place.
 #[derive(Debug, Error, PartialEq)]

@@ -33,6 +33,18 @@ pub struct ActuatorSpec {
     /// paper's experiments, or the coil current the node suite's `actuator_command` carries).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub alt_cmd: Vec<AltCommand>,
+    /// Command range the drive passes `[low, high]` [cmd unit] (a DAC's range, an
+    /// amplifier's current limit, in command units); `None` = unlimited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<[f64; 2]>,
+    /// Command resolution of the drive (a DAC's LSB in command units) [cmd unit]; 0 =
+    /// continuous.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub quantum: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// An alternative unit of an actuator's command.
@@ -160,19 +172,66 @@ impl ReplayModel {
             shape(&self.misalignment_rows, ns, "misalignment_rows")?;
         }
         for a in &self.actuators {
+            let finite_ge0 = |v: f64| v.is_finite() && v >= 0.0;
             if !(a.gain.is_finite() && a.gain != 0.0)
-                || !(a.mode_hz >= 0.0)
-                || !(a.mode_zeta >= 0.0)
+                || !finite_ge0(a.mode_hz)
+                || !finite_ge0(a.mode_zeta)
+                || (a.mode_hz > 0.0 && a.mode_zeta == 0.0)
             {
                 return Err(bad(format!(
-                    "actuator {}: gain must be finite and non-zero, mode_hz and mode_zeta >= 0",
+                    "actuator {}: gain must be finite and non-zero, mode_hz and mode_zeta finite and >= 0 (mode_zeta > 0 with a mode)",
                     a.name
+                )));
+            }
+            if let Some(u) = a
+                .alt_cmd
+                .iter()
+                .find(|u| !(u.gain.is_finite() && u.gain != 0.0))
+            {
+                return Err(bad(format!(
+                    "actuator {}: alt_cmd {}: gain must be finite and non-zero",
+                    a.name, u.unit
                 )));
             }
         }
         for s in &self.sensors {
             if !(s.noise_rms >= 0.0 && s.noise_rms.is_finite()) {
                 return Err(bad(format!("sensor {}: noise_rms must be >= 0", s.name)));
+            }
+        }
+        let names = |v: Vec<&String>, what: &str| -> Result<(), DiscoveryError> {
+            for (i, n) in v.iter().enumerate() {
+                if v[..i].contains(n) {
+                    return Err(bad(format!("{what} {n} is listed twice")));
+                }
+            }
+            Ok(())
+        };
+        names(self.actuators.iter().map(|a| &a.name).collect(), "actuator")?;
+        names(self.sensors.iter().map(|s| &s.name).collect(), "sensor")?;
+        names(self.pose.iter().collect(), "pose coordinate")?;
+        for (k, e) in self.effects.iter().enumerate() {
+            if !super::effect::EFFECT_IDS.contains(&e.id.as_str()) {
+                return Err(bad(format!(
+                    "effects[{k}]: unknown effect id \"{}\"; expected one of {}",
+                    super::csv::quote(&e.id),
+                    super::effect::EFFECT_IDS.join(", ")
+                )));
+            }
+            if e.params.len() != e.form.param_count() {
+                return Err(bad(format!(
+                    "effects[{k}] ({}): {} parameters where its form takes {}",
+                    e.id,
+                    e.params.len(),
+                    e.form.param_count()
+                )));
+            }
+            if let Some(v) = e.params.iter().find(|v| !v.is_finite()) {
+                return Err(bad(format!(
+                    "effects[{k}] ({} at {}): parameter {v} is not finite",
+                    e.id,
+                    super::csv::quote(&e.component)
+                )));
             }
         }
         if super::simulate::Compiled::new(self, &self.effects).is_none() {

@@ -76,6 +76,8 @@ fn act(name: &str, unit: &str, gain: f64, mode_hz: f64, zeta: f64) -> ActuatorSp
         mode_hz,
         mode_zeta: zeta,
         alt_cmd: vec![],
+        limits: None,
+        quantum: 0.0,
     }
 }
 
@@ -319,15 +321,21 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
     let zeta = params.stage_sim.mechanical_damping_ratio
         + chain.electrical_damping() / (2.0 * (k * m_eff).sqrt());
     let f = w / (2.0 * std::f64::consts::PI);
+    let gui_limit = (chain.dac_range / chain.dac_gain)
+        .min(chain.current_limit / (chain.amplifier_gain * chain.dac_gain));
     Ok(ReplayModel {
         id: id.into(),
-        description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping; encoder quantisation as noise".into(),
+        description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping; the DAC's code step and the drive's range (DAC range, amplifier current limit) on the command; encoder quantisation as noise".into(),
         actuators: vec![ActuatorSpec {
             // The node suite's actuator_command is the coil current: force_constant per A.
             alt_cmd: vec![AltCommand {
                 unit: "A".into(),
                 gain: chain.force_constant / k,
             }],
+            // The DAC's code step and the tighter of its range and the amplifier's current
+            // limit, in GUI volts: known parts of the drive, not discoveries.
+            limits: Some([-gui_limit, gui_limit]),
+            quantum: chain.dac_lsb() / chain.dac_gain,
             ..act("vcm", "V", chain.force_per_gui_volt() / k, f, zeta)
         }],
         sensors: vec![sensor("encoder", "m", 0.5e-6 / 12f64.sqrt())],

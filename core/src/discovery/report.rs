@@ -13,8 +13,23 @@ use serde::{Deserialize, Serialize};
 pub struct Estimate {
     /// Point estimate [unit in the parameter name].
     pub value: f64,
-    /// 95 % interval `[low, high]` [same unit].
+    /// 95 % interval `[low, high]` [same unit]; ±∞ where the data do not bound it.
     pub ci95: [f64; 2],
+    /// Said where the interval needs a word: the value sits at a bound of its fit, or the
+    /// interval comes from a profile of the fit rather than its curvature.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+impl Estimate {
+    /// A value with its interval and no note.
+    pub fn new(value: f64, ci95: [f64; 2]) -> Self {
+        Estimate {
+            value,
+            ci95,
+            note: None,
+        }
+    }
 }
 
 /// Held-out residual RMS before and after adding a cause [unit of the measured channel(s), SI].
@@ -58,6 +73,25 @@ pub struct ResidualSummary {
     pub diagnostics: BTreeMap<String, f64>,
 }
 
+/// One measured channel's noise floor: the params' value beside the record's own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NoiseFloor {
+    /// Sensor name.
+    pub sensor: String,
+    /// The params' noise RMS, if they give one [sensor unit, SI].
+    pub params_rms: Option<f64>,
+    /// Estimated from the record (third differences; at least q/√12 on a lattice) [SI].
+    pub data_rms: f64,
+    /// Quantisation step of the reading, when it lies on a lattice [SI].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lsb: Option<f64>,
+    /// The floor the residual is judged against [SI].
+    pub used_rms: f64,
+    /// A finding when params and data disagree by more than 2 ×.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub finding: Option<String>,
+}
+
 /// The whole report.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct DiscoveryReport {
@@ -71,4 +105,13 @@ pub struct DiscoveryReport {
     pub residual_before: ResidualSummary,
     /// Residual of the extended model.
     pub residual_after: ResidualSummary,
+    /// Noise floor per measured channel: params vs the record's own estimate.
+    #[serde(default)]
+    pub noise: Vec<NoiseFloor>,
+    /// Causes the selection had accepted and then dropped as unsupported, with the reason.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dropped: Vec<String>,
+    /// What was done to the record or looks wrong in it (resampling, implausible magnitudes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }

@@ -87,6 +87,7 @@ pub(super) fn with(base: &[Effect], e: &Effect, p: &[f64]) -> Vec<Effect> {
 pub(super) struct Scored {
     pub(super) cand: Candidate,
     pub(super) ci_half: Vec<f64>,
+    pub(super) cov: Option<nalgebra::DMatrix<f64>>,
     pub(super) held: Vec<f64>,
     pub(super) dbic: f64,
     /// Effective sample size of `held` and its SSE ratio to the base's.
@@ -171,6 +172,7 @@ pub(super) fn score_round(
         scored.push(Scored {
             cand: c,
             ci_half: fit.ci_half,
+            cov: fit.cov,
             held,
             dbic,
             ne,

@@ -5,6 +5,8 @@
 
 use std::collections::BTreeMap;
 
+use nalgebra::DMatrix;
+
 use super::data::Prepared;
 use super::effect::{Effect, Form};
 use super::evidence::{residual, sentences, summarise};
@@ -14,6 +16,7 @@ use super::model::ReplayModel;
 use super::report::{Cause, DiscoveryReport, Estimate, Gain};
 use super::round::{rival_sentence, score_round, sse, Ctx};
 use super::simulate::{simulate, Sim};
+use super::support::{interval, names, unsupported};
 
 pub use super::round::FIT_SAMPLES;
 use super::DiscoveryError;
@@ -64,6 +67,7 @@ pub struct Outcome {
 struct Accepted {
     cand: Candidate,
     ci_half: Vec<f64>,
+    cov: Option<DMatrix<f64>>,
     rivals: String,
 }
 
@@ -81,7 +85,19 @@ pub fn discover(
         model: model.id.clone(),
         what: "the model with its effects cannot be simulated".into(),
     })?;
-    data.estimate_missing_sigma(&residual(&data, &nominal.meas));
+    if let Some((s, _)) = nominal
+        .meas
+        .iter()
+        .enumerate()
+        .find(|(_, y)| y.iter().any(|v| !v.is_finite()))
+    {
+        return Err(DiscoveryError::Data(format!(
+            "the nominal replay of meas:{} is not finite: the recorded commands are out of any range the model can take",
+            model.sensors[s].name
+        )));
+    }
+    data.check_magnitudes(model, &nominal.meas);
+    data.set_noise_from_data(&residual(&data, &nominal.meas));
     let ctx = Ctx::new(model, &data);
     let failed = || DiscoveryError::Model {
         model: model.id.clone(),
@@ -114,6 +130,7 @@ pub fn discover(
         accepted.push(Accepted {
             cand: best.cand,
             ci_half: best.ci_half,
+            cov: best.cov,
             rivals,
         });
         if accepted.len() > 1 {
@@ -129,9 +146,15 @@ pub fn discover(
         }
         sim = new_sim;
     }
+    let dropped = prune(&ctx, &fixed, &mut accepted);
     // The causes in acceptance order, each with the gain it brings on top of the ones
     // before it (final parameters).
     let before = summarise(model, &data, &residual(&data, &nominal.meas), &nominal.meas);
+    if !before.heldout_rms.is_finite() {
+        return Err(DiscoveryError::Data(
+            "the held-out residual of the nominal replay is not finite".into(),
+        ));
+    }
     let mut summary = before.clone();
     let mut prev = nominal;
     let mut causes = Vec::new();
@@ -154,7 +177,12 @@ pub fn discover(
             id: e.id.clone(),
             component: e.component_label(),
             attribution: attribution(model, &data, e, &next),
-            parameters: parameters(model, e, &acc.ci_half),
+            parameters: parameters(
+                &ctx,
+                &current(&fixed, &accepted[..=k]),
+                fixed.len() + k,
+                acc,
+            ),
             evidence,
             gain: Gain {
                 heldout_rms_before: summary.heldout_rms,
@@ -178,6 +206,9 @@ pub fn discover(
             causes,
             residual_before: before,
             residual_after: summary,
+            noise: data.noise_floors(model),
+            dropped,
+            warnings: data.warnings.clone(),
         },
         extended,
     })
@@ -234,6 +265,7 @@ fn exchange(
             accepted[i] = Accepted {
                 cand: best.cand,
                 ci_half: best.ci_half,
+                cov: best.cov,
                 rivals,
             };
             joint_refit(ctx, fixed, accepted);
@@ -268,43 +300,85 @@ fn joint_refit(ctx: &Ctx, fixed: &[Effect], accepted: &mut [Accepted]) {
             let n = a.cand.effect.params.len();
             a.cand.effect.params = fit.params[k..k + n].to_vec();
             a.ci_half = fit.ci_half[k..k + n].to_vec();
+            a.cov = fit
+                .cov
+                .as_ref()
+                .map(|c| c.view((k, k), (n, n)).into_owned());
             k += n;
         }
     }
 }
 
-fn parameters(model: &ReplayModel, e: &Effect, ci: &[f64]) -> BTreeMap<String, Estimate> {
-    let cmd_unit = model
-        .actuator_index(&e.component)
-        .map_or("", |i| model.actuators[i].cmd_unit.as_str());
-    let sensor_unit = model
-        .sensor_index(&e.component)
-        .map_or("", |i| model.sensors[i].unit.as_str());
-    let names = e.form.param_names(e.params.len(), cmd_unit, sensor_unit);
-    let mut out: BTreeMap<String, Estimate> = names
-        .into_iter()
-        .zip(e.params.iter().zip(ci))
-        .map(|(n, (&v, &h))| {
-            (
-                n,
-                Estimate {
-                    value: v,
-                    ci95: [v - h, v + h],
-                },
+/// Drop the causes the data do not support ([`unsupported`]), the weakest first, refitting the
+/// others each time; returns what was dropped and why.
+fn prune(ctx: &Ctx, fixed: &[Effect], accepted: &mut Vec<Accepted>) -> Vec<String> {
+    let mut notes = Vec::new();
+    loop {
+        let effects = current(fixed, accepted);
+        let mut worst: Option<(usize, f64, String)> = None;
+        for (i, acc) in accepted.iter().enumerate() {
+            let k = fixed.len() + i;
+            let ci: Vec<[f64; 2]> = parameter_intervals(ctx, &effects, k, acc)
+                .into_iter()
+                .map(|e| e.ci95)
+                .collect();
+            if let Some((keep, why)) = unsupported(ctx, &effects, k, acc.cov.as_ref(), &ci) {
+                if worst.as_ref().map_or(true, |w| keep < w.1) {
+                    worst = Some((i, keep, why));
+                }
+            }
+        }
+        let Some((i, _, why)) = worst else {
+            break;
+        };
+        let e = &accepted[i].cand.effect;
+        notes.push(format!(
+            "`{}` at {} was dropped: {why}",
+            e.id,
+            e.component_label()
+        ));
+        accepted.remove(i);
+        if !accepted.is_empty() {
+            joint_refit(ctx, fixed, accepted);
+        }
+    }
+    notes
+}
+
+/// The honest interval of every parameter of the cause at `k` in `effects` ([`interval`]).
+fn parameter_intervals(ctx: &Ctx, effects: &[Effect], k: usize, acc: &Accepted) -> Vec<Estimate> {
+    (0..effects[k].params.len())
+        .map(|j| {
+            interval(
+                ctx,
+                effects,
+                k,
+                j,
+                acc.ci_half.get(j).copied().unwrap_or(f64::INFINITY),
+                acc.cand.bounds[j],
+                acc.cand.scale[j],
             )
         })
+        .collect()
+}
+
+fn parameters(
+    ctx: &Ctx,
+    effects: &[Effect],
+    k: usize,
+    acc: &Accepted,
+) -> BTreeMap<String, Estimate> {
+    let e = &effects[k];
+    let ci = &acc.ci_half;
+    let mut out: BTreeMap<String, Estimate> = names(ctx.model, e)
+        .into_iter()
+        .zip(parameter_intervals(ctx, effects, k, acc))
         .collect();
     // Derived totals (intervals combined as if independent: an approximation, said here).
     let total = |key: &str, out: &mut BTreeMap<String, Estimate>| {
         let v: f64 = e.params.iter().sum();
         let h = ci.iter().map(|h| h * h).sum::<f64>().sqrt();
-        out.insert(
-            key.into(),
-            Estimate {
-                value: v,
-                ci95: [v - h, v + h],
-            },
-        );
+        out.insert(key.into(), Estimate::new(v, [v - h, v + h]));
     };
     match e.form {
         Form::KvCreep { .. } => total("creep_gain_total", &mut out),
@@ -312,13 +386,7 @@ fn parameters(model: &ReplayModel, e: &Effect, ci: &[f64]) -> BTreeMap<String, E
         Form::CubicStiffness { x_ref_m } => {
             let k = 1.0 / (x_ref_m * x_ref_m);
             let (v, h) = (e.params[0] * k, ci[0] * k);
-            out.insert(
-                "cubic_per_m2".into(),
-                Estimate {
-                    value: v,
-                    ci95: [v - h, v + h],
-                },
-            );
+            out.insert("cubic_per_m2".into(), Estimate::new(v, [v - h, v + h]));
         }
         _ => {}
     }

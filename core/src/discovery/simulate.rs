@@ -1,5 +1,6 @@
 //! The replay simulator: recorded commands + a list of effects → predicted sensor readings.
-//! Insertion order per actuator (command path): delay → saturation → nominal gain →
+//! Insertion order per actuator (command path): the drive's nominal range and resolution →
+//! delay → saturation → quantisation → nominal gain →
 //! hysteresis → creep → friction → stiffness → [actuator displacement, seen by an SGS] →
 //! displacement loss (DLM) → the line's mode (damping) → added resonance; then coupling between
 //! lines, the (geometry-perturbed) kinematics y = S·J⁻¹·x, and the sensor effects
@@ -8,7 +9,9 @@
 use nalgebra::DMatrix;
 
 use super::effect::{Effect, Form};
-use super::filters::{first_order_lag, fractional_delay, play, preisach, second_order_lowpass};
+use super::filters::{
+    first_order_lag, fractional_delay, held, line_response, play, preisach, AddedMode, Mode,
+};
 use super::model::ReplayModel;
 
 /// The recorded inputs on the model's actuator order.
@@ -104,11 +107,31 @@ impl<'a> Compiled<'a> {
             let mine: Vec<&Effect> = of(a)
                 .filter(|e| e.form.insertion() != super::effect::Insertion::Sensor)
                 .collect();
-            let mut u = sig.cmd[a].clone();
+            // On the held-input footing of the sampling convention (filters.rs).
+            let mut u = held(&sig.cmd[a]);
+            // The drive's own range and resolution (nominal, from its params).
+            if let Some([lo, hi]) = spec.limits {
+                u.iter_mut().for_each(|v| *v = v.clamp(lo, hi));
+            }
+            if spec.quantum > 0.0 {
+                let q = spec.quantum;
+                u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
+            }
             for e in &mine {
                 match &e.form {
                     Form::Delay => u = fractional_delay(&u, e.params[0], dt),
                     Form::Saturation => u.iter_mut().for_each(|v| *v = v.min(e.params[0])),
+                    Form::SymmetricSaturation => {
+                        let l = e.params[0].abs();
+                        u.iter_mut().for_each(|v| *v = v.clamp(-l, l));
+                    }
+                    Form::Quantization => {
+                        let q = e.params[0];
+                        if !(q > 0.0 && q.is_finite()) {
+                            return None;
+                        }
+                        u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
+                    }
                     _ => {}
                 }
             }
@@ -192,32 +215,54 @@ impl<'a> Compiled<'a> {
                 .rev()
                 .find(|e| matches!(e.form, Form::Damping))
                 .map_or(spec.mode_zeta, |e| e.params[0]);
-            if spec.mode_hz > 0.0 {
+            let line = if spec.mode_hz > 0.0 {
                 if !(zeta > 0.0) {
                     return None;
                 }
-                x = second_order_lowpass(&x, spec.mode_hz, zeta, dt);
-            }
+                Some(Mode {
+                    freq_hz: spec.mode_hz,
+                    zeta,
+                })
+            } else {
+                None
+            };
+            let mut added = Vec::new();
             for e in &mine {
-                let modes: Vec<(f64, f64)> = match &e.form {
-                    Form::Resonance => vec![(e.params[0], e.params[2])],
-                    Form::TruthTwoModes { split } => vec![
-                        (e.params[0], e.params[2] / 2.0),
-                        (e.params[0] * split, e.params[2] / 2.0),
-                    ],
+                let (f, z, w) = (e.params.first(), e.params.get(1), e.params.get(2));
+                let (f, z, w) = match (&e.form, f, z, w) {
+                    (
+                        Form::Resonance | Form::TruthTwoModes { .. },
+                        Some(&f),
+                        Some(&z),
+                        Some(&w),
+                    ) => (f, z, w),
                     _ => continue,
                 };
-                if !(e.params[0] > 0.0 && e.params[1] > 0.0) {
+                if !(f > 0.0 && z > 0.0) {
                     return None;
                 }
-                let base = x.clone();
-                for (f, w) in modes {
-                    let h = second_order_lowpass(&base, f, e.params[1], dt);
-                    for (xi, (hi, bi)) in x.iter_mut().zip(h.iter().zip(&base)) {
-                        *xi += w * (hi - bi);
+                match e.form {
+                    Form::TruthTwoModes { split } => {
+                        for f in [f, f * split] {
+                            added.push(AddedMode {
+                                mode: Mode {
+                                    freq_hz: f,
+                                    zeta: z,
+                                },
+                                weight: w / 2.0,
+                            });
+                        }
                     }
+                    _ => added.push(AddedMode {
+                        mode: Mode {
+                            freq_hz: f,
+                            zeta: z,
+                        },
+                        weight: w,
+                    }),
                 }
             }
+            x = line_response(&x, line, &added, dt)?;
             lines.push(x);
         }
         let base = lines.clone();

@@ -112,10 +112,7 @@ pub fn run_on(setup: &DfmSetup, measured: [f64; 3]) -> Result<PaperCase, String>
         if let Some(e) = cause.parameters.get("c_e [N·s/m]").cloned() {
             cause.parameters.insert(
                 "R_out [Ω]".into(),
-                Estimate {
-                    value: kk / e.value,
-                    ci95: [kk / e.ci95[1], kk / e.ci95[0].max(1e-12)],
-                },
+                Estimate::new(kk / e.value, [kk / e.ci95[1], kk / e.ci95[0].max(1e-12)]),
             );
         }
     }

@@ -75,6 +75,9 @@ pub fn report_of(model: &str, result: &SummaryResult) -> DiscoveryReport {
         causes: result.causes.clone(),
         residual_before: summary(result.rms_before),
         residual_after: summary(result.rms_after),
+        noise: Vec::new(),
+        dropped: Vec::new(),
+        warnings: Vec::new(),
     }
 }
 

@@ -206,10 +206,7 @@ pub fn run_on(s: &PlanarSetup, measured: [f64; 10]) -> Result<PaperCase, String>
             let (lo, hi) = (k_k_at(e.ci95[0])?, k_k_at(e.ci95[1])?);
             cause.parameters.insert(
                 "k_k [N/m]".into(),
-                crate::discovery::report::Estimate {
-                    value: k_k_at(e.value)?,
-                    ci95: [lo.min(hi), lo.max(hi)],
-                },
+                crate::discovery::report::Estimate::new(k_k_at(e.value)?, [lo.min(hi), lo.max(hi)]),
             );
         }
     }

@@ -310,10 +310,7 @@ pub fn select(p: &SummaryProblem) -> Result<SummaryResult, SummaryError> {
                 let ci = last.ci95.get(&i).copied().unwrap_or([f64::NAN; 2]);
                 cause.parameters.insert(
                     p.parameters[i].name.clone(),
-                    Estimate {
-                        value: last.params[i],
-                        ci95: ci,
-                    },
+                    Estimate::new(last.params[i], ci),
                 );
             }
         }
@@ -342,13 +339,7 @@ fn to_cause(
         .iter()
         .map(|&i| {
             let ci = f.ci95.get(&i).copied().unwrap_or([f64::NAN; 2]);
-            (
-                p.parameters[i].name.clone(),
-                Estimate {
-                    value: f.params[i],
-                    ci95: ci,
-                },
-            )
+            (p.parameters[i].name.clone(), Estimate::new(f.params[i], ci))
         })
         .collect();
     let mut evidence = vec![
