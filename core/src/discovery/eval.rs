@@ -185,6 +185,78 @@ pub fn score(g: &Generated, report: DiscoveryReport) -> CaseResult {
     }
 }
 
+/// Discover (default options) on a generated record and score the answer.
+pub fn run_generated(g: &Generated) -> Result<CaseResult, DiscoveryError> {
+    let out = discover(&g.model, &g.ts, &Options::default(), &mut |_, _| {})?;
+    Ok(score(g, out.report))
+}
+
+/// Which simulator makes the "measured" records of an evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Truth {
+    /// The replay simulator itself with truth-only effect forms ([`super::generator`]).
+    Replay,
+    /// Code that shares nothing with the replay ([`super::truth`]).
+    Independent,
+}
+
+/// Generate with `truth`, discover (default options) and score.
+pub fn run_case_with(
+    truth: Truth,
+    files: &StageFiles,
+    model_id: &str,
+    ids: &[&str],
+    seed: u64,
+) -> Result<CaseResult, DiscoveryError> {
+    match truth {
+        Truth::Replay => run_case(files, model_id, ids, seed),
+        Truth::Independent => {
+            let n = (super::truth::DURATION_S / super::truth::DT_S) as usize;
+            run_generated(&super::truth::generate(files, model_id, ids, seed, n)?)
+        }
+    }
+}
+
+/// The case list of a randomised independent-truth suite: `n` single-effect cases (model
+/// and physical class drawn), `n/5` two-effect cases (two classes on different components
+/// where the model has them, else the actuator and the sensor) and `n/5` clean ones.
+pub fn independent_cases(n: usize, seed: u64) -> Vec<(String, Vec<&'static str>, u64)> {
+    use super::truth::{draw::physical, plant::TRUTH_MODELS};
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::new();
+    for i in 0..n {
+        let m = TRUTH_MODELS[rng.gen_range(0..TRUTH_MODELS.len())];
+        let ids = physical(m);
+        out.push((
+            m.to_string(),
+            vec![ids[rng.gen_range(0..ids.len())]],
+            seed * 1000 + i as u64,
+        ));
+    }
+    for i in 0..(n / 5).max(1) {
+        let m = TRUTH_MODELS[i % TRUTH_MODELS.len()];
+        out.push((m.to_string(), truth_pair(m), seed * 1000 + 500 + i as u64));
+    }
+    for i in 0..(n / 5).max(1) {
+        let m = TRUTH_MODELS[i % TRUTH_MODELS.len()];
+        out.push((m.to_string(), vec![], seed * 1000 + 800 + i as u64));
+    }
+    out
+}
+
+/// A two-effect case of a single-actuator truth model: one effect on the actuator and one on
+/// the sensor (the only two components it has; two effects on one component are one effect
+/// to the scoring).
+pub fn truth_pair(model_id: &str) -> Vec<&'static str> {
+    match model_id {
+        "dfm_1dof" => vec!["friction", "sensor_offset"],
+        "vcm" => vec!["friction", "saturation"],
+        "ppca" => vec!["creep", "sensor_gain"],
+        "apa" => vec!["hysteresis", "sensor_offset"],
+        _ => vec!["friction", "sensor_gain"],
+    }
+}
+
 /// Generate, discover (default options) and score.
 pub fn run_case(
     files: &StageFiles,

@@ -24,6 +24,7 @@ mod round;
 pub mod select;
 pub mod simulate;
 pub mod summary;
+pub mod truth;
 
 /// A discovery input that cannot be used, naming the place.
 #[derive(Debug, Error, PartialEq)]

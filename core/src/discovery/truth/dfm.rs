@@ -1,0 +1,167 @@
+//! The DFM (paper 003) in continuous time: GUI volts (or, for the node suite's `vcm`, the coil
+//! current) → DAC → LCAM current amplifier with its output resistance (back-EMF damping) and
+//! ± current limit → VCM force on the motion head → the mechanics → the 0.5 µm encoder. The
+//! mechanics are, for a clean record, the single primary mode the nominal model states (the
+//! two-mass chain's static stiffness k₁k₂/(k₁+k₂), the primary mode's effective mass, the
+//! params' mechanical damping ratio); with [`Injection::SecondMass`] the full two-mass chain
+//! of the URDF (M, K and the modal damping of `DfmModel`), whose secondary stage the replay
+//! does not have. Integrated by RK4 in substeps; forces of the hidden effects (Coulomb
+//! friction of a guide or cable, cubic flexure stiffening, extra damping) act on the head.
+
+use super::inject::{condition, delay_of, pieces, Injection};
+use super::rk4::integrate;
+use crate::stages::dfm_1dof::vcm::VcmChain;
+use crate::stages::dfm_1dof::DfmSetup;
+
+/// RK4 substeps per held piece (50 µs at 1 kHz: ω·h < 0.1 for the secondary mode).
+const SUBSTEPS: usize = 20;
+
+/// The DFM truth simulator.
+#[derive(Debug, Clone)]
+pub struct Dfm {
+    /// [m_s, m_p] [kg].
+    masses: [f64; 2],
+    /// [k₁, k₂] [N/m].
+    springs: [f64; 2],
+    /// Modal mechanical damping of the two-mass chain [N·s/m].
+    c2: [[f64; 2]; 2],
+    /// Static stiffness at the head [N/m].
+    pub k: f64,
+    /// Effective mass of the primary mode [kg].
+    pub m_eff: f64,
+    /// Mechanical damping of the primary mode alone [N·s/m].
+    c1: f64,
+    /// The drive chain.
+    pub chain: VcmChain,
+    /// Commands are coil current [A] (the node suite's `vcm`), not GUI volts.
+    pub current_cmd: bool,
+}
+
+impl Dfm {
+    /// From the loaded stage (the same URDF and params the nominal model reads).
+    pub fn new(setup: &DfmSetup, current_cmd: bool) -> Result<Self, String> {
+        let m = &setup.model;
+        let zeta = setup.params.stage_sim.mechanical_damping_ratio;
+        let c = m.mechanical_damping(zeta).map_err(|e| e.to_string())?;
+        let k = m.static_stiffness();
+        let w1 = m.modes().map_err(|e| e.to_string())?;
+        let w1 = w1.omega.iter().copied().fold(f64::INFINITY, f64::min);
+        let m_eff = k / (w1 * w1);
+        Ok(Dfm {
+            masses: [m.secondary_mass, m.head_mass],
+            springs: [m.outer.stiffness(), m.inner.stiffness()],
+            c2: [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]],
+            k,
+            m_eff,
+            c1: 2.0 * zeta * (k * m_eff).sqrt(),
+            chain: setup.chain(),
+            current_cmd,
+        })
+    }
+
+    /// Damping ratio of the driven primary mode, mechanical plus back-EMF [-].
+    pub fn primary_zeta(&self) -> f64 {
+        (self.c1 + self.chain.electrical_damping()) / (2.0 * (self.k * self.m_eff).sqrt())
+    }
+
+    /// Current demand of the amplifier for a command [A] (DAC range clamp for GUI volts).
+    fn demand(&self, u: f64) -> f64 {
+        if self.current_cmd {
+            u
+        } else {
+            let c = &self.chain;
+            (u * c.dac_gain).clamp(-c.dac_range, c.dac_range) * c.amplifier_gain
+        }
+    }
+
+    /// Static head displacement per command unit [m per cmd unit].
+    pub fn gain(&self) -> f64 {
+        self.chain.force_constant * self.demand(1.0) / self.k
+    }
+
+    /// True head position at each sample instant [m]; sample i reflects commands 0..i−1; the
+    /// stage starts at rest at the static deflection of cmd[0].
+    pub fn run(&self, cmd: &[f64], dt_s: f64, inj: &[Injection]) -> Vec<f64> {
+        let n = cmd.len();
+        if n == 0 {
+            return vec![];
+        }
+        let two = inj.iter().any(|e| matches!(e, Injection::SecondMass));
+        let delay = delay_of(inj);
+        let c = &self.chain;
+        let i_lim = inj
+            .iter()
+            .find_map(|e| match e {
+                Injection::CurrentLimit(l) => Some(*l),
+                _ => None,
+            })
+            .unwrap_or(c.current_limit);
+        let (mut f_c, mut v_s, mut k3, mut zeta_total) = (0.0, 1.0, 0.0, None);
+        for e in inj {
+            match e {
+                Injection::Coulomb {
+                    force_n, v_s: v, ..
+                } => (f_c, v_s) = (*force_n, *v),
+                Injection::Stiffening { k3_n_per_m3, .. } => k3 = *k3_n_per_m3,
+                Injection::Damping(z) => zeta_total = Some(*z),
+                _ => {}
+            }
+        }
+        let c_e = c.electrical_damping();
+        // Extra damping on the head brings the primary mode's total ratio to `zeta_total`.
+        let c_extra = zeta_total.map_or(0.0, |z| {
+            2.0 * z * (self.k * self.m_eff).sqrt() - self.c1 - c_e
+        });
+        let [ms, mp] = self.masses;
+        let [k1, k2] = self.springs;
+        let cc = self.c2;
+        let (k, m_eff, c1) = (self.k, self.m_eff, self.c1);
+        let head_force = |x: f64, v: f64, demand: f64| {
+            let i = (demand - c.back_emf_constant * v / c.output_resistance).clamp(-i_lim, i_lim);
+            c.force_constant * i - f_c * (v / v_s).tanh() - k3 * x * x * x - c_extra * v
+        };
+        // State: one mass [x_p, v_p] or two [x_s, x_p, v_s, v_p].
+        let f0 = c.force_constant * self.demand(condition(cmd[0], inj)).clamp(-i_lim, i_lim);
+        let mut s: Vec<f64> = if two {
+            vec![f0 / k1, f0 / k, 0.0, 0.0]
+        } else {
+            vec![f0 / k, 0.0]
+        };
+        // With stiffening the rest position solves k x + k₃x³ = F (Newton).
+        if k3 != 0.0 {
+            let mut x = f0 / k;
+            for _ in 0..50 {
+                x -= (k * x + k3 * x * x * x - f0) / (k + 3.0 * k3 * x * x);
+            }
+            let i = if two { 1 } else { 0 };
+            s[i] = x;
+            if two {
+                s[0] = x * k2 / (k1 + k2);
+            }
+        }
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            out.push(if two { s[1] } else { s[0] });
+            for (dur, u) in pieces(cmd, i, dt_s, delay) {
+                let demand = self.demand(condition(u, inj));
+                let mut rhs = |x: &[f64], d: &mut [f64]| {
+                    if two {
+                        let fh = head_force(x[1], x[3], demand);
+                        let fs = -(k1 + k2) * x[0] + k2 * x[1] - cc[0][0] * x[2] - cc[0][1] * x[3];
+                        let fp = k2 * x[0] - k2 * x[1] - cc[1][0] * x[2] - cc[1][1] * x[3] + fh;
+                        d[0] = x[2];
+                        d[1] = x[3];
+                        d[2] = fs / ms;
+                        d[3] = fp / mp;
+                    } else {
+                        let f = head_force(x[0], x[1], demand) - k * x[0] - c1 * x[1];
+                        d[0] = x[1];
+                        d[1] = f / m_eff;
+                    }
+                };
+                integrate(&mut s, dur, SUBSTEPS, &mut rhs, &mut |_| {});
+            }
+        }
+        out
+    }
+}
