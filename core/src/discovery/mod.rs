@@ -27,6 +27,7 @@ pub mod select;
 pub mod simulate;
 pub mod summary;
 mod support;
+pub mod truth;
 
 /// A discovery input that cannot be used, naming the place.
 #[derive(Debug, Error, PartialEq)]
