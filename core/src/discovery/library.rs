@@ -181,15 +181,16 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             ));
         }
         // An electrical drive (volt or ampere command) has a DAC and an amplifier: a coarse
-        // LSB shows as a staircase the continuous command does not have. Steps from 1/2 to
-        // 1/16384 of the command's peak in half-octaves, coarser than the drive's own
-        // (the SSE is a staircase in the LSB: the grid finds it, the fit cannot).
-        let starts: Vec<Vec<f64>> = (2..=28)
-            .map(|k| umax * 2f64.powf(-(k as f64) / 2.0))
-            .filter(|&q| q > 1.5 * spec.quantum)
-            .map(|q| vec![q])
-            .collect();
-        if matches!(spec.cmd_unit.as_str(), "V" | "A") && umax > 0.0 && !starts.is_empty() {
+        // LSB shows as a staircase the continuous command does not have. The misfit is a
+        // staircase in the LSB (a step 10 % off rounds elsewhere), so the grid must hold the
+        // true value: a drive with a known code step has fewer bits than it says (step × 2^k);
+        // one without, a range of the command's peak over 2^b codes.
+        let starts: Vec<Vec<f64>> = if spec.quantum > 0.0 {
+            (1..=8).map(|k| vec![spec.quantum * 2f64.powi(k)]).collect()
+        } else {
+            (3..=16).map(|b| vec![2.0 * umax / 2f64.powi(b)]).collect()
+        };
+        if matches!(spec.cmd_unit.as_str(), "V" | "A") && umax > 0.0 {
             out.push(cand(
                 "quantization",
                 name,

@@ -142,6 +142,17 @@ impl ReplayModel {
         if na == 0 || ns == 0 {
             return Err(bad("needs at least one actuator and one sensor".into()));
         }
+        let names = |v: Vec<&String>, what: &str| -> Result<(), DiscoveryError> {
+            for (i, n) in v.iter().enumerate() {
+                if v[..i].contains(n) {
+                    return Err(bad(format!("{what} {n} is listed twice")));
+                }
+            }
+            Ok(())
+        };
+        names(self.actuators.iter().map(|a| &a.name).collect(), "actuator")?;
+        names(self.sensors.iter().map(|s| &s.name).collect(), "sensor")?;
+        names(self.pose.iter().collect(), "pose coordinate")?;
         if np != na {
             return Err(bad(format!(
                 "{np} pose coordinates for {na} actuators (J must be square)"
@@ -199,17 +210,6 @@ impl ReplayModel {
                 return Err(bad(format!("sensor {}: noise_rms must be >= 0", s.name)));
             }
         }
-        let names = |v: Vec<&String>, what: &str| -> Result<(), DiscoveryError> {
-            for (i, n) in v.iter().enumerate() {
-                if v[..i].contains(n) {
-                    return Err(bad(format!("{what} {n} is listed twice")));
-                }
-            }
-            Ok(())
-        };
-        names(self.actuators.iter().map(|a| &a.name).collect(), "actuator")?;
-        names(self.sensors.iter().map(|s| &s.name).collect(), "sensor")?;
-        names(self.pose.iter().collect(), "pose coordinate")?;
         for (k, e) in self.effects.iter().enumerate() {
             if !super::effect::EFFECT_IDS.contains(&e.id.as_str()) {
                 return Err(bad(format!(

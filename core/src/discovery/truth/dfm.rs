@@ -64,19 +64,32 @@ impl Dfm {
         (self.c1 + self.chain.electrical_damping()) / (2.0 * (self.k * self.m_eff).sqrt())
     }
 
-    /// Current demand of the amplifier for a command [A] (DAC range clamp for GUI volts).
+    /// Current demand of the amplifier for a command [A]: through the drive's DAC (range and
+    /// code step, [`crate::stages::dfm_1dof::VcmChain::dac`], as the stage's own simulator and
+    /// the node suite's vcm_driver have it); a coil-current command is what the DAC is set to.
     fn demand(&self, u: f64) -> f64 {
+        let c = &self.chain;
+        let gui = if self.current_cmd {
+            u / (c.amplifier_gain * c.dac_gain)
+        } else {
+            u
+        };
+        c.dac(gui) * c.amplifier_gain
+    }
+
+    /// The same without the code step (the static gain is that of the continuous chain).
+    fn demand_continuous(&self, u: f64) -> f64 {
+        let c = &self.chain;
         if self.current_cmd {
             u
         } else {
-            let c = &self.chain;
             (u * c.dac_gain).clamp(-c.dac_range, c.dac_range) * c.amplifier_gain
         }
     }
 
     /// Static head displacement per command unit [m per cmd unit].
     pub fn gain(&self) -> f64 {
-        self.chain.force_constant * self.demand(1.0) / self.k
+        self.chain.force_constant * self.demand_continuous(1.0) / self.k
     }
 
     /// True head position at each sample instant [m]; sample i reflects commands 0..i−1; the

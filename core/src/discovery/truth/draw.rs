@@ -205,20 +205,22 @@ pub fn draw(
             // An output DAC of b bits over the drive's range: the DS1104's ±10 V through the
             // GUI scaling, a current DAC over ± the amplifier's limit, a 0–170 V piezo
             // amplifier's input DAC; bits drawn so the steps are visible on this motion.
+            // The DFM's DAC has fewer bits than its params' 16 (12–14): its code step is then
+            // 4–16 × the nominal one, in command units.
             let step = match dfm {
                 Some(d) if d.current_cmd => {
-                    2.0 * d.chain.current_limit / 2f64.powi(rng.gen_range(14..=16))
+                    2.0 * d.chain.dac_range * d.chain.amplifier_gain
+                        / 2f64.powi(rng.gen_range(12..=14))
                 }
                 Some(d) => {
-                    2.0 * d.chain.dac_range / d.chain.dac_gain / 2f64.powi(rng.gen_range(18..=21))
+                    2.0 * d.chain.dac_range / d.chain.dac_gain / 2f64.powi(rng.gen_range(12..=14))
                 }
                 None => 170.0 / 2f64.powi(rng.gen_range(11..=13)),
             };
             (
                 Injection::DacStep(step),
-                // No replay form for quantisation on this branch: the label's form is unused.
-                e(id, act, Form::Saturation, vec![step]),
-                cmp(format!("step_{cu}"), step),
+                e(id, act, Form::Quantization, vec![step]),
+                cmp(format!("lsb_{cu}"), step),
             )
         }
         "delay" => {
