@@ -57,7 +57,6 @@ fn z_before(r: &CaseResult) -> f64 {
 }
 
 #[test]
-#[ignore = "temporary, until the exact (ZOH) replay lands: with the Tustin replay and x_i = g·u_i, clean independent records replay to 2.3–7.9 (dfm_1dof), 5.3–16.7 (vcm), 3.2–8.8 (ppca), 725–2061 (apa), 49–55 (hydraulic_leg) × the noise floor, 0/20 quiet; apa and hydraulic_leg are the one-sample convention alone (truth = replay shifted by one sample to 1e-15)"]
 fn clean_independent_records_replay_to_the_noise_floor_and_are_quiet() {
     // Four seeds per model id (the seed draws the excitation).
     let cases: Vec<Case> = TRUTH_MODELS
