@@ -111,6 +111,20 @@ pub enum Form {
         /// Reference displacement [m].
         x_ref_m: f64,
     },
+    /// Closed-loop axis ([`super::closed_loop`]): error of the nominal moving mass, M + ΔM;
+    /// params `[delta_mass_kg]` [kg].
+    AxisMass,
+    /// Closed-loop axis: viscous friction force F_v·q̇; params `[fv_n_s_per_m]` [N·s/m].
+    AxisViscous,
+    /// Closed-loop axis: Coulomb friction force F_c·tanh(q̇/v_s) (the smoothing keeps the
+    /// replay differentiable for the fit); params `[fc_n]` [N].
+    AxisCoulomb {
+        /// Smoothing velocity v_s [m/s].
+        v_s_m_per_s: f64,
+    },
+    /// Closed-loop axis: constant force opposing the drive (amplifier offset, gravity
+    /// component, cable pull); params `[offset_n]` [N].
+    AxisOffset,
 }
 
 /// One effect instance (no `deny_unknown_fields`: serde cannot combine it with the flattened
@@ -146,6 +160,9 @@ impl Form {
             | Form::TruthTwoModes { .. }
             | Form::Coupling { .. }
             | Form::GeometryError => Insertion::Mechanics,
+            Form::AxisMass | Form::AxisViscous | Form::AxisCoulomb { .. } | Form::AxisOffset => {
+                Insertion::Mechanics
+            }
             Form::SensorGain | Form::SensorOffset | Form::SensorMisalignment | Form::Drift => {
                 Insertion::Sensor
             }
@@ -173,6 +190,10 @@ impl Form {
             Form::Drift => vec![format!("amplitude_{sensor_unit}"), "tau_s".into()],
             Form::TruthPreisach { .. } => fixed(&["h_max_m", "r0_m", "spread_m"]),
             Form::TruthStiffening { .. } => fixed(&["kappa"]),
+            Form::AxisMass => fixed(&["delta_mass_kg"]),
+            Form::AxisViscous => fixed(&["fv_n_s_per_m"]),
+            Form::AxisCoulomb { .. } => fixed(&["fc_n"]),
+            Form::AxisOffset => fixed(&["offset_n"]),
         }
     }
 }

@@ -5,6 +5,7 @@
 
 use thiserror::Error;
 
+pub mod closed_loop;
 pub mod csv;
 pub mod data;
 pub mod diagnostics;

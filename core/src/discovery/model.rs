@@ -95,6 +95,10 @@ pub struct ReplayModel {
     /// Model extensions the simulator runs (those accepted by an earlier `discover`).
     #[serde(default)]
     pub effects: Vec<Effect>,
+    /// A closed-loop axis: the stated controller is re-run from the reference instead of
+    /// replaying the recorded command ([`super::closed_loop`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<super::closed_loop::ClosedLoopSpec>,
 }
 
 /// Top-level key of a discovery params file.
@@ -174,6 +178,9 @@ impl ReplayModel {
             if !(s.noise_rms >= 0.0 && s.noise_rms.is_finite()) {
                 return Err(bad(format!("sensor {}: noise_rms must be >= 0", s.name)));
             }
+        }
+        if let Some(cl) = &self.closed_loop {
+            cl.validate(self)?;
         }
         if super::simulate::Compiled::new(self, &self.effects).is_none() {
             return Err(bad(

@@ -213,6 +213,7 @@ fn planar(urdf: &str, params: &str) -> Result<ReplayModel, DiscoveryError> {
         misalignment_rows: rows(&p),
         sensor_zero: y0.iter().copied().collect(),
         effects: vec![],
+        closed_loop: None,
     })
 }
 
@@ -254,6 +255,7 @@ fn tripod(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         misalignment_rows: vec![],
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     })
 }
 
@@ -300,6 +302,7 @@ fn hexapod() -> ReplayModel {
         misalignment_rows: rows(&p),
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     }
 }
 
@@ -339,6 +342,7 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
         misalignment_rows: vec![],
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     })
 }
 
@@ -376,5 +380,6 @@ fn single(id: &str) -> ReplayModel {
         misalignment_rows: vec![],
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     }
 }
