@@ -90,10 +90,17 @@ impl Prepared {
                 }
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let mut cmd = cmd;
+        if let Some(cl) = &model.closed_loop {
+            cmd.extend(cl.loop_inputs(ts)?);
+        }
         let meas = model
             .sensors
             .iter()
-            .map(|s| get(ChannelKind::Measurement, &s.name, &s.unit))
+            .map(|s| {
+                let kind = super::closed_loop::sensor_channel_kind(model, &s.name);
+                get(kind, &s.name, &s.unit)
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let aux = ts
             .of_kind(ChannelKind::Aux)

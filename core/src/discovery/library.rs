@@ -66,6 +66,9 @@ fn cand(
 
 /// All candidates, skipping effects already in `present` at the same component and form.
 pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec<Candidate> {
+    if let Some(cl) = &model.closed_loop {
+        return super::closed_loop::effects::candidates(model, cl, d, present);
+    }
     let mut out = Vec::new();
     let big = 1e12;
     let nyq = 0.45 / d.dt_s;

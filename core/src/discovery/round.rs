@@ -158,9 +158,12 @@ pub(super) fn score_round(
         let Some(fit) = levenberg_marquardt(&f, &c.effect.params, &c.scale, &c.bounds, 30) else {
             continue;
         };
+        // A closed-loop axis scores each candidate with the accepted terms refit with it.
+        let (set, fit) = super::closed_loop::stepwise::joint(ctx, base, &c, &fit.params)
+            .unwrap_or_else(|| (with(base, &c.effect, &fit.params), fit));
         let mut c = c;
         c.effect.params = fit.params.clone();
-        let Some(s1sim) = ctx.full(&with(base, &c.effect, &fit.params)) else {
+        let Some(s1sim) = ctx.full(&set) else {
             continue;
         };
         let held = ctx.held_residual(&s1sim);

@@ -322,6 +322,15 @@ fn parameters(model: &ReplayModel, e: &Effect, ci: &[f64]) -> BTreeMap<String, E
         }
         _ => {}
     }
+    if let Some((k, v, h)) = super::closed_loop::effects::derived(model, e, ci) {
+        out.insert(
+            k,
+            Estimate {
+                value: v,
+                ci95: [v - h, v + h],
+            },
+        );
+    }
     out
 }
 

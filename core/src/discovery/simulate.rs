@@ -90,6 +90,9 @@ impl<'a> Compiled<'a> {
     /// Run the model with `effects` (the same list `new` resolved) over the signals.
     pub fn run(&self, effects: &[Effect], sig: &Signals) -> Option<Sim> {
         let m = self.model;
+        if let Some(cl) = &m.closed_loop {
+            return super::closed_loop::axis::replay(m, cl, effects, sig);
+        }
         let dt = sig.dt_s;
         let mut lines = Vec::with_capacity(m.n_act());
         let mut actuator = Vec::with_capacity(m.n_act());
