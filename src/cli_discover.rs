@@ -1,6 +1,7 @@
 //! `flexstage discover --stage <id | params file> --data <file.csv | bag> [--train 0..0.6]
-//! [--report DIR] [--json out.json] [--write-params extended.yaml]`: what the model gets wrong
-//! in measured data, the named causes, the extended model and the gain (issue 8).
+//! [--report DIR] [--json out.json] [--write-params extended.yaml] [--validate other.csv]`:
+//! what the model gets wrong in measured data, the named causes, the extended model and the
+//! gain (issue 8), and how both models replay a second record.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -52,6 +53,10 @@ pub struct DiscoverArgs {
     /// Write the extended model (nominal + accepted effects) as a discovery params file.
     #[arg(long)]
     write_params: Option<PathBuf>,
+    /// Replay the nominal and the extended model on this second record (CSV or bag) and print
+    /// the residual RMS before → after (cross-validation).
+    #[arg(long)]
+    validate: Option<PathBuf>,
 }
 
 fn parse_range(s: &str) -> Result<(f64, f64), String> {
@@ -187,6 +192,9 @@ pub fn run(a: DiscoverArgs) -> Result<(), String> {
     }
     if let Some(p) = &a.write_params {
         write(p, &out.extended.to_yaml())?;
+    }
+    if let Some(p) = &a.validate {
+        crate::cli_discover_validate::run(&model, &out.extended, p)?;
     }
     Ok(())
 }

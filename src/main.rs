@@ -6,6 +6,7 @@ mod cli_analyse;
 mod cli_bag;
 mod cli_discover;
 mod cli_discover_plots;
+mod cli_discover_validate;
 mod cli_eval_discovery;
 mod cli_record;
 
