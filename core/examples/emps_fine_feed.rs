@@ -32,7 +32,25 @@ fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn main() -> Res<()> {
+    let (model, fc_ci) = identify()?;
+    let urdf = std::fs::read_to_string("urdf/hexapod_6dof.urdf")?;
+    let params = std::fs::read_to_string("params/hexapod_6dof.yaml")?;
+    let setup = HexapodSetup::load(
+        &urdf,
+        "urdf/hexapod_6dof.urdf",
+        &params,
+        "params/hexapod_6dof.yaml",
+    )?;
+    let (lost, stiffness) = circle(&model, &setup)?;
+    milling(&setup, lost, 2.0 * fc_ci / stiffness, fc_ci)
+}
+
+/// `discover` on the estimation record: the extended model and the half-width of F_c's 95 %
+/// interval [N].
+fn identify() -> Res<(ReplayModel, f64)> {
     let nominal = ReplayModel::from_yaml(
         &std::fs::read_to_string("data/emps/emps_nominal.yaml")?,
         "data/emps/emps_nominal.yaml",
@@ -51,6 +69,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .and_then(|c| c.parameters.get("fc_n"))
         .map(|e| 0.5 * (e.ci95[1] - e.ci95[0]))
         .ok_or("Coulomb friction not identified")?;
+    Ok((model, fc_ci))
+}
+
+/// The identified axes on the fine-feed circle: prints the Coulomb following error; returns
+/// the lost motion 2F_c/K [m] and the loop stiffness K [N/m].
+fn circle(model: &ReplayModel, setup: &HexapodSetup) -> Res<(f64, f64)> {
     let spec = model.closed_loop.clone().ok_or("not a closed-loop model")?;
     let ax = AxisParams::new(&spec, &model.effects).ok_or("bad axis parameters")?;
     let c = &spec.controller;
@@ -65,14 +89,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         lost * 1e6
     );
 
-    let urdf = std::fs::read_to_string("urdf/hexapod_6dof.urdf")?;
-    let params = std::fs::read_to_string("params/hexapod_6dof.yaml")?;
-    let setup = HexapodSetup::load(
-        &urdf,
-        "urdf/hexapod_6dof.urdf",
-        &params,
-        "params/hexapod_6dof.yaml",
-    )?;
     let f = &setup.params.fine_feed;
     let (r, v) = (f.radius_m, f.feed_m_per_s);
     let dt = 1e-3;
@@ -104,8 +120,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 q.clone(),
             ],
         };
-        let with = replay(&model, &spec, &model.effects, &sig).ok_or("replay failed")?;
-        let without = replay(&model, &spec, &no_coulomb, &sig).ok_or("replay failed")?;
+        let with = replay(model, &spec, &model.effects, &sig).ok_or("replay failed")?;
+        let without = replay(model, &spec, &no_coulomb, &sig).ok_or("replay failed")?;
         friction_err[a] = with.actuator[0]
             .iter()
             .zip(&without.actuator[0])
@@ -144,8 +160,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ron.peak_to_valley_m * 1e6
     );
 
-    let base = reproduce::run(&setup)?;
-    let with_lost_motion = |extra: f64| -> Result<_, Box<dyn std::error::Error>> {
+    Ok((lost, stiffness))
+}
+
+/// The milling runs with the paper-002 CNC model, with the EMPS friction's lost motion `lost`
+/// [m] instead of its glitch, and with the `residual` [m] an F_c feedforward leaves.
+fn milling(setup: &HexapodSetup, lost: f64, residual: f64, fc_ci: f64) -> Res<()> {
+    let base = reproduce::run(setup)?;
+    let with_lost_motion = |extra: f64| -> Res<_> {
         let mut p = setup.params.clone();
         for a in 0..2 {
             p.cnc.glitch_amplitude_m[a] = 0.0;
@@ -156,7 +178,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             p,
         )?)?)
     };
-    let residual = 2.0 * fc_ci / stiffness;
     println!(
         "friction feedforward of the identified F_c: residual lost motion 2·{:.2} N/K = {:.2} µm",
         fc_ci,

@@ -1,8 +1,9 @@
 //! Stepwise scoring for a closed-loop axis: each shortlisted candidate is fitted together with
 //! the axis terms accepted before it, not on top of their frozen values. The terms of a rigid
 //! axis overlap (Coulomb friction fitted alone on EMPS takes 36 N, absorbing part of the
-//! viscous force; a viscous term on top of that frozen value gains 23 % where the joint fit
-//! gains 90 %), and its replay is cheap (one state, a few terms), so the refit costs little.
+//! viscous force; a viscous term on top of that frozen value gains 23 % of the held-out SSE,
+//! ΔBIC −0.3, where fitted jointly it is accepted at ΔBIC −31), and its replay is cheap (one
+//! state, a few terms), so the refit costs little.
 //! After an acceptance the selection refits the whole set jointly anyway
 //! ([`crate::discovery::select`]); this makes the score of a candidate the one it will have.
 
