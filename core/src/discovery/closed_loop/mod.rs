@@ -221,3 +221,86 @@ pub fn sensor_channel_kind(model: &ReplayModel, sensor: &str) -> ChannelKind {
         _ => ChannelKind::Measurement,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::timeseries::Channel;
+
+    const NOMINAL: &str = include_str!("../../../../data/emps/emps_nominal.yaml");
+
+    fn model() -> ReplayModel {
+        ReplayModel::from_yaml(NOMINAL, "emps_nominal.yaml").unwrap()
+    }
+
+    fn refused(m: &ReplayModel, what: &str) {
+        let e = m.validate().unwrap_err().to_string();
+        assert!(e.contains(what), "{e}");
+    }
+
+    #[test]
+    fn bad_closed_loop_models_are_refused_naming_the_place() {
+        let mut m = model();
+        m.closed_loop.as_mut().unwrap().mass_kg = f64::NAN;
+        refused(&m, "mass_kg");
+        let mut m = model();
+        m.sensors[0].name = "motor".into();
+        refused(&m, "sensor motor: a closed-loop axis predicts only");
+        let mut m = model();
+        (m.sensors[0].name, m.sensors[0].unit) = ("encoder".into(), "m".into());
+        refused(&m, "no sensor named like the actuator (drive)");
+        let mut m = model();
+        m.sensors.push(m.sensors[0].clone());
+        m.sensors[1].name = "probe".into();
+        m.sensor_matrix.push(vec![0.0]);
+        refused(&m, "sensor probe");
+        let mut m = model();
+        m.effects.push(crate::discovery::effect::Effect::new(
+            "delay",
+            "drive",
+            crate::discovery::effect::Form::Delay,
+            vec![1e-3],
+        ));
+        refused(&m, "effect delay at drive");
+        let mut m = model();
+        m.closed_loop
+            .as_mut()
+            .unwrap()
+            .controller
+            .velocity_filter
+            .clear();
+        refused(&m, "velocity_filter");
+        let mut m = model();
+        m.closed_loop.as_mut().unwrap().substeps = 0;
+        refused(&m, "substeps 0");
+    }
+
+    #[test]
+    fn a_record_without_the_reference_is_refused_naming_the_channel() {
+        let m = model();
+        let n = 100;
+        let ch = |kind, name: &str, unit: &str| Channel {
+            kind,
+            name: name.into(),
+            unit: unit.into(),
+            values: vec![0.0; n],
+        };
+        let ts = TimeSeries {
+            time: (0..n).map(|k| k as f64 * 1e-3).collect(),
+            channels: vec![
+                ch(ChannelKind::Command, "drive", "V"),
+                ch(ChannelKind::Measurement, "encoder", "m"),
+            ],
+        };
+        let e = crate::discovery::data::Prepared::new(&m, &ts, (0.0, 0.6))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("aux:reference missing"), "{e}");
+        let mut ts = ts;
+        ts.channels.push(ch(ChannelKind::Aux, "reference", "V"));
+        let e = crate::discovery::data::Prepared::new(&m, &ts, (0.0, 0.6))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("aux:reference: unit V"), "{e}");
+    }
+}
