@@ -107,6 +107,10 @@ pub struct ReplayModel {
     /// Model extensions the simulator runs (those accepted by an earlier `discover`).
     #[serde(default)]
     pub effects: Vec<Effect>,
+    /// A closed-loop axis: the stated controller is re-run from the reference instead of
+    /// replaying the recorded command ([`super::closed_loop`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<super::closed_loop::ClosedLoopSpec>,
 }
 
 /// Top-level key of a discovery params file.
@@ -211,11 +215,14 @@ impl ReplayModel {
             }
         }
         for (k, e) in self.effects.iter().enumerate() {
-            if !super::effect::EFFECT_IDS.contains(&e.id.as_str()) {
+            let known = super::effect::EFFECT_IDS
+                .iter()
+                .chain(&super::closed_loop::effects::AXIS_EFFECT_IDS);
+            if !known.clone().any(|id| *id == e.id) {
                 return Err(bad(format!(
                     "effects[{k}]: unknown effect id \"{}\"; expected one of {}",
                     super::csv::quote(&e.id),
-                    super::effect::EFFECT_IDS.join(", ")
+                    known.copied().collect::<Vec<_>>().join(", ")
                 )));
             }
             if e.params.len() != e.form.param_count() {
@@ -233,6 +240,9 @@ impl ReplayModel {
                     super::csv::quote(&e.component)
                 )));
             }
+        }
+        if let Some(cl) = &self.closed_loop {
+            cl.validate(self)?;
         }
         if super::simulate::Compiled::new(self, &self.effects).is_none() {
             return Err(bad(

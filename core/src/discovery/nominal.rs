@@ -215,6 +215,7 @@ fn planar(urdf: &str, params: &str) -> Result<ReplayModel, DiscoveryError> {
         misalignment_rows: rows(&p),
         sensor_zero: y0.iter().copied().collect(),
         effects: vec![],
+        closed_loop: None,
     })
 }
 
@@ -256,6 +257,7 @@ fn tripod(urdf: &str) -> Result<ReplayModel, DiscoveryError> {
         misalignment_rows: vec![],
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     })
 }
 
@@ -302,6 +304,7 @@ fn hexapod() -> ReplayModel {
         misalignment_rows: rows(&p),
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     }
 }
 
@@ -347,6 +350,7 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
         misalignment_rows: vec![],
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     })
 }
 
@@ -384,5 +388,6 @@ fn single(id: &str) -> ReplayModel {
         misalignment_rows: vec![],
         sensor_zero: vec![],
         effects: vec![],
+        closed_loop: None,
     }
 }

@@ -390,6 +390,9 @@ fn parameters(
         }
         _ => {}
     }
+    if let Some((k, v, h)) = super::closed_loop::effects::derived(ctx.model, e, ci) {
+        out.insert(k, Estimate::new(v, [v - h, v + h]));
+    }
     out
 }
 
