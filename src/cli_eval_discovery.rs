@@ -1,23 +1,41 @@
-//! `flexstage eval-discovery [--n N] [--seed S]`: a randomised hidden-effect suite of the
-//! discovery engine: confusion matrix (hidden class × first class found), false-discovery
-//! rate, parameter error and gain.
+//! `flexstage eval-discovery [--n N] [--seed S] [--truth replay|independent|both]`: randomised
+//! hidden-effect suites of the discovery engine, with records made by the replay simulator
+//! itself (`replay`: self-consistency) and by the independent truth that shares no code with
+//! it (`independent`: continuous-time hardware simulators, docs/discovery_evaluation.md),
+//! side by side: right cause and component, both of two, clean records quiet, parameters
+//! within 10 %, held-out excess over the noise floor reduced >= 90 %, false discoveries, and a
+//! confusion matrix (hidden class × first class found) for each.
 
 use std::collections::BTreeMap;
 
 use flexstage_core::discovery::effect::EFFECT_IDS;
-use flexstage_core::discovery::eval::{random_cases, run_case};
+use flexstage_core::discovery::eval::{independent_cases, random_cases, run_case_with, Truth};
 
 use crate::cli_discover::stage_files;
+
+/// Which truth makes the records.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TruthArg {
+    /// The replay simulator itself (self-consistency).
+    Replay,
+    /// The independent truth (code that shares nothing with the replay).
+    Independent,
+    /// Both, side by side.
+    Both,
+}
 
 /// `flexstage eval-discovery`.
 #[derive(clap::Args)]
 pub struct EvalArgs {
-    /// Single-effect cases (plus N/5 two-effect and N/5 clean cases).
+    /// Single-effect cases (plus N/5 two-effect and N/5 clean cases) per truth.
     #[arg(long, default_value_t = 60)]
     n: usize,
     /// Suite seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Which truth makes the "measured" records.
+    #[arg(long, value_enum, default_value_t = TruthArg::Both)]
+    truth: TruthArg,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -28,117 +46,164 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Run the suite.
-pub fn run(a: EvalArgs) -> Result<(), String> {
+/// The tallies of one suite.
+#[derive(Default)]
+struct Summary {
+    confusion: BTreeMap<(String, String), usize>,
+    single: (usize, usize),
+    pairs: (usize, usize),
+    clean: (usize, usize),
+    found: usize,
+    false_found: usize,
+    param_err: Vec<f64>,
+    excess: Vec<f64>,
+}
+
+fn evaluate(
+    truth: Truth,
+    label: &str,
+    cases: &[(String, Vec<&'static str>, u64)],
+) -> Result<Summary, String> {
     let files = stage_files();
-    let cases = random_cases(a.n, a.seed);
-    let mut confusion: BTreeMap<(String, String), usize> = BTreeMap::new();
-    let (mut single, mut single_ok, mut pairs, mut pairs_ok, mut clean, mut clean_ok) =
-        (0, 0, 0, 0, 0, 0);
-    let (mut found_total, mut false_total) = (0usize, 0usize);
-    let (mut perr, mut excess, mut within) = (Vec::new(), Vec::new(), 0usize);
+    let mut s = Summary::default();
     for (k, (model, ids, seed)) in cases.iter().enumerate() {
-        let r = run_case(&files, model, ids, *seed).map_err(|e| e.to_string())?;
-        eprint!("\r{}/{} cases", k + 1, cases.len());
-        found_total += r.found.len();
-        false_total += r.false_discoveries;
-        match ids.len() {
-            0 => {
-                clean += 1;
-                clean_ok += r.correct as usize;
-            }
+        let r = run_case_with(truth, &files, model, ids, *seed).map_err(|e| e.to_string())?;
+        eprint!("\r{label}: {}/{} cases", k + 1, cases.len());
+        s.found += r.found.len();
+        s.false_found += r.false_discoveries;
+        let slot = match ids.len() {
+            0 => &mut s.clean,
             1 => {
-                single += 1;
-                single_ok += r.correct as usize;
                 let got = r
                     .found
                     .first()
                     .map_or("(none)".to_string(), |f| f.0.clone());
-                *confusion.entry((ids[0].to_string(), got)).or_default() += 1;
+                *s.confusion.entry((ids[0].to_string(), got)).or_default() += 1;
                 if let Some(e) = r.param_rel_err {
-                    within += (e <= 0.10) as usize;
-                    perr.push(e);
+                    s.param_err.push(e);
                 }
-                excess.push(r.excess_reduction);
+                s.excess.push(r.excess_reduction);
+                &mut s.single
             }
-            _ => {
-                pairs += 1;
-                pairs_ok += r.correct as usize;
-            }
-        }
+            _ => &mut s.pairs,
+        };
+        slot.0 += 1;
+        slot.1 += r.correct as usize;
         if !r.correct {
             eprintln!(
-                "\n  miss: {model} seed {seed} ({}) hidden {:?} found {:?}",
+                "\n  miss ({label}): {model} seed {seed} ({}) hidden {:?} found {:?}",
                 r.excitation, r.truth, r.found
             );
         }
     }
     eprintln!();
-    let cols: Vec<String> = EFFECT_IDS
-        .iter()
-        .map(|s| s.to_string())
-        .chain(["(none)".to_string()])
-        .collect();
-    println!("Confusion matrix (rows: hidden class, columns: first class found; abbreviated: the first 4 letters, or the initials of each word)\n");
-    // `sensor_gain`, `sensor_offset`, `sensor_misalignment` share their first 4 letters.
-    let abbr = |s: &str| {
-        if s.starts_with("sensor_") {
-            s.split('_')
-                .map(|w| &w[..w.len().min(3)])
-                .collect::<Vec<_>>()
-                .join("_")
-        } else {
-            s.chars().take(4).collect::<String>()
+    Ok(s)
+}
+
+/// `sensor_gain`, `sensor_offset`, `sensor_misalignment` share their first 4 letters.
+fn abbr(s: &str) -> String {
+    if s.starts_with("sensor_") {
+        s.split('_')
+            .map(|w| &w[..w.len().min(3)])
+            .collect::<Vec<_>>()
+            .join("_")
+    } else {
+        s.chars().take(4).collect()
+    }
+}
+
+fn print_confusion(title: &str, s: &Summary) {
+    let mut classes: Vec<String> = EFFECT_IDS.iter().map(|c| c.to_string()).collect();
+    for ((h, f), _) in &s.confusion {
+        for c in [h, f] {
+            if c != "(none)" && !classes.contains(c) {
+                classes.push(c.clone());
+            }
         }
-    };
+    }
+    let cols: Vec<String> = classes.iter().cloned().chain(["(none)".into()]).collect();
+    println!("\nConfusion matrix, {title} (rows: hidden class, columns: first class found; abbreviated: the first 4 letters, or the initials of each word)\n");
     print!("| hidden \\ found |");
     for c in &cols {
         print!(" {} |", abbr(c));
     }
     println!();
     println!("|---|{}", "---|".repeat(cols.len()));
-    for row in EFFECT_IDS {
+    for row in &classes {
+        if !s.confusion.keys().any(|(h, _)| h == row) {
+            continue;
+        }
         print!("| {row} |");
         for c in &cols {
-            let v = confusion
-                .get(&(row.to_string(), c.clone()))
-                .copied()
-                .unwrap_or(0);
-            if v == 0 {
-                print!(" . |");
-            } else {
-                print!(" {v} |");
+            match s.confusion.get(&(row.clone(), c.clone())).copied() {
+                Some(v) if v > 0 => print!(" {v} |"),
+                _ => print!(" . |"),
             }
         }
         println!();
     }
-    let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
-    println!(
-        "\nsingle effect: right cause and component {single_ok}/{single} ({:.1} %)",
-        pct(single_ok, single)
-    );
-    println!(
-        "two effects: both found {pairs_ok}/{pairs} ({:.1} %)",
-        pct(pairs_ok, pairs)
-    );
-    println!(
-        "clean data: nothing found {clean_ok}/{clean} ({:.1} %)",
-        pct(clean_ok, clean)
-    );
-    println!(
-        "false-discovery rate: {false_total}/{found_total} causes found were not hidden ({:.1} %)",
-        pct(false_total, found_total)
-    );
-    println!(
-        "parameter error: median {:.2} %, within 10 % in {within}/{} compared cases",
-        100.0 * median(perr.clone()),
-        perr.len()
-    );
-    let big = excess.iter().filter(|&&e| e >= 0.90).count();
-    println!(
-        "gain: median reduction of the held-out RMS excess over the noise floor {:.1} %; reduced >= 90 % in {big}/{} single-effect cases",
-        100.0 * median(excess.clone()),
-        excess.len()
-    );
+}
+
+fn pct(a: usize, b: usize) -> String {
+    format!("{a}/{b} ({:.1} %)", 100.0 * a as f64 / b.max(1) as f64)
+}
+
+fn rows(s: &Summary) -> Vec<String> {
+    let within = s.param_err.iter().filter(|&&e| e <= 0.10).count();
+    let big = s.excess.iter().filter(|&&e| e >= 0.90).count();
+    vec![
+        pct(s.single.1, s.single.0),
+        pct(s.pairs.1, s.pairs.0),
+        pct(s.clean.1, s.clean.0),
+        format!(
+            "{} (median error {:.2} %)",
+            pct(within, s.param_err.len()),
+            100.0 * median(s.param_err.clone())
+        ),
+        format!(
+            "{} (median {:.1} %)",
+            pct(big, s.excess.len()),
+            100.0 * median(s.excess.clone())
+        ),
+        pct(s.false_found, s.found),
+    ]
+}
+
+/// Run the suites.
+pub fn run(a: EvalArgs) -> Result<(), String> {
+    let mut done: Vec<(&str, Summary)> = Vec::new();
+    if a.truth != TruthArg::Independent {
+        let cases = random_cases(a.n, a.seed);
+        done.push(("own replay", evaluate(Truth::Replay, "own replay", &cases)?));
+    }
+    if a.truth != TruthArg::Replay {
+        let cases = independent_cases(a.n, a.seed);
+        let s = evaluate(Truth::Independent, "independent truth", &cases)?;
+        done.push(("independent truth", s));
+    }
+    let names = [
+        "single effect: right cause and component (target >= 95 %)",
+        "two effects: both found (target >= 80 %)",
+        "clean records: nothing found (target >= 95 %)",
+        "parameters within 10 % (target >= 95 %)",
+        "held-out excess over the noise floor reduced >= 90 %",
+        "false discoveries (causes found that were not hidden)",
+    ];
+    print!("| measure |");
+    for (t, _) in &done {
+        print!(" {t} |");
+    }
+    println!("\n|---|{}", "---|".repeat(done.len()));
+    let cols: Vec<Vec<String>> = done.iter().map(|(_, s)| rows(s)).collect();
+    for (i, name) in names.iter().enumerate() {
+        print!("| {name} |");
+        for c in &cols {
+            print!(" {} |", c[i]);
+        }
+        println!();
+    }
+    for (t, s) in &done {
+        print_confusion(t, s);
+    }
     Ok(())
 }

@@ -244,16 +244,16 @@ pub fn independent_cases(n: usize, seed: u64) -> Vec<(String, Vec<&'static str>,
     out
 }
 
-/// A two-effect case of a single-actuator truth model: one effect on the actuator and one on
-/// the sensor (the only two components it has; two effects on one component are one effect
-/// to the scoring).
+/// A two-effect case of a single-actuator truth model: two different classes, one on the
+/// actuator and one on the sensor where the model has a sensor class, else both on the
+/// actuator.
 pub fn truth_pair(model_id: &str) -> Vec<&'static str> {
     match model_id {
         "dfm_1dof" => vec!["friction", "sensor_offset"],
         "vcm" => vec!["friction", "saturation"],
-        "ppca" => vec!["creep", "sensor_gain"],
+        "ppca" => vec!["creep", "drift"],
         "apa" => vec!["hysteresis", "sensor_offset"],
-        _ => vec!["friction", "sensor_gain"],
+        _ => vec!["friction", "delay"],
     }
 }
 

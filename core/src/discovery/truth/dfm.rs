@@ -5,7 +5,9 @@
 //! two-mass chain's static stiffness k₁k₂/(k₁+k₂), the primary mode's effective mass, the
 //! params' mechanical damping ratio); with [`Injection::SecondMass`] the full two-mass chain
 //! of the URDF (M, K and the modal damping of `DfmModel`), whose secondary stage the replay
-//! does not have. Integrated by RK4 in substeps; forces of the hidden effects (Coulomb
+//! does not have (0.2–2.4 × the encoder's noise on 200 µm records, largest on a sweep).
+//! A mode of the frame carrying the encoder ([`Injection::Mode`]) is the hidden "resonance".
+//! Integrated by RK4 in substeps; forces of the hidden effects (Coulomb
 //! friction of a guide or cable, cubic flexure stiffening, extra damping) act on the head.
 
 use super::inject::{condition, delay_of, pieces, Injection};
@@ -120,28 +122,45 @@ impl Dfm {
             let i = (demand - c.back_emf_constant * v / c.output_resistance).clamp(-i_lim, i_lim);
             c.force_constant * i - f_c * (v / v_s).tanh() - k3 * x * x * x - c_extra * v
         };
-        // State: one mass [x_p, v_p] or two [x_s, x_p, v_s, v_p].
+        // A mode of the frame the encoder is mounted on, driven by the head: q̈ = ω²(x_p − q)
+        // − 2ζωq̇, read as x_p + w(q − x_p).
+        let frame = inj.iter().find_map(|e| match e {
+            Injection::Mode {
+                freq_hz,
+                zeta,
+                weight,
+            } => Some((2.0 * std::f64::consts::PI * freq_hz, *zeta, *weight)),
+            _ => None,
+        });
+        // State: one mass [x_p, v_p] or two [x_s, x_p, v_s, v_p], then the frame [q, q̇].
         let f0 = c.force_constant * self.demand(condition(cmd[0], inj)).clamp(-i_lim, i_lim);
         let mut s: Vec<f64> = if two {
             vec![f0 / k1, f0 / k, 0.0, 0.0]
         } else {
             vec![f0 / k, 0.0]
         };
+        let (ip, iq) = (if two { 1 } else { 0 }, s.len());
         // With stiffening the rest position solves k x + k₃x³ = F (Newton).
         if k3 != 0.0 {
             let mut x = f0 / k;
             for _ in 0..50 {
                 x -= (k * x + k3 * x * x * x - f0) / (k + 3.0 * k3 * x * x);
             }
-            let i = if two { 1 } else { 0 };
-            s[i] = x;
+            s[ip] = x;
             if two {
                 s[0] = x * k2 / (k1 + k2);
             }
         }
+        if frame.is_some() {
+            s.extend([s[ip], 0.0]);
+        }
+        let read = |s: &[f64]| match frame {
+            Some((_, _, w)) => s[ip] + w * (s[iq] - s[ip]),
+            None => s[ip],
+        };
         let mut out = Vec::with_capacity(n);
         for i in 0..n {
-            out.push(if two { s[1] } else { s[0] });
+            out.push(read(&s));
             for (dur, u) in pieces(cmd, i, dt_s, delay) {
                 let demand = self.demand(condition(u, inj));
                 let mut rhs = |x: &[f64], d: &mut [f64]| {
@@ -157,6 +176,10 @@ impl Dfm {
                         let f = head_force(x[0], x[1], demand) - k * x[0] - c1 * x[1];
                         d[0] = x[1];
                         d[1] = f / m_eff;
+                    }
+                    if let Some((w, z, _)) = frame {
+                        d[iq] = x[iq + 1];
+                        d[iq + 1] = w * w * (x[ip] - x[iq]) - 2.0 * z * w * x[iq + 1];
                     }
                 };
                 integrate(&mut s, dur, SUBSTEPS, &mut rhs, &mut |_| {});

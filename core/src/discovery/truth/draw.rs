@@ -13,7 +13,10 @@ use super::preisach::Preisach;
 use crate::discovery::effect::{Effect, Form};
 use crate::discovery::generator::Hidden;
 
-/// The effects physical on each truth model (where a lab meets them).
+/// The effects physical on each truth model (where a lab meets them). A sensor scale error is
+/// not among them: on one actuator line read by one sensor it is the same signal as a gain
+/// error of the line (y(1 + g) after a linear line is x(1 + g) before it), so no method can
+/// name its component.
 pub fn physical(model_id: &str) -> &'static [&'static str] {
     match model_id {
         "dfm_1dof" => &[
@@ -34,7 +37,7 @@ pub fn physical(model_id: &str) -> &'static [&'static str] {
             "quantization",
             "damping",
         ],
-        "ppca" => &["hysteresis", "creep", "saturation", "drift", "sensor_gain"],
+        "ppca" => &["hysteresis", "creep", "saturation", "drift"],
         "apa" => &[
             "hysteresis",
             "creep",
@@ -43,13 +46,7 @@ pub fn physical(model_id: &str) -> &'static [&'static str] {
             "resonance",
             "sensor_offset",
         ],
-        "hydraulic_leg" => &[
-            "friction",
-            "nonlinear_stiffness",
-            "saturation",
-            "delay",
-            "sensor_gain",
-        ],
+        "hydraulic_leg" => &["friction", "nonlinear_stiffness", "saturation", "delay"],
         _ => &[],
     }
 }
@@ -87,10 +84,9 @@ pub fn draw(
 ) -> Option<Drawn> {
     let act = plant.actuator.0.as_str();
     let sen = plant.sensor.0.as_str();
-    let (cu, su) = (plant.actuator.1.as_str(), plant.sensor.1.as_str());
+    let su = plant.sensor.1.as_str();
     let sigma = plant.noise_rms();
     let x_amp = plant.amplitude.0;
-    let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let (lo, hi) = x
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
@@ -135,6 +131,119 @@ pub fn draw(
                 cmp("creep_gain_total".into(), g),
             )
         }
+        "friction" | "nonlinear_stiffness" | "saturation" | "quantization" => {
+            drive(plant, id, cmd, x, dt_s, rng)?
+        }
+        "delay" => {
+            let d = rng.gen_range(2e-3..10e-3);
+            (
+                Injection::Delay(d),
+                e(id, act, Form::Delay, vec![d]),
+                cmp("delay_s".into(), d),
+            )
+        }
+        "resonance" => {
+            // Piezo lines: a flexure or mount mode at 60–250 Hz; the DFM: the encoder frame's
+            // mode at 3–10 × the primary mode.
+            let f = match dfm {
+                Some(d) => {
+                    (d.k / d.m_eff).sqrt() / (2.0 * std::f64::consts::PI) * rng.gen_range(3.0..10.0)
+                }
+                None => rng.gen_range(60.0..250.0),
+            };
+            {
+                let z = rng.gen_range(0.01..0.05);
+                let w = rng.gen_range(0.05..0.15);
+                (
+                    Injection::Mode {
+                        freq_hz: f,
+                        zeta: z,
+                        weight: w,
+                    },
+                    e(id, act, Form::Resonance, vec![f, z, w]),
+                    cmp("freq_hz".into(), f),
+                )
+            }
+        }
+        "damping" => {
+            let d = dfm?;
+            let z0 = d.primary_zeta();
+            let z = if rng.gen_bool(0.5) {
+                z0 * rng.gen_range(1.8..3.0)
+            } else {
+                z0 * rng.gen_range(0.3..0.5)
+            };
+            (
+                Injection::Damping(z),
+                e(id, act, Form::Damping, vec![z]),
+                cmp("zeta".into(), z),
+            )
+        }
+        "drift" => {
+            let a = sign(rng) * rng.gen_range(20.0..80.0) * sigma;
+            let tau = rng.gen_range(1.0..4.0);
+            (
+                Injection::Drift {
+                    amplitude: a,
+                    tau_s: tau,
+                },
+                e(id, sen, Form::Drift, vec![a, tau]),
+                cmp(format!("amplitude_{su}"), a),
+            )
+        }
+        "sensor_offset" => {
+            let c = sign(rng) * rng.gen_range(20.0..100.0) * sigma;
+            (
+                Injection::SensorOffset(c),
+                e(id, sen, Form::SensorOffset, vec![c]),
+                cmp(format!("offset_{su}"), c),
+            )
+        }
+        "sensor_gain" => {
+            let g = sign(rng) * rng.gen_range(0.02..0.08);
+            (
+                Injection::SensorGain(g),
+                e(id, sen, Form::SensorGain, vec![g]),
+                cmp("gain_error".into(), g),
+            )
+        }
+        _ => return None,
+    };
+    Some(Drawn {
+        injection,
+        hidden: Hidden {
+            effect,
+            compare,
+            location: None,
+        },
+    })
+}
+
+/// (injection, label, compared parameter).
+type Labelled = (Injection, Effect, Option<(String, f64)>);
+
+/// The drive and mechanism classes (friction, stiffening, limits, quantisation), whose form
+/// depends on the hardware: a force on the DFM's head or a band on a quasi-static line, a ±
+/// current limit on the bipolar VCM drive or a one-sided limit on a unipolar one.
+fn drive(
+    plant: &TruthPlant,
+    id: &str,
+    cmd: &[f64],
+    x: &[f64],
+    dt_s: f64,
+    rng: &mut ChaCha8Rng,
+) -> Option<Labelled> {
+    let act = plant.actuator.0.as_str();
+    let cu = plant.actuator.1.as_str();
+    let x_amp = plant.amplitude.0;
+    let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let dfm = match &plant.plant {
+        Plant::Dfm(d) => Some(d),
+        Plant::Line(_) => None,
+    };
+    let cmp = |n: String, v: f64| Some((n, v));
+    let e = |id: &str, comp: &str, form: Form, p: Vec<f64>| Effect::new(id, comp, form, p);
+    Some(match id {
         "friction" => {
             let v: Vec<f64> = x.windows(2).map(|w| (w[1] - w[0]) / dt_s).collect();
             let vr = (v.iter().map(|v| v * v).sum::<f64>() / v.len().max(1) as f64).sqrt();
@@ -221,85 +330,6 @@ pub fn draw(
                 cmp(format!("step_{cu}"), step),
             )
         }
-        "delay" => {
-            let d = rng.gen_range(2e-3..10e-3);
-            (
-                Injection::Delay(d),
-                e(id, act, Form::Delay, vec![d]),
-                cmp("delay_s".into(), d),
-            )
-        }
-        "resonance" => match dfm {
-            Some(_) => (
-                Injection::SecondMass,
-                e(id, act, Form::Resonance, vec![]),
-                None,
-            ),
-            None => {
-                let f = rng.gen_range(60.0..250.0);
-                let z = rng.gen_range(0.01..0.05);
-                let w = rng.gen_range(0.05..0.15);
-                (
-                    Injection::Mode {
-                        freq_hz: f,
-                        zeta: z,
-                        weight: w,
-                    },
-                    e(id, act, Form::Resonance, vec![f, z, w]),
-                    cmp("freq_hz".into(), f),
-                )
-            }
-        },
-        "damping" => {
-            let d = dfm?;
-            let z0 = d.primary_zeta();
-            let z = if rng.gen_bool(0.5) {
-                z0 * rng.gen_range(1.8..3.0)
-            } else {
-                z0 * rng.gen_range(0.3..0.5)
-            };
-            (
-                Injection::Damping(z),
-                e(id, act, Form::Damping, vec![z]),
-                cmp("zeta".into(), z),
-            )
-        }
-        "drift" => {
-            let a = sign(rng) * rng.gen_range(20.0..80.0) * sigma;
-            let tau = rng.gen_range(1.0..4.0);
-            (
-                Injection::Drift {
-                    amplitude: a,
-                    tau_s: tau,
-                },
-                e(id, sen, Form::Drift, vec![a, tau]),
-                cmp(format!("amplitude_{su}"), a),
-            )
-        }
-        "sensor_offset" => {
-            let c = sign(rng) * rng.gen_range(20.0..100.0) * sigma;
-            (
-                Injection::SensorOffset(c),
-                e(id, sen, Form::SensorOffset, vec![c]),
-                cmp(format!("offset_{su}"), c),
-            )
-        }
-        "sensor_gain" => {
-            let g = sign(rng) * rng.gen_range(0.02..0.08);
-            (
-                Injection::SensorGain(g),
-                e(id, sen, Form::SensorGain, vec![g]),
-                cmp("gain_error".into(), g),
-            )
-        }
         _ => return None,
-    };
-    Some(Drawn {
-        injection,
-        hidden: Hidden {
-            effect,
-            compare,
-            location: None,
-        },
     })
 }
