@@ -364,7 +364,17 @@ fn single(id: &str) -> ReplayModel {
         "apa" => {
             let p = ApaParams::default();
             (
-                act("apa", "V", p.free_stroke_m() / (p.voltage_max_v - p.voltage_min_v), 0.0, 0.0),
+                ActuatorSpec {
+                    // The amplifier's output range: a known part of the drive.
+                    limits: Some([p.voltage_min_v, p.voltage_max_v]),
+                    ..act(
+                        "apa",
+                        "V",
+                        p.free_stroke_m() / (p.voltage_max_v - p.voltage_min_v),
+                        0.0,
+                        0.0,
+                    )
+                },
                 sensor("probe", "m", 1.5e-9),
                 "one APA unloaded, quasi-static at its free stroke per volt",
             )
