@@ -191,7 +191,10 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
         let starts: Vec<Vec<f64>> = if spec.quantum > 0.0 {
             (1..=8).map(|k| vec![spec.quantum * 2f64.powi(k)]).collect()
         } else {
-            (3..=16).map(|b| vec![2.0 * umax / 2f64.powi(b)]).collect()
+            // Over the drive's range when the model knows it (an amplifier's 0–170 V), else
+            // over ± the command's peak.
+            let span = spec.limits.map_or(2.0 * umax, |[lo, hi]| hi - lo);
+            (3..=16).map(|b| vec![span / 2f64.powi(b)]).collect()
         };
         if matches!(spec.cmd_unit.as_str(), "V" | "A") && umax > 0.0 {
             out.push(cand(
