@@ -1,4 +1,4 @@
-//! `flexstage`: the command line of the flexstage suite (shared/DESIGN.md, "The command line").
+//! `flexstage`: the command line of the flexstage suite (docs/cli.md).
 
 use std::process::ExitCode;
 
@@ -6,6 +6,7 @@ mod cli_analyse;
 mod cli_bag;
 mod cli_discover;
 mod cli_discover_plots;
+mod cli_docs;
 mod cli_eval_discovery;
 mod cli_record;
 
@@ -107,6 +108,8 @@ enum Verb {
         #[arg(long)]
         no_circles: bool,
     },
+    /// Write the generated reference pages: docs/nodes.md and docs/reproduction/<stage>.md.
+    Docs(cli_docs::DocsArgs),
 }
 
 const DFM_URDF: &str = include_str!("../urdf/dfm_1dof.urdf");
@@ -377,6 +380,7 @@ fn main() -> ExitCode {
                 print!("{}", to_text(&rows));
             }
         }),
+        Verb::Docs(a) => cli_docs::run(&a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,11 +4,13 @@
 //! DDS stays on loopback unless `FLEXSTAGE_DDS_ALL_NETWORKS=1` is set (the documented switch
 //! for real networks); the domain comes from `ROS_DOMAIN_ID` (ros2-client's `Context::new()`
 //! would ignore it). One DDS `Context` per node: with loopback-only participants, two nodes
-//! sharing a Context do not hear each other (shared/DESIGN.md).
+//! sharing a Context do not hear each other (docs/design.md, "Pitfalls").
 
 pub mod dds;
 pub mod dfm;
 pub mod hexapod;
+pub mod interface;
+pub mod interface_doc;
 pub mod lockstep;
 pub mod loop_stats;
 pub mod messages;
