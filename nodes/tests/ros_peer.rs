@@ -13,14 +13,12 @@ fn rclpy_peer_drives_the_planar_node_set() {
     let dom = domain(1);
     let roles: Vec<&str> = PLANAR.iter().copied().chain(["trajectory"]).collect();
     let mut nodes = start(&dom, &roles, |_| vec![]);
-    peer(
-        &dom,
-        "planar_peer.py",
-        &[(
-            "FLEXSTAGE_CONTROLLER_PID",
-            nodes.pid("controller").to_string(),
-        )],
-    );
+    let mut env = expected_graph("planar_3dof", &roles);
+    env.push((
+        "FLEXSTAGE_CONTROLLER_PID",
+        nodes.pid("controller").to_string(),
+    ));
+    peer(&dom, "planar_peer.py", &env);
     // Only the controller was killed by the peer.
     assert_alive(&mut nodes, "controller");
 }
@@ -37,18 +35,15 @@ fn rclpy_peer_drives_the_dfm_node_set() {
         a.extend(["--params-file".into(), file.to_str().unwrap().into()]);
         a
     };
-    let mut nodes = start(
-        &dom,
-        &[
-            "stage_sim",
-            "vcm_driver",
-            "sensor_fusion",
-            "kinematics",
-            "controller",
-        ],
-        dfm_args,
-    );
-    peer(&dom, "dfm_peer.py", &[]);
+    let roles = [
+        "stage_sim",
+        "vcm_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    let mut nodes = start(&dom, &roles, dfm_args);
+    peer(&dom, "dfm_peer.py", &expected_graph("dfm_1dof", &roles));
     assert_alive(&mut nodes, "");
 }
 
@@ -176,14 +171,12 @@ fn rclpy_peer_drives_the_tripod_node_set() {
         "trajectory",
     ];
     let mut nodes = start(&dom, &roles, stage_args("tripod_3axis"));
-    peer(
-        &dom,
-        "tripod_peer.py",
-        &[(
-            "FLEXSTAGE_CONTROLLER_PID",
-            nodes.pid("controller").to_string(),
-        )],
-    );
+    let mut env = expected_graph("tripod_3axis", &roles);
+    env.push((
+        "FLEXSTAGE_CONTROLLER_PID",
+        nodes.pid("controller").to_string(),
+    ));
+    peer(&dom, "tripod_peer.py", &env);
     assert_alive(&mut nodes, "controller");
 }
 
@@ -203,13 +196,11 @@ fn rclpy_peer_drives_the_hexapod_node_set() {
         "trajectory",
     ];
     let mut nodes = start(&dom, &roles, stage_args("hexapod_6dof"));
-    peer(
-        &dom,
-        "hexapod_peer.py",
-        &[(
-            "FLEXSTAGE_CONTROLLER_PID",
-            nodes.pid("controller").to_string(),
-        )],
-    );
+    let mut env = expected_graph("hexapod_6dof", &roles);
+    env.push((
+        "FLEXSTAGE_CONTROLLER_PID",
+        nodes.pid("controller").to_string(),
+    ));
+    peer(&dom, "hexapod_peer.py", &env);
     assert_alive(&mut nodes, "controller");
 }

@@ -4,13 +4,15 @@ Set-point x = 100 um → pose settles: the last 0.5 s of encoder readings averag
 count (0.5 um) of the set-point and never leave ±5 um. (The node-suite issue's 50 nm is not
 meaningful here: the encoder counts 0.5 um and the amplifier's current noise dithers the head
 by about ±1 um, the level of the paper's own "< 2 um" claim.)
-graph and types; out-of-travel and NaN set-points refused with reasons; stage holds.
+graph and topic types as nodes/src/interface.rs; out-of-travel and NaN set-points refused with reasons; stage holds.
 """
 import math
 import sys
 import time
 
 import rclpy
+
+import expected_graph
 from rclpy.qos import qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
 from diagnostic_msgs.msg import DiagnosticArray
@@ -66,11 +68,8 @@ worst = max(abs(v - 100e-6) for v in recent)
 if abs(x - 100e-6) > 0.5e-6 or worst > 5e-6:
     fail(f"pose x mean {x:.6e} (error {abs(x-100e-6)*1e9:.1f} nm), worst {worst*1e6:.2f} um from 100 um")
 print(f"ok: DFM set-point 100 um reached: mean error {abs(x-100e-6)*1e9:.1f} nm, worst reading {worst*1e6:.2f} um", flush=True)
-types = dict(node.get_topic_names_and_types())
-for t, ty in {NS + "/pose": "geometry_msgs/msg/PoseStamped", NS + "/setpoint": "geometry_msgs/msg/PoseStamped", NS + "/joint_states": "sensor_msgs/msg/JointState", NS + "/actuator_state": "flexstage_msgs/msg/ActuatorState"}.items():
-    if ty not in types.get(t, []):
-        fail(f"{t}: {types.get(t)}")
-print("ok: DFM topics and types", flush=True)
+n_nodes, n_topics = expected_graph.check(node, NS, spin, fail)
+print(f"ok: DFM graph: {n_nodes} nodes and {n_topics} topics with the documented types", flush=True)
 diags.clear()
 send(0.02)
 m = PoseStamped()

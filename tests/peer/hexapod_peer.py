@@ -5,7 +5,7 @@
    last second. 50 nm is reachable here: the probes' 15 nm RMS noise averages out over 1000
    samples, and the outer pose loop removes the nominal model's error (geometry, influence
    matrix, leg hysteresis); it takes seconds because the leg loops cross over at 11 rad/s;
-2. graph and topic types as the README table (with cnc_coarse_axis and its coarse_axis topic);
+2. graph and topic types as nodes/src/interface.rs (with cnc_coarse_axis and its coarse_axis topic);
 5. NaN and x = 50 um set-points rejected with reasons on /diagnostics, the stage holds;
 4. the controller killed: hydraulic_valve_driver reports its safe state within 50 ms and the
    legs hold their elongation (joint_states) during the hold time.
@@ -32,24 +32,12 @@ if max(t_err, r_err) > 50e-9:
     st.fail(f"pose {p} is {t_err*1e9:.1f} nm / {r_err*1e9:.1f} nm (rotation at 0.1 m) from the set-point (> 50 nm)")
 print(f"ok: hexapod set-point reached within {t_err*1e9:.2f} nm (translation), {r_err*1e9:.2f} nm (rotation x 0.1 m)", flush=True)
 
-st.check_graph(
-    ["stage_sim", "hydraulic_valve_driver", "cnc_coarse_axis", "sensor_fusion", "kinematics", "controller", "trajectory"],
-    {
-        NS + "/setpoint": "geometry_msgs/msg/PoseStamped",
-        NS + "/pose": "geometry_msgs/msg/PoseStamped",
-        NS + "/joint_states": "sensor_msgs/msg/JointState",
-        NS + "/task_command": "flexstage_msgs/msg/TaskCommand",
-        NS + "/actuator_command": "flexstage_msgs/msg/ActuatorCommand",
-        NS + "/actuator_state": "flexstage_msgs/msg/ActuatorState",
-        NS + "/sensors": "flexstage_msgs/msg/SensorReadings",
-        NS + "/coarse_axis": "flexstage_msgs/msg/SensorReadings",
-        "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-    })
+n_nodes, n_topics = st.check_graph()
 names = set(st.joints[-1][1]) if st.joints else set()
 want = {f"leg{i}_actuator" for i in range(1, 7)}
 if names != want:
     st.fail(f"joint_states names {sorted(names)}, expected the URDF joints {sorted(want)}")
-print("ok: hexapod graph: 7 nodes, 9 topics with the documented types, URDF joint names", flush=True)
+print(f"ok: hexapod graph: {n_nodes} nodes, {n_topics} topics with the documented types, URDF joint names", flush=True)
 
 moved = st.check_rejections([50e-6, 0.0, 0.0, 0.0, 0.0, 0.0], 50e-9, LEVER_M)
 print(f"ok: hexapod NaN and x = 50 um set-points rejected with reasons; stage held ({moved*1e9:.2f} nm)", flush=True)

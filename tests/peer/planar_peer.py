@@ -15,6 +15,8 @@ import sys
 import time
 
 import rclpy
+
+import expected_graph
 from rclpy.qos import qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
 from diagnostic_msgs.msg import DiagnosticArray
@@ -88,26 +90,9 @@ if err > 50e-9:
     fail(f"pose ({x:.4e}, {y:.4e}) is {err*1e9:.1f} nm from the set-point (> 50 nm)")
 ok(f"set-point (10, -5) um reached within {err*1e9:.2f} nm")
 
-# 2. graph and topic types as the README table
-expected = {
-    NS + "/setpoint": "geometry_msgs/msg/PoseStamped",
-    NS + "/pose": "geometry_msgs/msg/PoseStamped",
-    NS + "/joint_states": "sensor_msgs/msg/JointState",
-    NS + "/task_command": "flexstage_msgs/msg/TaskCommand",
-    NS + "/actuator_command": "flexstage_msgs/msg/ActuatorCommand",
-    NS + "/actuator_state": "flexstage_msgs/msg/ActuatorState",
-    NS + "/sensors": "flexstage_msgs/msg/SensorReadings",
-    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-}
-types = dict(node.get_topic_names_and_types())
-for t, ty in expected.items():
-    if ty not in types.get(t, []):
-        fail(f"topic {t} has types {types.get(t)}, expected {ty}")
-names = {(n, ns) for n, ns in node.get_node_names_and_namespaces()}
-for n in ["stage_sim", "ppca_driver", "sensor_fusion", "kinematics", "controller", "trajectory"]:
-    if (n, NS) not in names:
-        fail(f"node {NS}/{n} not in the graph {sorted(names)}")
-ok("graph: 6 nodes and 8 topics with the documented types")
+# 2. graph and topic types as the table in nodes/src/interface.rs (docs/nodes.md)
+n_nodes, n_topics = expected_graph.check(node, NS, spin, fail)
+ok(f"graph: {n_nodes} nodes and {n_topics} topics with the documented types")
 
 # 3. parameters: get kp, set a bad value (refused with a reason), set a good one (behaviour changes)
 get = node.create_client(GetParameters, NS + "/controller/get_parameters")

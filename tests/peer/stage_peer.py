@@ -10,6 +10,7 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from diagnostic_msgs.msg import DiagnosticArray
 
+import expected_graph
 from peer_common import node, spin, fail, wait_for  # noqa: F401
 
 
@@ -65,17 +66,9 @@ class Stage:
             self.fail(f"only {len(sel)} poses on {self.ns}/pose in the last {window} s")
         return [sum(p[i] for p in sel) / len(sel) for i in range(6)]
 
-    def check_graph(self, nodes, topics):
-        wait_for(lambda: all(ty in dict(node.get_topic_names_and_types()).get(t, []) for t, ty in topics.items()),
-                 10, "documented topics")
-        # Node names come from ros_discovery_info, which can lag the topics' discovery (more
-        # than 10 s once on a loaded 2-core machine); the wait ends as soon as all are seen.
-        wait_for(lambda: all((n, self.ns) in set(node.get_node_names_and_namespaces()) for n in nodes),
-                 30, "documented nodes")
-        names = set(node.get_node_names_and_namespaces())
-        for n in nodes:
-            if (n, self.ns) not in names:
-                self.fail(f"node {self.ns}/{n} not in the graph {sorted(names)}")
+    def check_graph(self):
+        """Nodes and topic types of the table in nodes/src/interface.rs (docs/nodes.md)."""
+        return expected_graph.check(node, self.ns, spin, self.fail)
 
     def check_rejections(self, out_of_range, tol_m, lever_m):
         """NaN and `out_of_range` set-points: refused with reasons, the pose stays (within

@@ -140,3 +140,32 @@ pub fn stage_args(stage: &'static str) -> impl Fn(&str) -> Vec<String> {
         ]
     }
 }
+
+/// What the peer expects of `stage`'s graph with `roles` running, from the topic tables of
+/// nodes/src/interface.rs: FLEXSTAGE_EXPECTED_NODES (the roles) and FLEXSTAGE_EXPECTED_TOPICS
+/// (`name=type;…`, every topic a running role publishes or subscribes). /clock is left out:
+/// it exists only under `publish_clock`, and ros2-client's own clock reader shows it typed
+/// builtin_interfaces/msg/Time.
+pub fn expected_graph(stage: &str, roles: &[&str]) -> Vec<(&'static str, String)> {
+    use flexstage_nodes::interface::{self, EVERY_NODE};
+    let table = interface::of(stage).expect("a stage with a node set");
+    for r in roles {
+        assert!(table.nodes.contains(r), "{r} is not a node of {stage}");
+    }
+    let topics: Vec<String> = table
+        .topics
+        .iter()
+        .filter(|t| t.name != "/clock")
+        .filter(|t| {
+            t.publishers
+                .iter()
+                .chain(t.subscribers)
+                .any(|n| *n == EVERY_NODE || roles.contains(n))
+        })
+        .map(|t| format!("{}={}", t.qualified(table.namespace), t.ty.ros_name()))
+        .collect();
+    vec![
+        ("FLEXSTAGE_EXPECTED_NODES", roles.join(",")),
+        ("FLEXSTAGE_EXPECTED_TOPICS", topics.join(";")),
+    ]
+}
