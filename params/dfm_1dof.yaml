@@ -8,7 +8,7 @@ stage_sim:
     # [C] modal damping of both mechanical modes with the coil open: the paper's free decay,
     # delta = 0.218308 -> zeta = delta / sqrt(4 pi^2 + delta^2) = 0.034724.
     mechanical_damping_ratio: 0.034724
-    # [S] optical encoder, one count [m] (0.5 um; REFERENCE.md 4(f) suggests 0.1-1 um).
+    # [S] optical encoder, one count [m] (0.5 um; docs/papers.md 4(f) suggests 0.1-1 um).
     encoder_resolution: 0.5e-6
     # Seed of the amplifier current noise (ChaCha8); same seed -> bit-identical runs.
     seed: 3

@@ -13,7 +13,7 @@ stage_sim:
     valve_nonlinearity_rms: 0.003    # [C] valve characteristic vs linear: the paper's "deviations of the actual pressures"
     valve_nonlinearity_period_pa: 120.0e5   # [S] smooth: one period per 120 bar of pressure
     gauge_noise_rms_pa: 5.0e3        # [S] pressure gauge noise, 0.05 bar
-    probe_noise_rms_m: 15.0e-9       # [S] REFERENCE.md 3(g): 10-20 nm
+    probe_noise_rms_m: 15.0e-9       # [S] docs/papers.md 3(g): 10-20 nm
     probe_range_m: 200.0e-6          # [S] +-100 um about the rest position
     probe_bandwidth_hz: 300.0        # [S]
     lvdt_noise_rms_m: 10.0e-9        # [S] Mahr 1301 + Militron 1202D, 0.01 um resolution class
@@ -46,7 +46,7 @@ hydraulic_valve_driver:
 
 controller:
   ros__parameters:
-    sample_time_s: 1.0e-3            # [S] T0 (REFERENCE.md 3(g): 1-10 ms)
+    sample_time_s: 1.0e-3            # [S] T0 (docs/papers.md 3(g): 1-10 ms)
     crossover_rad_s: 11.0            # [R] Fig. 13: 0 dB at about 11 1/s
     phase_margin_deg: 50.0           # [R] Fig. 13: about 50 deg
     w_max_tracking_error: 0.5        # [S] w_max = frequency where the leg loop leaves half of a command uncorrected
@@ -85,13 +85,13 @@ cnc_coarse_axis:
 
 fine_feed:
   ros__parameters:
-    radius_m: 25.0e-3                # [S] R0 (REFERENCE.md 3(g))
+    radius_m: 25.0e-3                # [S] R0 (docs/papers.md 3(g))
     feed_m_per_s: 1.0e-2             # [C] f = 600 mm/min (not given; with the error amplitudes it sets 14.25 um uncorrected)
     start_angle_rad: -0.7853981633974483  # [S] start between quadrants
     lead_in_revolutions: 0.25        # [S]
     warmup_s: 20.0                   # [S] legs held at the operating pressure before the feed
     workpiece_point_m: [0.0, 0.0, 0.08]   # [S] cut point: 25 mm above the platform top
-    distortion_delta: 1.0e-4         # [S] delta: 2.5 um on R0 = 25 mm (REFERENCE.md 3(g))
+    distortion_delta: 1.0e-4         # [S] delta: 2.5 um on R0 = 25 mm (docs/papers.md 3(g))
     distortion_phi0_rad: 0.0         # [S]
     roundness_bins: 720              # [S] 0.5 deg cells
     roundness_cutoff_upr: 50.0       # [S] Talyrond 1-50 UPR Gaussian

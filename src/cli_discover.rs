@@ -80,7 +80,7 @@ pub fn load_model(stage: &str) -> Result<ReplayModel, String> {
     ReplayModel::from_yaml(&text, stage).map_err(|e| e.to_string())
 }
 
-/// The series of `--data`: a CSV (README format), or a bag (rosbag2 directory or `.mcap`)
+/// The series of `--data`: a CSV (docs/discovery.md format), or a bag (rosbag2 directory or `.mcap`)
 /// converted by `flexstage_analyse::bag_to_series` (actuator_command → `cmd:<actuator>`,
 /// sensors → `meas:<sensor>`, …), its warnings on stderr.
 pub fn load_data(path: &Path) -> Result<TimeSeries, String> {

@@ -260,7 +260,7 @@ fn ziegler_nichols_search_on_the_simulated_loop_matches_the_analytic_ultimate_ga
 #[test]
 fn plain_zn_pid_misses_the_papers_scan_claims() {
     let r = report();
-    // Honest result: plain ZN-PID leaves tens of µm at 5 Hz (REFERENCE.md estimate ≈ 85 µm for
+    // Honest result: plain ZN-PID leaves tens of µm at 5 Hz (docs/papers.md estimate ≈ 85 µm for
     // a one-mass plant; the secondary-stage mode raises K_u here) and > 2 µm at 0.75 Hz.
     assert!(
         r.fast.zn_pid.max_error > 8e-6,

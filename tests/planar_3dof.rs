@@ -85,7 +85,7 @@ fn predictions_match_the_paper_where_the_model_claims_to() {
     // Link b–c loss between the Table 3 outputs and Table 4 inputs: 0.56–1.22 %.
     let link = 1.0 - s.losses.link_transfer;
     assert!((0.0056..0.0122).contains(&link), "link loss {link}");
-    // Workspace rotation within 5 % of Table 6 calc (7.01 mrad); x, y are reported misses (README).
+    // Workspace rotation within 5 % of Table 6 calc (7.01 mrad); x, y are reported misses (docs/planar_3dof.md).
     let w = s.kin.workspace(45e-6, 16).unwrap();
     assert!(rel(w[2], 7.01e-3) < 0.05, "θ range {}", w[2]);
     assert!(

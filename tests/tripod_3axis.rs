@@ -87,7 +87,7 @@ fn sizing_rules_hold_and_decide_the_table2_reading_of_k_b2_4() {
     assert!(s.rule2_holds(), "{s:?}");
     assert!(s.principal_hz.iter().all(|f| *f > 100.0));
     assert!(s.stroke_loss_open_circuit < 0.2 && s.stroke_loss_voltage_driven < 0.2);
-    // REFERENCE.md §2(c): flexure 4's k_b2 reads 46032 or 4603.2. With 4603.2 the
+    // docs/papers.md §2(c): flexure 4's k_b2 reads 46032 or 4603.2. With 4603.2 the
     // restricted x/y resonances fall below the principal ones: rule 1 picks 46032.
     let alt = URDF.replace("k_b2=\"46032\"", "k_b2=\"4603.2\"");
     let a = TripodSetup::load(&alt, "alt.urdf", PARAMS, "p.yaml").unwrap();

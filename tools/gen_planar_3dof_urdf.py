@@ -33,7 +33,7 @@ H_SLAVE = 6.0                 # CHOICE in-plane height of the slave bar B-C
 H_LINK = 4.6                  # link b-c (paper)
 PLATE_MASS = 0.07672           # CALIBRATED kg (f1)
 PLATE_IZZ = 8.232e-5           # CALIBRATED kg m^2 (f3)
-PROBE_SPAN = 50.0             # CHOICE probe 2-3 separation D along x (REFERENCE 1(f): 40-60 mm)
+PROBE_SPAN = 50.0             # CHOICE probe 2-3 separation D along x (docs/papers.md 1(f): 40-60 mm)
 PROBE_STANDOFF = 40.0         # CHOICE distance of the probes from p
 PROBES = [("probe_1", (-PROBE_STANDOFF, 0.0), 0.0),
           ("probe_2", (-PROBE_SPAN / 2, -PROBE_STANDOFF), math.pi / 2),

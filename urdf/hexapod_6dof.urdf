@@ -7,7 +7,7 @@
      Leg 1 carries the platform in the tree (its top weld as 3 revolutes + fixed mount); legs 2-6 close
      their loops at the platform with flexstage:loop_joint (type spherical: the weld's three rotations),
      located at (0 0 L_i) in the rod frame = N_i in the base frame.
-     Leg ends: Table 1 with y_M2 = 124 mm (printed 214 is a misprint: REFERENCE.md 3(d) check 1).
+     Leg ends: Table 1 with y_M2 = 124 mm (printed 214 is a misprint: docs/papers.md 3(d) check 1).
      Probes 1-6 (Table 2) as sensor frames on the base: origin = contact point, x axis = measuring direction.
      Welds: stiffness [S]; bending_stiffness calibrated [C] so that the welded-leg model gives the
      paper's FE influence factor a = k12 = -0.02688 (docs/hexapod_6dof.md). -->
@@ -17,7 +17,7 @@
   <link name="base">
     <visual><origin xyz="0 0 -0.095"/><geometry><cylinder radius="0.24" length="0.03"/></geometry></visual>
   </link>
-  <!-- Platform: steel plate about 340 mm across; m = 15 kg [S] (REFERENCE.md 3(g)). -->
+  <!-- Platform: steel plate about 340 mm across; m = 15 kg [S] (docs/papers.md 3(g)). -->
   <link name="platform">
     <inertial><origin xyz="0 0 0.04"/><mass value="15"/><inertia ixx="0.11" ixy="0" ixz="0" iyy="0.11" iyz="0" izz="0.2"/></inertial>
     <visual><origin xyz="0 0 0.04"/><geometry><cylinder radius="0.17" length="0.03"/></geometry></visual>

@@ -1,4 +1,4 @@
-//! Scan error of a sinusoidal scan (paper 003, REFERENCE.md §4(e)): max |r − y| over whole
+//! Scan error of a sinusoidal scan (paper 003, docs/papers.md §4(e)): max |r − y| over whole
 //! periods of the steady periodic part, as core `dfm_1dof::scan::run_scan` evaluates it live.
 //!
 //! A command is a scan if its rising crossings of the mid level (max + min)/2 are evenly

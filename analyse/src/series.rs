@@ -51,7 +51,7 @@ struct Track {
 
 /// Units of an actuator's (command, output, drive) by its name.
 /// (command, state output, state drive) units of an actuator, as the node suite publishes
-/// them (README topic tables): PPCA SGS set-point [m]; APA voltage [V] (the state's output
+/// them (docs/nodes.md topic tables): PPCA SGS set-point [m]; APA voltage [V] (the state's output
 /// and drive are the applied voltage); hexapod leg elongation [m] (output the valve coil
 /// current [A], drive the pressure demand [Pa]); VCM coil current [A] (output the force [N]).
 fn actuator_units(name: &str) -> (&'static str, &'static str, &'static str) {
@@ -365,7 +365,7 @@ fn resample(s: &[(i128, f64)], t: i128, hold: bool) -> f64 {
 mod tests {
     use super::*;
 
-    /// The units the node suite's README topic tables give for each stage's actuators/sensors.
+    /// The units the node suite's topic tables (docs/nodes.md) give for each stage's actuators/sensors.
     #[test]
     fn units_follow_the_node_suites_topic_tables() {
         assert_eq!(actuator_units("ppca_2").0, "m");

@@ -7,7 +7,7 @@
 //! and a source name so that errors can name the place.
 //!
 //! Units: SI everywhere (m, rad, s, N, V, A, Pa, kg). Every physical quantity's doc comment
-//! names its unit. Names and equation numbers follow the seed papers (shared/REFERENCE.md).
+//! names its unit. Names and equation numbers follow the seed papers (docs/papers.md).
 
 pub mod actuator;
 pub mod control;

@@ -18,7 +18,7 @@ pub struct Material {
 
 impl Material {
     /// AA7075-T651, the planar stage's plate (paper 000). Standard handbook values, as
-    /// suggested in REFERENCE.md §1(f): E 71.7 GPa, ν 0.33, ρ 2810 kg/m³, σ_y 503 MPa.
+    /// suggested in docs/papers.md §1(f): E 71.7 GPa, ν 0.33, ρ 2810 kg/m³, σ_y 503 MPa.
     pub const AA7075_T651: Material = Material {
         youngs_modulus: 71.7e9,
         poisson_ratio: 0.33,
@@ -71,7 +71,7 @@ impl Material {
 
 impl Material {
     /// Beryllium copper C17200 (paper 003's DFM beams). E = 130 GPa (handbook 128–131 GPa;
-    /// REFERENCE.md §4(f)), ν 0.30, ρ 8250 kg/m³; strength the paper's σ_ut = 500 MPa.
+    /// docs/papers.md §4(f)), ν 0.30, ρ 8250 kg/m³; strength the paper's σ_ut = 500 MPa.
     pub const BECU_C17200: Material = Material {
         youngs_modulus: 130e9,
         poisson_ratio: 0.30,

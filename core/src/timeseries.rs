@@ -1,7 +1,7 @@
 //! A recorded run as typed, uniformly named time series: the common input of `analyse` and
 //! `discover`, whatever the source (a rosbag2/MCAP bag, a lab CSV, an in-process run).
 //!
-//! Channel names follow the CSV convention of the README: `cmd:<actuator>` for what drove the
+//! Channel names follow the CSV convention of docs/discovery.md: `cmd:<actuator>` for what drove the
 //! stage, `meas:<sensor>` for what was measured, `aux:<name>` for anything else. Names match
 //! the URDF/params (joint names, sensor ids). Values are SI (the unit string says which SI
 //! unit, e.g. `m`, `rad`, `V`, `Pa`); converting from µm, bar, … happens at the edges.

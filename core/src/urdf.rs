@@ -1,5 +1,5 @@
 //! Reading a stage's URDF: the standard kinematic tree through `urdf-rs`, plus flexstage's own
-//! namespaced elements (which `urdf-rs` drops silently, see shared/DESIGN.md pitfalls) through
+//! namespaced elements (which `urdf-rs` drops silently, see docs/design.md, pitfalls) through
 //! `roxmltree` on the same text.
 //!
 //! Conventions (namespace `xmlns:flexstage="https://flexstage.dev/urdf"`):

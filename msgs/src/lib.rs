@@ -4,7 +4,7 @@
 //! little-endian bytes. `tests/cdr_layout.rs` checks our bytes against a decoder that only
 //! knows the .msg text.
 //!
-//! .msg constants are `u8` associated constants, not Rust enums (see shared/DESIGN.md).
+//! .msg constants are `u8` associated constants, not Rust enums (see docs/design.md).
 
 use serde::{Deserialize, Serialize};
 

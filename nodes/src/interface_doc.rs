@@ -48,7 +48,7 @@ threads of one process. The role binaries (`stage_sim`, `controller`, …) serve
   step k has arrived; each node in between wakes on its input and stamps its output with the
   input's stamp. The loop has exactly one period of delay whatever the machine's load, so a
   run under simulated time settles as the in-process loop does, and `real_time_factor` is a
-  cap (five DDS hops per step bound what the machine achieves). A missing answer is waited
+  cap: with five DDS hops per step, 2 cores reach ≈ 0.6–1.1× real time. A missing answer is waited
   for at most 50 ms of wall time, then the step goes on (counted as `lockstep_misses` on
   `/diagnostics`), so a killed node never hangs the simulation. The tripod and hexapod sets
   follow `/clock` by polling. ros2-client's spinner reads `/clock` typed

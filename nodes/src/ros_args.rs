@@ -1,4 +1,4 @@
-//! ROS 2 command-line arguments, which ros2-client does not parse (shared/DESIGN.md pitfalls):
+//! ROS 2 command-line arguments, which ros2-client does not parse (docs/design.md, pitfalls):
 //! `--ros-args … [--]` blocks with `-p/--param name:=value`, `-r/--remap from:=to` (including
 //! `__ns:=` and `__node:=`/`__name:=`), `--params-file FILE`, `--log-level [name:=]LEVEL`,
 //! `-e/--enclave X` (accepted, unused). Everything outside the blocks is the node's own.

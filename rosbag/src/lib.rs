@@ -1,6 +1,6 @@
 //! rosbag2 directories: `metadata.yaml` + `<name>_0.mcap` (`_1`, `_2`… when split) with the MCAP
 //! `ros2` profile, `ros2msg` schemas carrying their full dependency text, `cdr` messages and
-//! the `offered_qos_profiles` channel metadata, chunked with zstd or lz4 (shared/DESIGN.md
+//! the `offered_qos_profiles` channel metadata, chunked with zstd or lz4 (docs/design.md
 //! pitfalls).
 //!
 //! Written so that `ros2 bag`, Foxglove, Python `rosbags` and `mcap` read them; checked by

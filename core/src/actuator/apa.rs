@@ -1,6 +1,6 @@
 //! Cedrat APA 120ML amplified piezo actuator with its embedded strain gauge, as an electrical
 //! R–C element with the direct piezo effect and a hysteretic capacitance — paper 001 Eqs. 25,
-//! 26, 37 (shared/REFERENCE.md §2(b), §2(f)).
+//! 26, 37 (docs/papers.md §2(b), §2(f)).
 //!
 //! Electrical side (Eq. 25), with the amplifier a voltage source behind its output resistance:
 //!
@@ -55,7 +55,7 @@ const NAME: &str = "APA 120ML";
 #[serde(default, deny_unknown_fields)]
 pub struct ApaParams {
     /// Stiffness at constant charge k_p (open circuit), the k_p of paper 001 Eqs. 9 and 37 [N/m].
-    /// Default 2.0 N/µm: the catalogue order for the APA 120ML (REFERENCE.md §2(f), not verified
+    /// Default 2.0 N/µm: the catalogue order for the APA 120ML (docs/papers.md §2(f), not verified
     /// against a datasheet).
     pub stiffness_n_per_m: f64,
     /// Electromechanical transformation factor α_pzt, δp = α_pzt·q (Eq. 26) [m/C].

@@ -1,5 +1,5 @@
 //! Hydraulic microactuator leg of paper 002 (Portman et al. 2001, Fig. 4, Eq. 1;
-//! shared/REFERENCE.md §3(b), §3(c)): a thin-walled steel cylinder closed by a base, elongated
+//! docs/papers.md §3(b), §3(c)): a thin-walled steel cylinder closed by a base, elongated
 //! axially by the pressure p of the liquid inside it.
 //!
 //! Static model (the actuator has no moving mass and no flow; its own dynamics, > 4·10³ rad/s,
@@ -74,7 +74,7 @@ pub enum HydraulicLegError {
 
 /// Eq. 1: transfer factor k_p = l_p·D_in² / ((D_out² − D_in²)·E) [m/Pa] of a closed thin-walled
 /// cylinder of length `l_p` [m], outer and inner diameters `d_out`, `d_in` [m] and Young's
-/// modulus `e` [Pa]. (Poisson coupling is ignored, as in the paper; REFERENCE.md §3(b).)
+/// modulus `e` [Pa]. (Poisson coupling is ignored, as in the paper; docs/papers.md §3(b).)
 /// Returns NaN for a non-physical geometry (d_in ≥ d_out or a non-positive argument).
 pub fn transfer_factor_eq1(l_p: f64, d_out: f64, d_in: f64, e: f64) -> f64 {
     if !(l_p > 0.0 && d_in > 0.0 && d_out > d_in && e > 0.0) {
@@ -314,7 +314,7 @@ mod tests {
 
     #[test]
     fn eq1_gives_the_nominal_transfer_factor() {
-        // REFERENCE.md §3(b): 0.09231 µm/bar with E = 2.1e5 MPa; the stated 0.09187 needs E = 2.11e5.
+        // docs/papers.md §3(b): 0.09231 µm/bar with E = 2.1e5 MPa; the stated 0.09187 needs E = 2.11e5.
         let k = transfer_factor_eq1(0.070, 0.035, 0.030, 2.1e11) * PA_PER_BAR;
         assert!((k / 0.09231e-6 - 1.0).abs() < 2e-4, "{k:e}");
         let k = transfer_factor_eq1(0.070, 0.035, 0.030, 2.11e11) * PA_PER_BAR;
@@ -370,7 +370,7 @@ mod tests {
             first * 1e6 > lo - 1e-9 && first * 1e6 < hi + 1e-9,
             "{first}"
         );
-        // The absolute branch gap quoted in REFERENCE.md §3(f): 0.30 µm at 100 bar.
+        // The absolute branch gap quoted in docs/papers.md §3(f): 0.30 µm at 100 bar.
         let gap: f64 = (0.1430 - 0.1398) * 100.0 - 0.02;
         assert!((gap - 0.30).abs() < 1e-12);
     }

@@ -1,5 +1,5 @@
 //! PI P-841.30 packaged piezo stack (PPCA) with its strain-gauge sensor (SGS) and the internal
-//! SGS servo of its controller — paper 000, REFERENCE.md §1(a), §1(c), §1(f).
+//! SGS servo of its controller — paper 000, docs/papers.md §1(a), §1(c), §1(f).
 //!
 //! Output is the stack's *nominal* displacement δ_PPCA [m]: the free-displacement source of
 //! paper 000 Eq. 4, i.e. what the stack would do unloaded. The mechanism model loads it through
@@ -58,7 +58,7 @@ pub struct PpcaParams {
     pub voltage_max_v: f64,
     /// Free displacement per volt on the major loop 0..`hysteresis_span_v` [m/V]. Default
     /// 45 µm·1.1/100 V: open-loop travel at 100 V about 10 % above the closed-loop stroke, the
-    /// usual reserve a servo needs (assumption [S], REFERENCE.md §1(f)).
+    /// usual reserve a servo needs (assumption [S], docs/papers.md §1(f)).
     pub open_loop_gain_m_per_v: f64,
     /// Electrical capacitance of the stack [F]. 4.5 µF is from the PI catalogue class of the
     /// P-841; not verified. Carried for drive-current estimates (i = C·dV/dt); it does not
@@ -83,7 +83,7 @@ pub struct PpcaParams {
     /// (assumption [S]: a few nm over hours, typical of a strain-gauge bridge).
     pub sgs_drift_m_per_sqrt_s: f64,
     /// Closed-loop bandwidth of the SGS servo = its loop crossover [Hz]. Default 200 Hz, the
-    /// middle of REFERENCE.md §1(f)'s 100–300 Hz suggestion.
+    /// middle of docs/papers.md §1(f)'s 100–300 Hz suggestion.
     pub servo_bandwidth_hz: f64,
     /// Bandwidth of the amplifier driving the stack capacitance, first-order [Hz]. Default 3 kHz
     /// (assumption [S]: order of a PI piezo amplifier's small-signal bandwidth into a few µF;

@@ -1,5 +1,5 @@
 //! Paper 000's circle-tracking metrics (Tables 7–8), in the implementable form of
-//! REFERENCE.md §1(e). With measured plate positions p_k [m], commanded centre c and radius
+//! docs/papers.md §1(e). With measured plate positions p_k [m], commanded centre c and radius
 //! R_d, the radial error is e_k = ‖p_k − c‖ − R_d and
 //! - tracking accuracy  = |mean_k e_k|  ("mean error of the actual tracked radius");
 //! - tracking precision = RMS(e_k)      ("mean square error", reported in nm, hence a root);

@@ -1,4 +1,4 @@
-//! Performance metrics computed from recorded runs, as the papers define them (REFERENCE.md
+//! Performance metrics computed from recorded runs, as the papers define them (docs/papers.md
 //! §1(e) for paper 000's circle test). Pure functions of sampled data.
 
 pub mod circle;

@@ -2,7 +2,7 @@
 //! ISO 12181: the least-squares reference circle (LSC) of the measured profile and the
 //! peak-to-valley radial deviation from it (RONt), optionally after the instrument's Gaussian
 //! low-pass filter in undulations per revolution (UPR). Paper 002 does not say which filter
-//! its Talyrond used; REFERENCE.md §3(f) suggests stating one, 1–50 UPR being the usual.
+//! its Talyrond used; docs/papers.md §3(f) suggests stating one, 1–50 UPR being the usual.
 //!
 //! Steps, as an instrument does them:
 //! 1. LSC of the raw points: algebraic (Kåsa) fit as the start, then Gauss–Newton on the

@@ -1,5 +1,5 @@
 //! Single-electrode capacitive probe, PI D-E20.200 class (paper 000: three of them measure the
-//! moving plate; REFERENCE.md §1(a), §1(f)), read by the 16-bit ADC of the dSPACE DS1104.
+//! moving plate; docs/papers.md §1(a), §1(f)), read by the 16-bit ADC of the dSPACE DS1104.
 //!
 //! Per sample: the true displacement passes a first-order low-pass (the probe electronics'
 //! bandwidth, exact for an input held since the previous sample), white Gaussian noise is
@@ -22,7 +22,7 @@ pub struct CapacitiveParams {
     /// Probe name used in error messages, e.g. "probe 2".
     pub name: String,
     /// Measuring range [m]. Default 200 µm: assumed from the designation D-E20.200 (not
-    /// verified, REFERENCE.md §1(f)).
+    /// verified, docs/papers.md §1(f)).
     pub range_m: f64,
     /// Where displacement 0 (the stage's working point) sits in the range, measured from the
     /// range's near end [m]. Default: the middle, 100 µm, so the stage can move ±100 µm.
@@ -31,7 +31,7 @@ pub struct CapacitiveParams {
     pub bandwidth_hz: f64,
     /// White Gaussian noise of the reading, RMS per sample [m]. Default 40 nm: chosen so that a
     /// noise-limited closed-loop tracking precision matches paper 000 Table 8's ≈ 40 nm (the
-    /// paper gives no probe noise; REFERENCE.md §1(f) suggests 1–2 nm for the probe alone, so
+    /// paper gives no probe noise; docs/papers.md §1(f) suggests 1–2 nm for the probe alone, so
     /// this lumps the whole measurement chain). The stage model may override it.
     pub noise_rms_m: f64,
     /// ADC resolution over the measuring range [bit]. Default 16, the DS1104's ADC.

@@ -1,4 +1,4 @@
-//! Paper 000's circle-tracking test (REFERENCE.md §1(c), Tables 7–8): a 50 µm-diameter circle
+//! Paper 000's circle-tracking test (docs/papers.md §1(c), Tables 7–8): a 50 µm-diameter circle
 //! traversed once at constant tangential speed v ∈ {1, 2, 4, 8} µm/s, setpoints at 1.24 kHz.
 //!
 //! The paper starts *on* the circle (the stage is first positioned at the start point), so no
@@ -126,7 +126,7 @@ mod tests {
 
     #[test]
     fn periods_match_the_paper() {
-        // REFERENCE.md §1(c): 157.1, 78.5, 39.3, 19.6 s for 1, 2, 4, 8 µm/s (rounded to 0.1 s).
+        // docs/papers.md §1(c): 157.1, 78.5, 39.3, 19.6 s for 1, 2, 4, 8 µm/s (rounded to 0.1 s).
         let paper = [157.1, 78.5, 39.3, 19.6];
         for (&v, &p) in PAPER_000_SPEEDS_M_PER_S.iter().zip(&paper) {
             let c = CircleTrajectory::paper_000([0.0, 0.0], v).unwrap();

@@ -1,7 +1,7 @@
 //! Programmed paths of a CNC contouring move (paper 002, Sec. 7): line segments, circular
 //! arcs and ellipse arcs in 3-D (arcs in planes of constant z), traversed at a constant
 //! feed f along the path, plus the paper's programmed elliptical distortion of a circle
-//! R = R0·[1 + δ·sin(2Ωt + φ0)] (REFERENCE.md §3(b), §3(h) item 5).
+//! R = R0·[1 + δ·sin(2Ωt + φ0)] (docs/papers.md §3(b), §3(h) item 5).
 //!
 //! A path is a chain of segments, each a curve c(u), u ∈ [0, 1]. Time maps to path length
 //! s = f·t (clamped to the path); s maps to u through a table of the segment's arc length

@@ -6,7 +6,7 @@
 //! physical model quantity in SI units, held at its nominal value unless freed) and a list of
 //! candidate causes, each an effect-library id (`gain_loss`, `coupling`, `geometry_error`, …)
 //! with its component and the parameters it frees. Then, as in the time-series engine
-//! (shared/DESIGN.md, "Model discrepancy identification"):
+//! (docs/discovery.md, "Method"):
 //! 1. the nominal model's misfit is the weighted residual r_i = (y_i − ŷ_i)/σ_i over the
 //!    training measurements (stated uncertainties σ_i, or relative weights with one unknown
 //!    common scale, [`Noise`]);

@@ -1,6 +1,6 @@
 //! Optical linear encoder on the motion head, read by the DS1104 incremental-encoder input.
 //!
-//! The paper gives no resolution. We take 0.5 µm per count (REFERENCE.md §4(f) suggests
+//! The paper gives no resolution. We take 0.5 µm per count (docs/papers.md §4(f) suggests
 //! 0.1–1 µm; a 20 µm-pitch scale with ×40 interpolation is a common catalogue choice) —
 //! four times finer than the paper's best claimed error (2 µm), coarse enough to matter for
 //! the small-amplitude sweep at 70 Hz (0.4 µm). Counting edges of a quadrature signal gives a

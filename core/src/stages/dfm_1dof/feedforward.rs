@@ -2,7 +2,7 @@
 //! (from the simulated sweep, never the simulator's parameters), F_ff = (r̈ + a₁ṙ + a₀r)/b,
 //! evaluated ahead by the known loop delay so the force arrives when the reference needs it.
 //!
-//! Why it is needed (REFERENCE.md §4(g)4): the 5 Hz scan runs above the 3.9 Hz resonance; a ZN
+//! Why it is needed (docs/papers.md §4(g)4): the 5 Hz scan runs above the 3.9 Hz resonance; a ZN
 //! PID leaves |S(j2π·5)| ≈ 0.03, i.e. ≈ 90 µm on a 3000 µm scan. With feedforward the
 //! feedback only has to correct the model error, e = S·(1 − P/P̂)·r.
 

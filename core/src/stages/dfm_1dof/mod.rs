@@ -1,6 +1,6 @@
 //! Paper 003: the single-DOF double flexural manipulator (DFM) driven by a voice-coil motor
 //! (VCM) behind a linear current amplifier, read by an optical encoder, PID-controlled on a
-//! dSPACE DS1104 and tuned by Ziegler–Nichols (shared/REFERENCE.md §4).
+//! dSPACE DS1104 and tuned by Ziegler–Nichols (docs/papers.md §4).
 //!
 //! The pieces, one concept per file:
 //! - [`model`]: URDF → the two-mass chain (secondary stage, motion head) M, C, K; beam
@@ -19,7 +19,7 @@
 //! - [`scan`]: sinusoidal scans (Figs. 11, 12) and the tracking metric.
 //! - [`reproduce`]: everything above → `Vec<Row>` (paper | ours).
 //!
-//! Modelling decisions and the resolution of REFERENCE.md §4(g) are in docs/dfm_1dof.md.
+//! Modelling decisions and the resolution of docs/papers.md §4(g) are in docs/dfm_1dof.md.
 
 pub mod controller;
 pub mod encoder;

@@ -1,7 +1,7 @@
 //! The DFM as the two-mass chain it is: ground —(outer parallelogram, k₁)— secondary stage
 //! —(inner parallelogram, k₂)— motion head (primary stage), read from the URDF.
 //!
-//! Stiffness (REFERENCE.md §4(b), §4(g)2). Each BeCu beam is clamped to rigid stages at both
+//! Stiffness (docs/papers.md §4(b), §4(g)2). Each BeCu beam is clamped to rigid stages at both
 //! ends and, because the beams come in parallel pairs, its ends cannot rotate: a fixed-guided
 //! beam, k_b = 12·E·I/L_f³ with I = w·t³/12 (paper Eq. 1's I, the area moment). A
 //! parallelogram is two beams in parallel, k_par = 24·E·I/L_f³ — with E = 130 GPa and the
@@ -404,7 +404,7 @@ mod tests {
 
     #[test]
     fn parallelogram_of_nominal_beams_is_the_papers_0_65_n_per_mm() {
-        // 24·E·I/L³ with E = 130 GPa, w = 20 mm, t = 0.5 mm, L = 100 mm (REFERENCE.md §4(g)2).
+        // 24·E·I/L³ with E = 130 GPa, w = 20 mm, t = 0.5 mm, L = 100 mm (docs/papers.md §4(g)2).
         let p = beams(0.0);
         assert!((p.stiffness() - 650.0).abs() < 1e-9, "{}", p.stiffness());
         // One beam, and the paper's Eq. (1) for the whole DFM: 12·E·I/L³ = 0.325 N/mm.

@@ -411,7 +411,7 @@ pub fn rows(setup: &DfmSetup, r: &DfmReport) -> Vec<Row> {
             "N/m",
             [None, None, None],
             n(ku),
-            &format!("derived: T_u {tu:.4} s; REFERENCE §4(f) 1.56e4"),
+            &format!("derived: T_u {tu:.4} s; docs/papers.md §4(f) 1.56e4"),
         ));
     }
     v.push(Row::new(

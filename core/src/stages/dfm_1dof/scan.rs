@@ -1,6 +1,6 @@
 //! Closed-loop sinusoidal scans (Figs. 11, 12) and the tracking metric.
 //!
-//! Metric (REFERENCE.md §4(e), the paper does not define it): max |r(t) − y(t)| over whole
+//! Metric (docs/papers.md §4(e), the paper does not define it): max |r(t) − y(t)| over whole
 //! scan periods after a start-up time, where y is the true motion-head position (the
 //! simulator knows it). The same figure on the encoder reading (what the rig could plot) is
 //! reported alongside; they differ by at most half an encoder count plus the small

@@ -1,4 +1,4 @@
-//! The drive chain of paper 003 (REFERENCE.md §4(a)): ControlDesk value ("GUI volt") →
+//! The drive chain of paper 003 (docs/papers.md §4(a)): ControlDesk value ("GUI volt") →
 //! DS1104 DAC (×10, 16 bit, ±10 V) → LCAM linear current amplifier (2 A/V, current limit) →
 //! voice-coil motor (68.9 N/A).
 //!

@@ -3,7 +3,7 @@
 //! edges only).
 //!
 //! Table 1 as printed has y_M2 = 214 mm; the Jacobian (28) the paper computed from it is
-//! reproduced only with 124 mm, the mirror image of leg 1 (REFERENCE.md §3(d), check 1), so
+//! reproduced only with 124 mm, the mirror image of leg 1 (docs/papers.md §3(d), check 1), so
 //! [`TABLE1_MM`] holds 124 and [`TABLE1_PRINTED_Y_M2_MM`] records the misprint.
 //!
 //! [`HexapodGeometry::from_urdf`] reads the same numbers back from `urdf/hexapod_6dof.urdf` by
@@ -201,7 +201,7 @@ mod tests {
 
     #[test]
     fn leg_lengths_match_the_digest() {
-        // REFERENCE.md §3(d): 174.774, 174.774, 174.471, 175.572, 175.572, 174.471 mm.
+        // docs/papers.md §3(d): 174.774, 174.774, 174.471, 175.572, 175.572, 174.471 mm.
         let l = HexapodGeometry::paper_nominal().leg_lengths();
         let paper = [174.774, 174.774, 174.471, 175.572, 175.572, 174.471];
         for (a, b) in l.iter().zip(paper) {

@@ -155,7 +155,7 @@ mod tests {
         let k = PAPER_FE.k_matrix();
         let rdr = rd_real(&k, &rd).unwrap();
         assert!((k * rdr - rd).abs().max() < 1e-15);
-        // REFERENCE.md §3(d): R_m·R_d,real⁻¹ differs from nominal R_tr by at most 0.018.
+        // docs/papers.md §3(d): R_m·R_d,real⁻¹ differs from nominal R_tr by at most 0.018.
         let a = transfer_matrix_rtr(&rm, &rd).unwrap();
         let b = transfer_matrix_rtr(&rm, &rdr).unwrap();
         let m = (a - b).abs().max();

@@ -1,6 +1,6 @@
 //! Paper 002 (Portman, Sandler & Zahavi 2001): the rigid 6-DOF parallel platform with welded
 //! (elastic) leg joints and hydraulic microactuator legs, and its use as a fine-feed secondary
-//! table beside a CNC coarse axis (shared/REFERENCE.md §3).
+//! table beside a CNC coarse axis (docs/papers.md §3).
 //!
 //! The pieces, one concept per file:
 //! - [`geometry`]: Table 1 (leg ends, y_M2 corrected) and Table 2 (probes), or the same read

@@ -66,7 +66,7 @@ mod tests {
 
     #[test]
     fn rd_from_table1_equals_matrix_28() {
-        // REFERENCE.md §3(d) check 1: max |difference| 4.8e-4 on moments of ~130 mm, 7e-6 relative.
+        // docs/papers.md §3(d) check 1: max |difference| 4.8e-4 on moments of ~130 mm, 7e-6 relative.
         let rd = jacobian_rd(&HexapodGeometry::paper_nominal());
         let p = from_mm_moments(&PAPER_RD_28_MM);
         for i in 0..6 {
@@ -85,7 +85,7 @@ mod tests {
     #[test]
     fn inverse_kinematics_round_trip_and_pure_heave() {
         let rd = jacobian_rd(&HexapodGeometry::paper_nominal());
-        // det R_d = 2.62e7 in the paper's mm units (REFERENCE.md), i.e. 2.62e-2 with metres.
+        // det R_d = 2.62e7 in the paper's mm units (docs/papers.md), i.e. 2.62e-2 with metres.
         assert!(
             (rd.determinant() / 2.62e-2 - 1.0).abs() < 5e-3,
             "{}",
@@ -95,7 +95,7 @@ mod tests {
         let d = rd * delta;
         let back = displacement_from_elongations(&rd, &d).unwrap();
         assert!((back - delta).norm() < 1e-18);
-        // Equal elongations: (almost) pure heave 1.666 (REFERENCE.md: Δ = (0, 0.004, 1.666, 0, 0, 0)).
+        // Equal elongations: (almost) pure heave 1.666 (docs/papers.md: Δ = (0, 0.004, 1.666, 0, 0, 0)).
         let h = displacement_from_elongations(&rd, &Vector6::repeat(1.0)).unwrap();
         assert!(
             (h[2] - 1.666).abs() < 2e-3 && h[0].abs() < 1e-3 && (h[1] - 0.004).abs() < 1e-3,

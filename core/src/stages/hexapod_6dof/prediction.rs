@@ -4,7 +4,7 @@
 //!
 //! Prediction for a probe (Plücker line R = its row of R_m): d = Rᵀ·R_m⁻¹·R_tr,real·d_legs,
 //! with d_legs from the given pressures through each leg's rising-branch line (the test
-//! raises the pressure). Relative deviation |meas − pred|/|meas| (REFERENCE.md §3(f)), over
+//! raises the pressure). Relative deviation |meas − pred|/|meas| (docs/papers.md §3(f)), over
 //! the paper's probes 1, 5, 6 (Fig. 16) whenever the reading is at least `min_share` of the
 //! pattern's largest (a near-zero reading makes a relative deviation meaningless; probe 1
 //! reads ≈ 0 under equal pressures).

@@ -6,7 +6,7 @@
 //!
 //! Matrix (29) as printed has R_m[4,4] = 47.6313 (a copy of the value above it); Table 2 gives
 //! M_x4 = Y_4·A_z4 = −72.387 mm, which also makes probe 4 respond to the legs it sits near
-//! (REFERENCE.md §3(d), check 2). [`paper_rm`] applies that correction.
+//! (docs/papers.md §3(d), check 2). [`paper_rm`] applies that correction.
 
 use nalgebra::{Matrix6, Vector6};
 
@@ -122,7 +122,7 @@ mod tests {
     fn nominal_rtr_is_the_digests_matrix_and_passes_the_physics_checks() {
         let g = HexapodGeometry::paper_nominal();
         let rtr = transfer_matrix_rtr(&probe_matrix_rm(&g), &jacobian_rd(&g)).unwrap();
-        // REFERENCE.md §3(d) check 3 (4 decimals).
+        // docs/papers.md §3(d) check 3 (4 decimals).
         let digest = [
             [-0.1025, 0.1306, 0.5360, -0.5408, -0.1281, 0.1007],
             [-0.2495, 0.2776, 0.3891, -0.3917, -0.2772, 0.2476],

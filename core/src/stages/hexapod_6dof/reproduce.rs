@@ -563,7 +563,7 @@ pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
         "s",
         none,
         r.link.t1_s,
-        "calibrated: Prony on Φ0 (REFERENCE.md suggests 0.134)",
+        "calibrated: Prony on Φ0 (docs/papers.md suggests 0.134)",
     );
     row(
         "Eq. 26",
@@ -571,7 +571,7 @@ pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
         "s",
         none,
         r.link.t2_s,
-        "calibrated: Prony on Φ0 (REFERENCE.md suggests 0.144)",
+        "calibrated: Prony on Φ0 (docs/papers.md suggests 0.144)",
     );
     row(
         "Eq. 26",

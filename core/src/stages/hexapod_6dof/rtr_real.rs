@@ -1,7 +1,7 @@
 //! The paper's own identified matrix R_tr,real (matrix 30) against the nominal R_tr, and the
 //! model extensions that could explain the difference.
 //!
-//! Parse (REFERENCE.md §3(d)): row-major, rows = probes, columns = legs, anchored by the text's
+//! Parse (docs/papers.md §3(d)): row-major, rows = probes, columns = legs, anchored by the text's
 //! a15 = −0.1182 (probe 1, leg 5). Rows 1–3 and column 5 are reliable (21 entries, the mask
 //! [`reliable_mask`]); rows 4–6 as extracted are physically inconsistent and are not used.
 //!
@@ -240,7 +240,7 @@ mod tests {
         let g = HexapodGeometry::paper_nominal();
         let nominal = transfer_matrix_rtr(&probe_matrix_rm(&g), &jacobian_rd(&g)).unwrap();
         let c = compare(&paper_rtr_real(), &nominal);
-        // REFERENCE.md §3(d): row 1 correlation 0.967, row 2 0.68, row 3 0.40; column 5
+        // docs/papers.md §3(d): row 1 correlation 0.967, row 2 0.68, row 3 0.40; column 5
         // ratios 0.92, 0.82, 0.48, 0.50 for probes 1–4.
         assert!((c.row_correlation[0] - 0.967).abs() < 0.005, "{c:?}");
         assert!((c.row_correlation[1] - 0.68).abs() < 0.01);

@@ -7,7 +7,7 @@
 //! - W1 = 1/(T1²s² + T2·s + 1): the valve as an oscillating link, [`SecondOrderLink`].
 //! - W3 = 10 A/V (driver), W4 = 3.0·10⁵ V/m (LVDT) as printed. W2 = 7.8·10⁻¹⁴ "m³/N" is 12×
 //!   smaller than the actuator's own k_p (Eq. 1) and W1 is dimensionless as printed, so the
-//!   printed chain does not close in units (REFERENCE.md §3(h) items 2, and §3(g)). We keep the
+//!   printed chain does not close in units (docs/papers.md §3(h) items 2, and §3(g)). We keep the
 //!   physical chain instead: DAC volts → W3 → valve gain G_v [Pa/A] (chosen so the DAC's full
 //!   scale is the relief pressure) → W1 → pressure → leg k_p (Eq. 1) → LVDT; the loop gain of
 //!   the PC's controller is then a dimensionless K_L = k_c·k_p (k_c [Pa/m]).
@@ -469,7 +469,7 @@ mod tests {
 
     #[test]
     fn paper_step_fit_peaks_at_23_9_percent() {
-        // REFERENCE.md §3(e): peak 1.2385 at 0.193 s; 2 % settling 0.82 s, 5 % 0.42 s.
+        // docs/papers.md §3(e): peak 1.2385 at 0.193 s; 2 % settling 0.82 s, 5 % 0.42 s.
         let (t, y) = samples(1e-3, 3.0);
         let m = step_metrics(&t, &y);
         assert!(
@@ -489,7 +489,7 @@ mod tests {
             "{w1:?}"
         );
         assert!((w1.t1_s - 0.1343).abs() < 1e-4 && (w1.t2_s - 0.1443).abs() < 1e-4);
-        // REFERENCE.md §3(g): K = 1.98 gives 0 dB at 11 rad/s with 53° margin.
+        // docs/papers.md §3(g): K = 1.98 gives 0 dB at 11 rad/s with 53° margin.
         // (Continuous loop, T0 → 0: the 1 ms DAC hold costs another 0.3°.)
         let p = design_pi(&w1, 0.0, 11.0, 53.0).unwrap();
         assert!((p.loop_gain - 1.97).abs() < 0.02, "{p:?}");

@@ -4,7 +4,7 @@
 //! Sequence: cosine approach from rest to the circle's start point, dwell, one revolution,
 //! dwell. The circle is centred on the pose with all PPCAs at half stroke (the workspace
 //! centre) at that pose's rotation. Metrics use the fused probe pose, as the paper's sensors
-//! do; homing compares the mean pose over the two dwells (REFERENCE.md §1(e)).
+//! do; homing compares the mean pose over the two dwells (docs/papers.md §1(e)).
 //!
 //! Controllers:
 //! - **semi-closed loop**: SGS servos only; set-points from the DLM-compensated inverse

@@ -33,7 +33,7 @@ impl SeriesSprings {
         self.delta_pr(1.0)
     }
 
-    /// Second DLM, interpretation A of REFERENCE.md §1(e): the PPCA's own compression
+    /// Second DLM, interpretation A of docs/papers.md §1(e): the PPCA's own compression
     /// (δ_PPCA − δ_k − δ_pr)/δ_PPCA [fraction].
     pub fn second_dlm(&self) -> f64 {
         1.0 - self.delta_k(1.0) - self.delta_pr(1.0)
@@ -85,7 +85,7 @@ mod tests {
 
     #[test]
     fn reference_values_reproduce_table5_calculation() {
-        // REFERENCE.md §1(f): k_pr 43.2, k_k 13.47 N/µm give 15.43 % and 35.08 % (±0.05 %).
+        // docs/papers.md §1(f): k_pr 43.2, k_k 13.47 N/µm give 15.43 % and 35.08 % (±0.05 %).
         let s = SeriesSprings {
             k_ppca: 19e6,
             k_pr: 43.2e6,

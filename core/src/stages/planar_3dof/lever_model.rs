@@ -5,7 +5,7 @@
 //! k_k·δ_ky·|ak| = δθ_a·(k_θa + λ_k k_θk + λ_b k_θb) + k_by·δ_by·|ab|, with δ_by = λ_a·|ab|·δθ_a
 //! gives Eq. 12 exactly. Substituting δθ_a = δ_ky/(λ_a′·|ak|) instead gives
 //! δ_by/δ_ky = [λ_a′ k_k |ak|² − Σ] / (λ_a′ k_by |ak||ab|):
-//! the printed Eq. 13 has |ab|² where this derivation has |ak|² — which is why REFERENCE.md
+//! the printed Eq. 13 has |ab|² where this derivation has |ak|² — which is why docs/papers.md
 //! finds (12) and (13) not algebraically the same. Both forms are implemented.
 
 use nalgebra::DVector;

@@ -23,7 +23,7 @@ pub struct PlantConfig {
     /// External preload stiffness k_pr [N/m].
     pub k_pr: f64,
     /// Modal damping ratio of every mode [-] (paper gives none; 0.02 is typical of a
-    /// monolithic aluminium flexure stage, REFERENCE.md §1(f)).
+    /// monolithic aluminium flexure stage, docs/papers.md §1(f)).
     pub modal_damping: f64,
     /// Physics step [s].
     pub physics_dt: f64,

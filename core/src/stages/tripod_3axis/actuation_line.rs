@@ -170,7 +170,7 @@ mod tests {
     #[test]
     fn appendix_b_values_for_table_2() {
         let l = line();
-        // REFERENCE.md §2(c) [D]: K_b = 424.8 N·m/rad, k_e3 = 1.25e7 N/m; §2(f): A1 = 0.86,
+        // docs/papers.md §2(c) [D]: K_b = 424.8 N·m/rad, k_e3 = 1.25e7 N/m; §2(f): A1 = 0.86,
         // A2 = 6.08e-7 m/N for a = b = 40 mm.
         assert!((l.k_bsum - 424.8).abs() < 1e-9);
         assert!((l.k_e3 - 1.25e7).abs() < 1e-3);

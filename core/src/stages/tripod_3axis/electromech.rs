@@ -16,7 +16,7 @@
 //!   H6 = R_e⁻¹(C̄⁻¹ + H0 M H3), H7 = R_e⁻¹
 //! ```
 //!
-//! Boundary conditions (REFERENCE.md §2(g)1): the mechanical model (17) takes δp as an
+//! Boundary conditions (docs/papers.md §2(g)1): the mechanical model (17) takes δp as an
 //! independent input, i.e. it holds the charge — **open circuit**. This model driven by a
 //! voltage source holds V; below the electrical pole 1/(R_e C) that is a **short circuit**, and
 //! q = C̄(V − α F1) adds the compliance α²C̄ in series with k_p: its mechanical poles are lower.
@@ -257,7 +257,7 @@ mod tests {
     fn appendix_b_h_terms_reduce_to_the_line_relations() {
         let e = model();
         let m = &e.mech;
-        // H4 = R⁻¹α(B2 − B1A2⁻¹)T_fᵀ, H5 = 0, H6 = R⁻¹(C̄⁻¹ + α²B1A1A2⁻¹) (REFERENCE.md §2(b)).
+        // H4 = R⁻¹α(B2 − B1A2⁻¹)T_fᵀ, H5 = 0, H6 = R⁻¹(C̄⁻¹ + α²B1A1A2⁻¹) (docs/papers.md §2(b)).
         let h4 = (m.b2() - m.b1() * m.a2_inv()) * m.transform.t_f.transpose() * (e.alpha / e.r_e);
         assert!((e.h[4] - h4).norm() < 1e-9 * h4.norm());
         assert!(e.h[5].norm() < 1e-9 * e.h[4].norm());

@@ -5,7 +5,7 @@
 //!   accelerometers recorded, Welch spectra of the DOF accelerations, one peak per DOF.
 //! - [`pyramid`]: static positioning on the tanh-step pyramid (Figs. 12/13), open loop with
 //!   the feedforward (30) alone or closed loop with/without the compensator; the static error
-//!   is the largest |y_ref − y| on each plateau away from the steps (REFERENCE.md §2(e)).
+//!   is the largest |y_ref − y| on each plateau away from the steps (docs/papers.md §2(e)).
 //! - [`tracking`]: band-limited random tracking (Figs. 14–16) and the error amplitude over the
 //!   reference amplitude per frequency (lock-in at each component of the multisine).
 //!

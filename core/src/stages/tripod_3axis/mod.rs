@@ -1,7 +1,7 @@
 //! Paper 001 (Rodriguez-Fortun et al. 2012): the three-axis (z, θx, θy) tripod platform with
 //! three lever actuation lines driven by Cedrat APA 120ML amplified piezo actuators, strain
 //! gauges and accelerometers, controlled by differential flatness with a capacitance-based
-//! hysteresis compensator (shared/REFERENCE.md §2).
+//! hysteresis compensator (docs/papers.md §2).
 //!
 //! The pieces, one concept per file:
 //! - [`geometry`]: urdf/tripod_3axis.urdf → line geometry (a, b, ã, L1, L3, r, azimuths),
@@ -25,7 +25,7 @@
 //! - [`experiments`]: OMA, the pyramid (Figs. 12/13), tracking versus frequency (Fig. 16).
 //! - [`reproduce`]: everything above → `Vec<Row>`; the Fig. 16 SVG.
 //!
-//! Modelling decisions and the answer to REFERENCE.md §2(g) are in docs/tripod_3axis.md.
+//! Modelling decisions and the answer to docs/papers.md §2(g) are in docs/tripod_3axis.md.
 
 pub mod accelerometer;
 pub mod actuation_line;

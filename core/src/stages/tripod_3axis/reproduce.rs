@@ -30,7 +30,7 @@ pub struct TripodReport {
     pub k_fl_roots: Vec<f64>,
     /// Simulated OMA of the nominal plant (APAs short-circuited).
     pub oma: Oma,
-    /// Simulated OMA if the APA's k_p were its short-circuit stiffness (REFERENCE §2(g)1).
+    /// Simulated OMA if the APA's k_p were its short-circuit stiffness (docs/papers.md §2(g)1).
     pub oma_if_short_circuit_kp: Oma,
     /// Mechanical model (17) of that alternative (Hz, z, θx, θy).
     pub mechanical_if_short_circuit_kp_hz: [f64; 3],

@@ -5,7 +5,7 @@
 //!   lever rotation ψ = α2 = α3, the pillar rotation φ = α5, α4 = φ − ψ and x_l = L3·φ − ã·ψ:
 //!   minimising ½K′ψ² + ½k_b,4(φ − ψ)² + ½k_b,5φ² (K′ = k_b,2 + k_b,3 + k_e1·a²) gives
 //!   k_l = [k_b,4·k_b,5 + (k_b,4 + k_b,5)K′] / [k_b,4(L3 − ã)² + k_b,5·ã² + K′·L3²]
-//!   (REFERENCE.md §2(b); the k_b,5·ã² term is the digest's derivation).
+//!   (docs/papers.md §2(b); the k_b,5·ã² term is the digest's derivation).
 //! - Transversal line stiffness (Eqs. 23–24, Fig. 5): the closed form is lost in the print.
 //!   It is computed from the flexure compliance network of one line
 //!   ([`super::line_network::line_stiffness`]), with every flexure's torsion and

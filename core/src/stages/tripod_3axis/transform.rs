@@ -107,7 +107,7 @@ mod tests {
             "{}",
             t.t_f
         );
-        // REFERENCE.md §2(b) [D]: T_f·T_fᵀ = diag(3, 1.5r², 1.5r²).
+        // docs/papers.md §2(b) [D]: T_f·T_fᵀ = diag(3, 1.5r², 1.5r²).
         let tt = t.t_f * t.t_f.transpose();
         let want = Matrix3::from_diagonal(&Vector3::new(3.0, 1.5 * 0.0144, 1.5 * 0.0144));
         assert!((tt - want).norm() < 1e-15);
