@@ -1,41 +1,37 @@
-//! One `.mcap` file of a bag: the MCAP writer, the bytes that reached the file (for splitting
-//! by size) and the per-file statistics rosbag2 lists in metadata.yaml (`files:`).
+//! One `.mcap` file of a bag: the MCAP writer over a [`Durable`] output (the file on disk is a
+//! complete MCAP file after every completed chunk), its size (for splitting by size) and the
+//! per-file statistics rosbag2 lists in metadata.yaml (`files:`).
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
+use crate::durable::Durable;
 use crate::writer::{BagError, Compression};
 
-/// Counts the bytes handed to the file, so a split by size needs no `stat` per message.
-struct Counting {
-    file: File,
-    written: Arc<AtomicU64>,
-    /// The first I/O error the file gave (full disk, file too large): the MCAP writer may
-    /// report a later, less telling error ("Record parse failed") for the same failure.
-    first_error: Arc<std::sync::Mutex<Option<String>>>,
+/// The MCAP writer's output: the shared [`Durable`] file (in memory until a commit).
+struct Out {
+    durable: Arc<Mutex<Durable>>,
 }
 
-impl Write for Counting {
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl Write for Out {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.file.write(buf).inspect_err(|e| {
-            let mut f = self.first_error.lock().unwrap_or_else(|p| p.into_inner());
-            f.get_or_insert_with(|| e.to_string());
-        })?;
-        self.written.fetch_add(n as u64, Ordering::Relaxed);
-        Ok(n)
+        lock(&self.durable).write(buf)
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.file.flush()
+        Ok(())
     }
 }
 
-impl Seek for Counting {
+impl Seek for Out {
     fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
-        self.file.seek(pos)
+        lock(&self.durable).seek(pos)
     }
 }
 
@@ -61,9 +57,11 @@ pub(crate) struct McapFile {
     /// Message bytes in the open chunk [bytes].
     pending_bytes: u64,
     path: PathBuf,
-    mcap: Option<mcap::Writer<Counting>>,
-    written: Arc<AtomicU64>,
-    first_error: Arc<std::sync::Mutex<Option<String>>>,
+    mcap: Option<mcap::Writer<Out>>,
+    durable_out: Arc<Mutex<Durable>>,
+    /// The first I/O error the file gave (full disk, file too large): the MCAP writer may
+    /// report a later, less telling error for the same failure.
+    first_error: Arc<Mutex<Option<String>>>,
 }
 
 pub(crate) fn io_err(path: &Path, e: impl std::fmt::Display) -> BagError {
@@ -96,14 +94,10 @@ impl McapFile {
     ) -> Result<Self, BagError> {
         let path = dir.join(&name);
         let file = File::create_new(&path).map_err(|e| io_err(&path, e))?;
-        let written = Arc::new(AtomicU64::new(0));
-        let first_error = Arc::new(std::sync::Mutex::new(None));
-        // No BufWriter: the MCAP writer streams whole chunks, and the byte count must be what
-        // reached the file (split by size, what survives a crash).
-        let out = Counting {
-            file,
-            written: written.clone(),
-            first_error: first_error.clone(),
+        let durable = Arc::new(Mutex::new(Durable::new(file)));
+        let first_error = Arc::new(Mutex::new(None));
+        let out = Out {
+            durable: durable.clone(),
         };
         let compression = match compression {
             Compression::Zstd => Some(mcap::Compression::Zstd),
@@ -134,15 +128,28 @@ impl McapFile {
             last_ns: 0,
             count: 0,
         };
-        Ok(McapFile {
+        let mut f = McapFile {
             durable: stats.clone(),
             stats,
             chunk_size,
             pending_bytes: 0,
             path,
             mcap: Some(mcap),
-            written,
+            durable_out: durable,
             first_error,
+        };
+        // The file is a complete (empty) MCAP file from its creation on.
+        f.commit()?;
+        Ok(f)
+    }
+
+    /// Put what the MCAP writer produced on disk, with a summary and footer.
+    fn commit(&mut self) -> Result<(), BagError> {
+        let r = lock(&self.durable_out).commit();
+        r.map_err(|e| {
+            lock(&self.first_error).get_or_insert_with(|| e.to_string());
+            let e = io_err(&self.path, e);
+            self.fail(e)
         })
     }
 
@@ -151,12 +158,12 @@ impl McapFile {
         &self.path
     }
 
-    /// Bytes that reached the file so far (completed chunks) [bytes].
+    /// Bytes the file holds so far, the open chunk's compressed part included [bytes].
     pub fn bytes_written(&self) -> u64 {
-        self.written.load(Ordering::Relaxed)
+        lock(&self.durable_out).len()
     }
 
-    fn writer(&mut self) -> Result<&mut mcap::Writer<Counting>, BagError> {
+    fn writer(&mut self) -> Result<&mut mcap::Writer<Out>, BagError> {
         let path = self.path.clone();
         self.mcap
             .as_mut()
@@ -167,11 +174,7 @@ impl McapFile {
     /// completed chunks stay readable by streaming readers. The file's first I/O error, if
     /// any, is the one reported (it says why: full disk, file too large).
     fn fail(&mut self, e: BagError) -> BagError {
-        let first = self
-            .first_error
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .clone();
+        let first = lock(&self.first_error).clone();
         let e = match first {
             Some(io) => io_err(&self.path, io),
             None => e,
@@ -194,11 +197,19 @@ impl McapFile {
         let w = self.writer()?;
         let r = w
             .add_schema(type_name, "ros2msg", schema_text.as_bytes())
-            .and_then(|s| w.add_channel(s, topic, "cdr", meta));
-        r.map_err(|e| {
-            let e = mcap_err(&path, e);
-            self.fail(e)
-        })
+            .and_then(|s| Ok((s, w.add_channel(s, topic, "cdr", meta)?)));
+        match r {
+            Ok((schema, channel)) => {
+                let mut d = lock(&self.durable_out);
+                d.add_schema(schema, type_name, "ros2msg", schema_text.as_bytes());
+                d.add_channel(channel, schema, topic, "cdr", meta);
+                Ok(channel)
+            }
+            Err(e) => {
+                let e = mcap_err(&path, e);
+                Err(self.fail(e))
+            }
+        }
     }
 
     /// Write one serialised message (4-byte encapsulation header + CDR). Returns true when
@@ -235,12 +246,14 @@ impl McapFile {
         Ok(false)
     }
 
-    /// Close the current chunk and push it to the file, so a crash loses nothing before now.
+    /// Close the current chunk and put it on disk with a summary and footer, so a crash loses
+    /// nothing before now and the file stays readable by indexed readers.
     pub fn flush(&mut self) -> Result<(), BagError> {
         let path = self.path.clone();
         let r = self.writer()?.flush();
         match r {
             Ok(()) => {
+                self.commit()?;
                 self.pending_bytes = 0;
                 self.durable = self.stats.clone();
                 Ok(())
@@ -260,8 +273,11 @@ impl McapFile {
             let e = mcap_err(&path, e);
             return Err(self.fail(e));
         }
-        let w = self.mcap.take().expect("writer present after finish");
-        w.into_inner().flush().map_err(|e| io_err(&path, e))?;
+        if let Some(w) = self.mcap.take() {
+            drop(w.into_inner());
+        }
+        let r = lock(&self.durable_out).finalize();
+        r.map_err(|e| io_err(&path, e))?;
         Ok(self.stats.clone())
     }
 

@@ -6,11 +6,15 @@
 //! Written so that `ros2 bag`, Foxglove, Python `rosbags` and `mcap` read them; checked by
 //! tests against `rosbags` and `mcap-ros2-support`.
 
+mod bag_dir;
 pub mod decode;
+mod durable;
 mod file;
 mod metadata;
+mod parse;
 pub mod qos;
 pub mod reader;
+mod scan;
 pub mod writer;
 
 pub use decode::Decoded;

@@ -2,11 +2,12 @@
 //! `relative_file_paths` order; without metadata.yaml — a killed recorder — every `*.mcap` in
 //! split-index order) or a single `.mcap` file.
 //!
-//! Each file is read linearly, record by record, never through the summary, so a file whose
-//! recorder died (no summary, no footer) still gives every complete chunk. A chunk is taken
-//! whole or not at all: its records are decompressed and CRC-checked before any of its
-//! messages is kept. A corrupted chunk is skipped with a warning and reading goes on; a cut or
-//! unparsable record ends the file with a warning (partial result). Messages of types the
+//! Each file is read by [`crate::scan`]: record by record, with the summary's schemas,
+//! channels and chunk index when the footer is intact, so a file whose recorder died (no
+//! summary, no footer) still gives every complete chunk, and a damaged chunk (even the first,
+//! which holds the channel records) costs only its own messages. A chunk is taken whole or not
+//! at all. What was skipped is a warning naming the file and offset. metadata.yaml is checked
+//! by [`crate::bag_dir`]; counts that differ from the files are warnings. Messages of types the
 //! decoder does not know are skipped and counted per topic, with one warning per topic.
 //! A bag with no readable message at all is an error.
 
@@ -15,7 +16,9 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::bag_dir::{every_mcap, read_metadata, BagMeta};
 use crate::decode::{decode, is_known, Decoded};
+use crate::scan::{scan, Sink};
 
 /// A bag that cannot be read at all, naming the path.
 #[derive(Debug, Error)]
@@ -138,75 +141,58 @@ fn io(path: &Path, e: impl std::fmt::Display) -> ReadError {
     }
 }
 
-/// Split index of `name_<N>.mcap` (files without one sort first, by name).
-fn split_index(p: &Path) -> (u64, String) {
-    let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-    let n = stem
-        .rsplit('_')
-        .next()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
-    (n, stem.to_string())
-}
-
-/// The .mcap files of a bag directory, and metadata.yaml's custom_data.
+/// The files of a bag directory and its checked metadata.yaml (None: there is none).
 fn bag_files(
     dir: &Path,
     warnings: &mut Vec<String>,
-) -> Result<(Vec<PathBuf>, BTreeMap<String, String>), ReadError> {
-    let meta = dir.join("metadata.yaml");
-    let mut custom = BTreeMap::new();
-    if meta.exists() {
-        let text = std::fs::read_to_string(&meta).map_err(|e| io(&meta, e))?;
-        let v: serde_yaml::Value =
-            serde_yaml::from_str(&text).map_err(|e| ReadError::Metadata {
-                path: meta.display().to_string(),
-                message: e.to_string(),
-            })?;
-        let info = &v["rosbag2_bagfile_information"];
-        if let Some(m) = info["custom_data"].as_mapping() {
-            for (k, v) in m {
-                if let (Some(k), Some(v)) = (k.as_str(), v.as_str()) {
-                    custom.insert(k.to_string(), v.to_string());
-                }
-            }
-        }
-        if let Some(paths) = info["relative_file_paths"].as_sequence() {
-            let files: Vec<PathBuf> = paths
-                .iter()
-                .filter_map(|p| p.as_str())
-                .map(|p| dir.join(p))
-                .collect();
-            let missing: Vec<String> = files
-                .iter()
-                .filter(|p| !p.exists())
-                .map(|p| p.display().to_string())
-                .collect();
-            if missing.is_empty() && !files.is_empty() {
-                return Ok((files, custom));
-            }
-            warnings.push(format!(
-                "{}: listed files missing ({}); reading every .mcap in the directory",
-                meta.display(),
-                missing.join(", ")
-            ));
-        }
-    } else {
+) -> Result<(Vec<PathBuf>, Option<BagMeta>), ReadError> {
+    let Some(meta) = read_metadata(dir)? else {
         warnings.push(format!(
             "{}: no metadata.yaml (recorder killed?); reading every .mcap in the directory",
             dir.display()
         ));
-    }
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| io(dir, e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+        return Ok((every_mcap(dir)?, None));
+    };
+    let missing: Vec<String> = meta
+        .files
+        .iter()
+        .filter(|p| !p.exists())
+        .map(|p| p.display().to_string())
         .collect();
-    files.sort_by_key(|p| split_index(p));
-    if files.is_empty() {
-        return Err(io(dir, "no .mcap file in the bag directory"));
+    if missing.is_empty() && !meta.files.is_empty() {
+        return Ok((meta.files.clone(), Some(meta)));
     }
-    Ok((files, custom))
+    warnings.push(format!(
+        "{}: listed files missing ({}); reading every .mcap in the directory",
+        dir.join("metadata.yaml").display(),
+        missing.join(", ")
+    ));
+    Ok((every_mcap(dir)?, Some(meta)))
+}
+
+/// Warnings where metadata.yaml's counts differ from what the files hold.
+fn check_counts(meta: &BagMeta, bag: &mut Bag, seen: &BTreeMap<PathBuf, u64>) {
+    for (file, &listed) in &meta.file_counts {
+        if let Some(&n) = seen.get(file) {
+            if n != listed {
+                bag.warnings.push(format!(
+                    "{}: metadata.yaml lists {listed} messages, the file holds {n} readable",
+                    file.display()
+                ));
+            }
+        }
+    }
+    for t in &bag.topics {
+        if let Some(&listed) = meta.topic_counts.get(&t.name) {
+            let n = t.count + t.skipped;
+            if n != listed {
+                bag.warnings.push(format!(
+                    "topic {}: metadata.yaml lists {listed} messages, the files hold {n} readable",
+                    t.name
+                ));
+            }
+        }
+    }
 }
 
 /// Read the bag at `path` (rosbag2 directory or .mcap file).
@@ -215,20 +201,25 @@ pub fn read_bag(path: &Path) -> Result<Bag, ReadError> {
         path: path.to_path_buf(),
         ..Default::default()
     };
-    let (files, custom) = if path.is_dir() {
+    let (files, meta) = if path.is_dir() {
         bag_files(path, &mut bag.warnings)?
     } else if path.is_file() {
-        (vec![path.to_path_buf()], BTreeMap::new())
+        (vec![path.to_path_buf()], None)
     } else {
         return Err(io(path, "no such bag directory or .mcap file"));
     };
     let mut state = State::default();
+    let mut seen = BTreeMap::new();
     for f in &files {
-        let summary = read_file(f, &mut bag, &mut state)?;
+        let (summary, n) = read_file(f, &mut bag, &mut state)?;
+        seen.insert(f.clone(), n);
         bag.files.push(summary);
     }
-    if bag.provenance.is_empty() {
-        bag.provenance = custom;
+    if let Some(meta) = meta {
+        check_counts(&meta, &mut bag, &seen);
+        if bag.provenance.is_empty() {
+            bag.provenance = meta.custom;
+        }
     }
     bag.messages.sort_by_key(|m| m.log_time_ns);
     if bag.messages.is_empty() {
@@ -258,160 +249,149 @@ struct FileState {
     channels: HashMap<u16, usize>,
 }
 
-fn read_file(path: &Path, bag: &mut Bag, st: &mut State) -> Result<FileSummary, ReadError> {
+/// Read one file; returns its summary and the message records it held.
+fn read_file(path: &Path, bag: &mut Bag, st: &mut State) -> Result<(FileSummary, u64), ReadError> {
     let bytes = std::fs::read(path).map_err(|e| io(path, e))?;
-    let mut summary = FileSummary {
-        path: path.to_path_buf(),
-        bytes: bytes.len() as u64,
-        profile: String::new(),
+    let mut sink = BagSink {
+        where_: path.display().to_string(),
+        bag,
+        st,
+        fs: FileState::default(),
         messages: 0,
-        chunks: 0,
-        compression: BTreeSet::new(),
-        complete: false,
+        profile: String::new(),
+        unknown_channels: BTreeMap::new(),
     };
-    let where_ = path.display().to_string();
-    let reader = match mcap::read::LinearReader::new(&bytes) {
-        Ok(r) => r,
-        Err(e) => {
-            bag.warnings
-                .push(format!("{where_}: not an MCAP file: {e}"));
-            return Ok(summary);
-        }
-    };
-    let mut fs = FileState::default();
-    for rec in reader {
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                bag.warnings.push(format!(
-                    "{where_}: reading stopped after {} messages: {e} (truncated or corrupted file; the messages before are kept)",
-                    summary.messages
-                ));
-                return Ok(summary);
-            }
-        };
-        match rec {
-            mcap::records::Record::Chunk { header, data } => {
-                let compression = header.compression.clone();
-                // All or nothing: collect the chunk's records, keep them only if the whole
-                // chunk decompresses and its CRC matches.
-                let inner: Result<Vec<_>, _> = match mcap::read::ChunkReader::new(header, &data) {
-                    Ok(r) => r.collect(),
-                    Err(e) => Err(e),
-                };
-                match inner {
-                    Ok(records) => {
-                        summary.chunks += 1;
-                        summary.compression.insert(compression);
-                        for r in records {
-                            record(r, &where_, &mut fs, bag, st, &mut summary);
-                        }
-                    }
-                    Err(e) => bag.warnings.push(format!(
-                        "{where_}: chunk {} skipped: {e} (corrupted bytes)",
-                        summary.chunks + 1
-                    )),
-                }
-            }
-            mcap::records::Record::Footer(_) => summary.complete = true,
-            r => record(r, &where_, &mut fs, bag, st, &mut summary),
-        }
-    }
-    if !summary.complete {
+    let rep = scan(&bytes, &sink.where_.clone(), &mut sink);
+    let (messages, profile, unknown) = (sink.messages, sink.profile, sink.unknown_channels);
+    for (ch, n) in unknown {
         bag.warnings.push(format!(
-            "{where_}: no footer (file not closed); read up to its last complete record"
+            "{}: {n} messages on channel {ch} skipped: the channel is defined nowhere readable in the file",
+            path.display()
         ));
     }
-    Ok(summary)
+    bag.warnings.extend(rep.warnings);
+    let summary = FileSummary {
+        path: path.to_path_buf(),
+        bytes: bytes.len() as u64,
+        profile,
+        messages,
+        chunks: rep.chunks,
+        compression: rep.compression,
+        complete: rep.complete,
+    };
+    Ok((summary, rep.messages))
 }
 
-fn record(
-    rec: mcap::records::Record<'_>,
-    where_: &str,
-    fs: &mut FileState,
-    bag: &mut Bag,
-    st: &mut State,
-    summary: &mut FileSummary,
-) {
-    use mcap::records::Record;
-    match rec {
-        Record::Header(h) => summary.profile = h.profile,
-        Record::Schema { header, .. } => {
-            fs.schemas.insert(header.id, (header.name, header.encoding));
-        }
-        Record::Channel(c) => {
-            let (type_name, schema_encoding) =
-                fs.schemas.get(&c.schema_id).cloned().unwrap_or_default();
-            let idx = *st.topic_index.entry(c.topic.clone()).or_insert_with(|| {
+/// Decodes one file's records into the bag.
+struct BagSink<'b> {
+    where_: String,
+    bag: &'b mut Bag,
+    st: &'b mut State,
+    fs: FileState,
+    /// Messages kept from this file.
+    messages: u64,
+    profile: String,
+    /// Messages on channel ids no channel record defines, by id.
+    unknown_channels: BTreeMap<u16, u64>,
+}
+
+impl Sink for BagSink<'_> {
+    fn header(&mut self, profile: &str) {
+        self.profile = profile.to_string();
+    }
+
+    fn schema(&mut self, id: u16, name: &str, encoding: &str, _data: &[u8]) {
+        self.fs
+            .schemas
+            .insert(id, (name.to_string(), encoding.to_string()));
+    }
+
+    fn channel(
+        &mut self,
+        id: u16,
+        schema_id: u16,
+        topic: &str,
+        message_encoding: &str,
+        metadata: &BTreeMap<String, String>,
+    ) {
+        let (type_name, schema_encoding) =
+            self.fs.schemas.get(&schema_id).cloned().unwrap_or_default();
+        let bag = &mut *self.bag;
+        let idx = *self
+            .st
+            .topic_index
+            .entry(topic.to_string())
+            .or_insert_with(|| {
                 bag.topics.push(TopicSummary {
-                    name: c.topic.clone(),
+                    name: topic.to_string(),
                     type_name,
-                    message_encoding: c.message_encoding.clone(),
+                    message_encoding: message_encoding.to_string(),
                     schema_encoding,
                     count: 0,
                     skipped: 0,
                     first_ns: None,
                     last_ns: None,
-                    qos: c.metadata.get("offered_qos_profiles").cloned(),
+                    qos: metadata.get("offered_qos_profiles").cloned(),
                 });
                 bag.topics.len() - 1
             });
-            fs.channels.insert(c.id, idx);
+        self.fs.channels.insert(id, idx);
+    }
+
+    fn metadata(&mut self, name: &str, metadata: &BTreeMap<String, String>) {
+        if name == "flexstage_provenance" {
+            self.bag.provenance.extend(metadata.clone());
         }
-        Record::Message { header, data } => {
-            let Some(&idx) = fs.channels.get(&header.channel_id) else {
-                bag.warnings.push(format!(
-                    "{where_}: message on unknown channel {} skipped",
-                    header.channel_id
-                ));
-                return;
-            };
-            let t = &mut bag.topics[idx];
-            t.first_ns = Some(
-                t.first_ns
-                    .map_or(header.log_time, |f| f.min(header.log_time)),
-            );
-            t.last_ns = Some(
-                t.last_ns
-                    .map_or(header.log_time, |l| l.max(header.log_time)),
-            );
-            let result = if t.message_encoding != "cdr" {
-                Err(format!(
-                    "message encoding {:?} is not cdr",
-                    t.message_encoding
-                ))
-            } else {
-                decode(&t.type_name, &data)
-            };
-            match result {
-                Ok(Some(msg)) => {
-                    t.count += 1;
-                    summary.messages += 1;
-                    bag.messages.push(BagMessage {
-                        topic: idx,
-                        log_time_ns: header.log_time,
-                        msg,
-                    });
-                }
-                Ok(None) | Err(_) => {
-                    t.skipped += 1;
-                    let why = match result {
-                        Err(e) => e,
-                        _ => format!("unknown type {}", t.type_name),
-                    };
-                    let key = format!("{}|{}", t.name, is_known(&t.type_name));
-                    if st.warned.insert(key) {
-                        bag.warnings.push(format!(
-                            "{where_}: topic {}: messages skipped ({why}); counted in the topic's `skipped`",
-                            t.name
-                        ));
-                    }
+    }
+
+    fn message(
+        &mut self,
+        channel_id: u16,
+        _sequence: u32,
+        log_time: u64,
+        _publish: u64,
+        data: &[u8],
+    ) {
+        let Some(&idx) = self.fs.channels.get(&channel_id) else {
+            *self.unknown_channels.entry(channel_id).or_insert(0) += 1;
+            return;
+        };
+        let bag = &mut *self.bag;
+        let t = &mut bag.topics[idx];
+        t.first_ns = Some(t.first_ns.map_or(log_time, |f| f.min(log_time)));
+        t.last_ns = Some(t.last_ns.map_or(log_time, |l| l.max(log_time)));
+        let result = if t.message_encoding != "cdr" {
+            Err(format!(
+                "message encoding {:?} is not cdr",
+                t.message_encoding
+            ))
+        } else {
+            decode(&t.type_name, data)
+        };
+        match result {
+            Ok(Some(msg)) => {
+                t.count += 1;
+                self.messages += 1;
+                bag.messages.push(BagMessage {
+                    topic: idx,
+                    log_time_ns: log_time,
+                    msg,
+                });
+            }
+            Ok(None) | Err(_) => {
+                t.skipped += 1;
+                let why = match result {
+                    Err(e) => e,
+                    _ => format!("unknown type {}", t.type_name),
+                };
+                let key = format!("{}|{}", t.name, is_known(&t.type_name));
+                if self.st.warned.insert(key) {
+                    bag.warnings.push(format!(
+                        "{}: topic {}: messages skipped ({why}); counted in the topic's `skipped`",
+                        self.where_, t.name
+                    ));
                 }
             }
         }
-        Record::Metadata(m) if m.name == "flexstage_provenance" => {
-            bag.provenance.extend(m.metadata);
-        }
-        _ => {}
     }
 }

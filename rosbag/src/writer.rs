@@ -161,6 +161,7 @@ impl BagWriter {
             custom: BTreeMap::new(),
         };
         b.file = Some(b.open_file()?);
+        b.write_metadata_now()?;
         Ok(b)
     }
 
@@ -275,6 +276,7 @@ impl BagWriter {
         self.topics[topic.0].pending += 1;
         if chunk_done {
             self.topics.iter_mut().for_each(|t| t.pending = 0);
+            self.write_metadata_now()?;
         }
         Ok(())
     }
@@ -292,6 +294,7 @@ impl BagWriter {
             self.closed.push(old.finish()?);
             self.topics.iter_mut().for_each(|t| t.pending = 0);
             self.file = Some(self.open_file()?);
+            self.write_metadata_now()?;
         }
         Ok(())
     }
@@ -301,7 +304,15 @@ impl BagWriter {
     pub fn flush(&mut self) -> Result<(), BagError> {
         self.current()?.flush()?;
         self.topics.iter_mut().for_each(|t| t.pending = 0);
-        Ok(())
+        self.write_metadata_now()
+    }
+
+    /// metadata.yaml as of now: what reached the disk (so a SIGKILL leaves a bag that
+    /// rosbag2 readers open as it is), marked as still recording.
+    fn write_metadata_now(&mut self) -> Result<(), BagError> {
+        let mut files = self.closed.clone();
+        files.extend(self.file.as_ref().map(|f| f.durable.clone()));
+        self.write_metadata(&files, State::Recording)
     }
 
     /// Count a message the caller could not record (reported in metadata and on finish).
@@ -341,7 +352,8 @@ impl BagWriter {
         v
     }
 
-    fn write_metadata(&self, files: &[FileStats], complete: bool) -> Result<(), BagError> {
+    fn write_metadata(&self, files: &[FileStats], state: State) -> Result<(), BagError> {
+        // What reached the disk: the messages of the open chunk are not counted yet.
         let topics: Vec<TopicMeta> = self
             .topics
             .iter()
@@ -349,7 +361,7 @@ impl BagWriter {
                 name: &t.name,
                 type_name: &t.type_name,
                 qos: &t.qos,
-                count: t.count,
+                count: t.count - t.pending,
             })
             .collect();
         let mut custom = self.opts.provenance.clone();
@@ -358,14 +370,25 @@ impl BagWriter {
             "flexstage_dropped_messages".into(),
             self.dropped.to_string(),
         );
-        if !complete {
-            custom.insert(
-                "flexstage_incomplete".into(),
-                "the last file has no summary (write error); it is readable up to its last completed chunk".into(),
-            );
+        match state {
+            State::Complete => {}
+            State::Recording => {
+                custom.insert(
+                    "flexstage_recording".into(),
+                    "the recorder had not finished: this lists what reached the disk at its last flush".into(),
+                );
+            }
+            State::Failed => {
+                custom.insert(
+                    "flexstage_incomplete".into(),
+                    "the last file has no summary (write error); it is readable up to its last completed chunk".into(),
+                );
+            }
         }
-        let meta = self.dir.join("metadata.yaml");
-        std::fs::write(&meta, metadata_yaml(&topics, files, &custom)).map_err(|e| io_err(&meta, e))
+        write_atomic(
+            &self.dir.join("metadata.yaml"),
+            &metadata_yaml(&topics, files, &custom),
+        )
     }
 
     /// Close the MCAP files (summary, footer) and write metadata.yaml (rosbag2 version 6).
@@ -374,7 +397,8 @@ impl BagWriter {
         if let Some(f) = f {
             self.closed.push(f.finish()?);
         }
-        self.write_metadata(&self.closed, true)?;
+        self.topics.iter_mut().for_each(|t| t.pending = 0);
+        self.write_metadata(&self.closed, State::Complete)?;
         Ok(self.dir.clone())
     }
 
@@ -389,14 +413,34 @@ impl BagWriter {
             files.push(stats);
             flushed = ok;
         }
-        for t in self.topics.iter_mut().filter(|_| !flushed) {
-            t.count -= t.pending;
-            self.dropped += t.pending;
+        for t in self.topics.iter_mut() {
+            if !flushed {
+                t.count -= t.pending;
+                self.dropped += t.pending;
+            }
             t.pending = 0;
         }
-        self.write_metadata(&files, false)?;
+        self.write_metadata(&files, State::Failed)?;
         Ok(self.dir.clone())
     }
+}
+
+/// What metadata.yaml describes.
+#[derive(Clone, Copy)]
+enum State {
+    /// A closed bag.
+    Complete,
+    /// A bag being recorded (what reached the disk so far).
+    Recording,
+    /// A bag given up after a write error.
+    Failed,
+}
+
+/// Write `path` through a temporary file and a rename, so a crash never leaves half a file.
+pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), BagError> {
+    let tmp = path.with_extension("yaml.tmp");
+    std::fs::write(&tmp, text).map_err(|e| io_err(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
 fn channel_meta(qos: &str) -> BTreeMap<String, String> {
