@@ -20,13 +20,44 @@ enum BagCmd {
         /// Bag directory or .mcap file.
         bag: PathBuf,
     },
+    /// Rebuild a bag directory's index (as `ros2 bag reindex`): every .mcap without a footer
+    /// (recorder killed) or with damaged bytes is rewritten with a summary and footer (a
+    /// damaged original is kept as <file>.orig), and metadata.yaml is written from the files.
+    Reindex {
+        /// Bag directory.
+        bag: PathBuf,
+    },
 }
 
 /// Run `bag …`.
 pub fn run(a: BagArgs) -> Result<(), String> {
     match a.cmd {
         BagCmd::Info { bag } => info(&bag),
+        BagCmd::Reindex { bag } => reindex(&bag),
     }
+}
+
+fn reindex(path: &std::path::Path) -> Result<(), String> {
+    if !path.is_dir() {
+        return Err(format!("{}: not a bag directory", path.display()));
+    }
+    let files = flexstage_rosbag::reindex(path).map_err(|e| e.to_string())?;
+    for f in &files {
+        let what = match (&f.original_kept, f.rewritten) {
+            (Some(o), _) => format!("rewritten (damaged original kept as {})", o.display()),
+            (None, true) => "rewritten with summary and footer".into(),
+            (None, false) => "complete, kept as it was".into(),
+        };
+        println!("{}: {} messages, {what}", f.path.display(), f.messages);
+        for w in &f.warnings {
+            println!("  warning: {w}");
+        }
+    }
+    println!(
+        "{}: metadata.yaml rewritten",
+        path.join("metadata.yaml").display()
+    );
+    Ok(())
 }
 
 fn info(path: &std::path::Path) -> Result<(), String> {

@@ -31,10 +31,10 @@ pub struct RecordArgs {
     /// Uncompressed chunk size [bytes].
     #[arg(long, default_value_t = 262_144)]
     chunk_size: u64,
-    /// Split into a new .mcap file at this size [bytes].
+    /// Split into a new .mcap file at this size [bytes] (at least 86 016, rosbag2's minimum).
     #[arg(long)]
     split_size: Option<u64>,
-    /// Split into a new .mcap file after this much recorded time [s].
+    /// Split into a new .mcap file after this much recorded time [s] (at least 0.1).
     #[arg(long)]
     split_duration: Option<f64>,
     /// Complete the open chunk at least this often [s] (the most a crash loses).
@@ -117,6 +117,23 @@ fn ros_argv(a: &RecordArgs) -> Vec<String> {
 pub fn run(a: RecordArgs) -> Result<(), String> {
     if !(a.duration >= 0.0 && a.duration.is_finite()) {
         return Err(format!("--duration {} s must be ≥ 0", a.duration));
+    }
+    // An unknown stage would record nothing: its namespace has no publisher.
+    flexstage_nodes::launch::stage_nodes(&a.stage).map_err(|e| format!("--stage: {e}"))?;
+    // Given explicitly, a split option must split: 0 is not "never" here.
+    use flexstage_nodes::recorder::{MIN_SPLIT_BYTES, MIN_SPLIT_DURATION_S};
+    if let Some(s) = a.split_size.filter(|&s| s < MIN_SPLIT_BYTES) {
+        return Err(format!(
+            "--split-size {s}: below rosbag2's minimum split size of {MIN_SPLIT_BYTES} bytes"
+        ));
+    }
+    if let Some(d) = a
+        .split_duration
+        .filter(|&d| !(d >= MIN_SPLIT_DURATION_S && d.is_finite()))
+    {
+        return Err(format!(
+            "--split-duration {d}: must be at least {MIN_SPLIT_DURATION_S} s"
+        ));
     }
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();

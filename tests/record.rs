@@ -124,15 +124,24 @@ fn read_bag(bag: &Path, stream: bool) -> Value {
 
 const TOPICS: [&str; 2] = ["/planar_3dof/setpoint", "/planar_3dof/joint_states"];
 
-/// Record N messages per topic from rclpy; both readers must see exactly them.
-fn rclpy_round_trip(name: &str, offset: u32, extra: &[&str]) -> (Value, String, PathBuf) {
+/// Record `n` messages per topic at `rate` [Hz] from rclpy; both readers must see exactly
+/// them.
+fn rclpy_round_trip(
+    name: &str,
+    offset: u32,
+    (n, rate): (u64, u64),
+    extra: &[&str],
+) -> (Value, String, PathBuf) {
     let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
     let dom = domain(offset);
     let dir = scratch(name);
     let bag = dir.join("bag");
     let rec = record(&dom, &bag, extra);
-    let (ok, out, err) = finish(publisher(&dom, "600", "300", false));
-    assert!(ok && out.contains("\"published\": 600"), "{out}{err}");
+    let (ok, out, err) = finish(publisher(&dom, &n.to_string(), &rate.to_string(), false));
+    assert!(
+        ok && out.contains(&format!("\"published\": {n}")),
+        "{out}{err}"
+    );
     sigint(&rec);
     let (ok, out, err) = finish(rec);
     assert!(ok, "recorder failed: {out}{err}");
@@ -140,9 +149,12 @@ fn rclpy_round_trip(name: &str, offset: u32, extra: &[&str]) -> (Value, String, 
     for reader in ["rosbags", "mcap"] {
         for t in TOPICS {
             let d = &v[reader][t];
-            assert_eq!(d["count"], 600, "{reader} {t}: {d}");
-            assert_eq!(d["distinct"], 600, "{reader} {t}: {d}");
-            assert_eq!((d["min"].clone(), d["max"].clone()), (0.into(), 599.into()));
+            assert_eq!(d["count"], n, "{reader} {t}: {d}");
+            assert_eq!(d["distinct"], n, "{reader} {t}: {d}");
+            assert_eq!(
+                (d["min"].clone(), d["max"].clone()),
+                (0.into(), (n - 1).into())
+            );
             assert_eq!(
                 d["mismatches"], 0,
                 "{reader} {t}: values differ from the published"
@@ -157,7 +169,7 @@ fn rclpy_round_trip(name: &str, offset: u32, extra: &[&str]) -> (Value, String, 
         );
     }
     assert!(
-        out.contains("1200 messages") && out.contains(", 0 lost"),
+        out.contains(&format!("{} messages", 2 * n)) && out.contains(", 0 lost"),
         "{out}"
     );
     (v, out, bag)
@@ -169,12 +181,14 @@ fn metadata(bag: &Path) -> String {
 
 #[test]
 fn rclpy_messages_recorded_split_by_size_lz4_are_read_back_exactly() {
+    // rosbag2's smallest split, 86 016 bytes, of ~250 kB of lz4 chunks.
     let (v, _, bag) = rclpy_round_trip(
         "size",
         1,
+        (2000, 500),
         &[
             "--split-size",
-            "16000",
+            "86016",
             "--chunk-size",
             "4096",
             "--compression",
@@ -182,7 +196,7 @@ fn rclpy_messages_recorded_split_by_size_lz4_are_read_back_exactly() {
         ],
     );
     let files = v["files"].as_array().unwrap();
-    assert!(files.len() >= 3, "16 kB split of ~60 kB: {files:?}");
+    assert!(files.len() >= 2, "86 kB split: {files:?}");
     let meta = metadata(&bag);
     for f in files {
         assert!(
@@ -210,7 +224,7 @@ fn rclpy_messages_recorded_split_by_size_lz4_are_read_back_exactly() {
         .filter_map(|l| l.trim().strip_prefix("message_count: "))
         .map(|n| n.parse::<u64>().unwrap())
         .sum();
-    assert_eq!(per_file, 1200);
+    assert_eq!(per_file, 4000);
     assert!(meta.contains("flexstage_dropped_messages: '0'"));
 }
 
@@ -219,6 +233,7 @@ fn rclpy_messages_recorded_split_by_duration_zstd_keep_provenance() {
     let (v, _, bag) = rclpy_round_trip(
         "duration",
         2,
+        (600, 300),
         &[
             "--split-duration",
             "0.5",
@@ -276,8 +291,60 @@ fn wait_for_size(path: &Path, bytes: u64, within: Duration) {
     }
 }
 
+/// Per-topic counts both Python readers (rosbags, mcap indexed) give, checked for values,
+/// duplicates and gaps on the reliable topic; equal between the two readers.
+fn full_read_counts(bag: &Path) -> Vec<u64> {
+    let v = read_bag(bag, false);
+    let mut counts = Vec::new();
+    for t in TOPICS {
+        let (a, b) = (&v["rosbags"][t], &v["mcap"][t]);
+        let n = a["count"].as_u64().unwrap_or(0);
+        assert!(n >= 50, "{t}: only {n} messages readable: {v}");
+        assert_eq!(a["count"], b["count"], "{t}: rosbags vs mcap: {v}");
+        for d in [a, b] {
+            assert_eq!(d["mismatches"], 0, "{t}: {d}");
+            assert_eq!(d["distinct"], d["count"], "{t}: duplicates");
+        }
+        counts.push(n);
+    }
+    // The reliable topic arrives complete and in order: 0..n-1 with no gap.
+    let sp = &v["rosbags"][TOPICS[0]];
+    assert_eq!(sp["min"], 0);
+    assert_eq!(
+        sp["max"].as_u64().unwrap() + 1,
+        sp["count"].as_u64().unwrap()
+    );
+    counts
+}
+
+fn reindex(bag: &Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexstage"))
+        .args(["bag", "reindex"])
+        .arg(bag)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text
+}
+
+/// Messages metadata.yaml lists in its `files:` entries.
+fn listed(meta: &str) -> u64 {
+    meta.split("  files:\n")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("message_count: "))
+        .map(|n| n.parse::<u64>().unwrap())
+        .sum()
+}
+
 #[test]
-fn sigkill_leaves_the_bag_readable_up_to_the_last_chunk() {
+fn sigkill_leaves_a_bag_the_standard_readers_open_before_and_after_reindex() {
     let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
     let dom = domain(3);
     let dir = scratch("kill");
@@ -289,30 +356,43 @@ fn sigkill_leaves_the_bag_readable_up_to_the_last_chunk() {
     );
     let _pub = publisher(&dom, "0", "300", true);
     wait_for_size(&bag.join("bag_0.mcap"), 30_000, Duration::from_secs(60));
-    rec.sigkill(); // no handler runs: no summary, no metadata.yaml
-    assert!(!bag.join("metadata.yaml").exists());
-    let v = read_bag(&bag, true);
+    rec.sigkill(); // no handler runs: the files and metadata.yaml are as of the last flush
+    let meta = metadata(&bag);
+    assert!(meta.contains("flexstage_recording"), "{meta}");
+    // Before reindex: rosbags (through metadata.yaml) and the indexed mcap reader.
+    let before = full_read_counts(&bag);
+    let total: u64 = before.iter().sum();
     let ours: usize = mcap_files(&bag).iter().map(|p| stream_count(p)).sum();
-    let mut theirs = 0;
-    for t in TOPICS {
-        let d = &v["mcap"][t];
-        let n = d["count"].as_u64().unwrap();
-        assert!(n >= 50, "{t}: only {n} messages survived: {v}");
-        assert_eq!(d["mismatches"], 0, "{t}: {d}");
-        assert_eq!(d["distinct"], d["count"], "{t}: duplicates");
-        theirs += n as usize;
-    }
-    // The reliable topic arrives complete and in order: 0..n-1 with no gap.
-    let sp = &v["mcap"][TOPICS[0]];
-    assert_eq!(sp["min"], 0);
     assert_eq!(
-        sp["max"].as_u64().unwrap() + 1,
-        sp["count"].as_u64().unwrap()
-    );
-    assert_eq!(
-        ours, theirs,
+        ours as u64, total,
         "our mcap stream and Python's see the same messages"
     );
+    assert_eq!(
+        listed(&meta),
+        total,
+        "metadata.yaml lists what is on disk: {meta}"
+    );
+    let text = reindex(&bag);
+    assert!(text.contains("metadata.yaml rewritten"), "{text}");
+    assert_eq!(full_read_counts(&bag), before);
+    let meta = metadata(&bag);
+    assert!(!meta.contains("flexstage_recording") && meta.contains("flexstage_reindexed"));
+    assert_eq!(listed(&meta), total);
+    // A file cut mid-chunk (power loss): no footer; reindex rewrites it and both readers open
+    // it, with every message of the chunks before the cut.
+    let file = bag.join("bag_0.mcap");
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() * 7 / 10]).unwrap();
+    let kept = stream_count(&file) as u64;
+    assert!(
+        kept > 50 && kept < total,
+        "{kept} of {total} before the cut"
+    );
+    let text = reindex(&bag);
+    assert!(text.contains("rewritten"), "{text}");
+    let after: u64 = full_read_counts(&bag).iter().sum();
+    assert_eq!(after, kept, "every message before the cut, no more");
+    assert_eq!(listed(&metadata(&bag)), kept);
 }
 
 #[test]

@@ -23,8 +23,8 @@ use ros2_client::qos::History;
 
 use crate::shell::{reliable_qos, sensor_qos, Shell};
 use crate::NodeError;
-pub use params::RecorderParams;
 use params::{validate, writer_options};
+pub use params::{RecorderParams, MIN_SPLIT_BYTES, MIN_SPLIT_DURATION_S};
 use provenance::provenance;
 use raw::RawTopicReader;
 pub use topics::{select_topics, STAGE_TOPICS};

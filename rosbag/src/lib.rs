@@ -14,10 +14,12 @@ mod metadata;
 mod parse;
 pub mod qos;
 pub mod reader;
+pub mod reindex;
 mod scan;
 pub mod writer;
 
 pub use decode::Decoded;
 pub use file::FileStats;
 pub use reader::{read_bag, Bag, BagMessage, FileSummary, ReadError, TopicSummary};
+pub use reindex::{reindex, ReindexedFile};
 pub use writer::{BagError, BagWriter, Compression, Split, TopicId, WriterOptions};

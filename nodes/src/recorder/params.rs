@@ -62,6 +62,13 @@ impl Default for RecorderParams {
     }
 }
 
+/// Smallest split size [bytes]: rosbag2's minimum (`max_bag_size` below it is refused there).
+pub const MIN_SPLIT_BYTES: u64 = 86_016;
+
+/// Shortest split duration [s]: shorter would write a file per message (rosbag2 has none, but
+/// a file per 0.1 s is already 36 000 files an hour).
+pub const MIN_SPLIT_DURATION_S: f64 = 0.1;
+
 pub(super) fn validate(p: &RecorderParams) -> Result<(), String> {
     if p.output.trim().is_empty() {
         return Err("output must name the bag directory to create".into());
@@ -79,10 +86,16 @@ pub(super) fn validate(p: &RecorderParams) -> Result<(), String> {
             p.chunk_size_bytes
         ));
     }
-    if !(p.split_max_duration_s >= 0.0 && p.split_max_duration_s.is_finite()) {
+    if p.split_max_bytes != 0 && p.split_max_bytes < MIN_SPLIT_BYTES {
         return Err(format!(
-            "split_max_duration_s = {} must be ≥ 0",
-            p.split_max_duration_s
+            "split_max_bytes = {} is below rosbag2's minimum split size of {MIN_SPLIT_BYTES} bytes (0 = no split by size)",
+            p.split_max_bytes
+        ));
+    }
+    let d = p.split_max_duration_s;
+    if !(d == 0.0 || (d >= MIN_SPLIT_DURATION_S && d.is_finite())) {
+        return Err(format!(
+            "split_max_duration_s = {d} must be 0 (no split by time) or in [{MIN_SPLIT_DURATION_S} s, ∞)"
         ));
     }
     if !(p.flush_interval_s > 0.0 && p.flush_interval_s <= 3600.0) {
