@@ -20,6 +20,8 @@ pub mod writer;
 
 pub use decode::Decoded;
 pub use file::FileStats;
-pub use reader::{read_bag, Bag, BagMessage, FileSummary, ReadError, TopicSummary};
+pub use reader::{
+    read_bag, read_mcap_bytes, Bag, BagMessage, FileSummary, ReadError, TopicSummary,
+};
 pub use reindex::{reindex, ReindexedFile};
 pub use writer::{BagError, BagWriter, Compression, Split, TopicId, WriterOptions};

@@ -221,10 +221,27 @@ pub fn read_bag(path: &Path) -> Result<Bag, ReadError> {
             bag.provenance = meta.custom;
         }
     }
+    finish(bag)
+}
+
+/// Read one `.mcap` file given as bytes (named `name` in warnings), as [`read_bag`] reads a
+/// file of a bag.
+pub fn read_mcap_bytes(bytes: &[u8], name: &str) -> Result<Bag, ReadError> {
+    let mut bag = Bag {
+        path: PathBuf::from(name),
+        ..Default::default()
+    };
+    let (summary, _) = read_bytes(bytes, Path::new(name), &mut bag, &mut State::default());
+    bag.files.push(summary);
+    finish(bag)
+}
+
+/// Messages in log-time order; no message at all is an error.
+fn finish(mut bag: Bag) -> Result<Bag, ReadError> {
     bag.messages.sort_by_key(|m| m.log_time_ns);
     if bag.messages.is_empty() {
         return Err(ReadError::Empty {
-            path: path.display().to_string(),
+            path: bag.path.display().to_string(),
             detail: if bag.warnings.is_empty() {
                 "the bag holds no messages".into()
             } else {
@@ -252,6 +269,10 @@ struct FileState {
 /// Read one file; returns its summary and the message records it held.
 fn read_file(path: &Path, bag: &mut Bag, st: &mut State) -> Result<(FileSummary, u64), ReadError> {
     let bytes = std::fs::read(path).map_err(|e| io(path, e))?;
+    Ok(read_bytes(&bytes, path, bag, st))
+}
+
+fn read_bytes(bytes: &[u8], path: &Path, bag: &mut Bag, st: &mut State) -> (FileSummary, u64) {
     let mut sink = BagSink {
         where_: path.display().to_string(),
         bag,
@@ -261,7 +282,7 @@ fn read_file(path: &Path, bag: &mut Bag, st: &mut State) -> Result<(FileSummary,
         profile: String::new(),
         unknown_channels: BTreeMap::new(),
     };
-    let rep = scan(&bytes, &sink.where_.clone(), &mut sink);
+    let rep = scan(bytes, &sink.where_.clone(), &mut sink);
     let (messages, profile, unknown) = (sink.messages, sink.profile, sink.unknown_channels);
     for (ch, n) in unknown {
         bag.warnings.push(format!(
@@ -279,7 +300,7 @@ fn read_file(path: &Path, bag: &mut Bag, st: &mut State) -> Result<(FileSummary,
         compression: rep.compression,
         complete: rep.complete,
     };
-    Ok((summary, rep.messages))
+    (summary, rep.messages)
 }
 
 /// Decodes one file's records into the bag.
