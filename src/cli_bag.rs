@@ -3,7 +3,18 @@
 
 use std::path::PathBuf;
 
+use std::fmt::Write as _;
+use std::io::Write as _;
+
 use flexstage_rosbag::read_bag;
+
+/// Write `text` to stdout; a reader that closed the pipe early is not an error.
+fn print_out(text: &str) -> Result<(), String> {
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("stdout: {e}")),
+        _ => Ok(()),
+    }
+}
 
 /// `flexstage bag …`.
 #[derive(clap::Args)]
@@ -42,44 +53,50 @@ fn reindex(path: &std::path::Path) -> Result<(), String> {
         return Err(format!("{}: not a bag directory", path.display()));
     }
     let files = flexstage_rosbag::reindex(path).map_err(|e| e.to_string())?;
+    let mut o = String::new();
     for f in &files {
         let what = match (&f.original_kept, f.rewritten) {
             (Some(o), _) => format!("rewritten (damaged original kept as {})", o.display()),
             (None, true) => "rewritten with summary and footer".into(),
             (None, false) => "complete, kept as it was".into(),
         };
-        println!("{}: {} messages, {what}", f.path.display(), f.messages);
+        let _ = writeln!(o, "{}: {} messages, {what}", f.path.display(), f.messages);
         for w in &f.warnings {
-            println!("  warning: {w}");
+            let _ = writeln!(o, "  warning: {w}");
         }
     }
-    println!(
+    let _ = writeln!(
+        o,
         "{}: metadata.yaml rewritten",
         path.join("metadata.yaml").display()
     );
-    Ok(())
+    print_out(&o)
 }
 
 fn info(path: &std::path::Path) -> Result<(), String> {
     let bag = read_bag(path).map_err(|e| e.to_string())?;
+    // Built whole, then written once: a closed pipe (`| head`) ends the output, not a panic.
+    let mut o = String::new();
     let total: u64 = bag.topics.iter().map(|t| t.count).sum();
     let skipped: u64 = bag.topics.iter().map(|t| t.skipped).sum();
     let start = bag.messages.first().map_or(0, |m| m.log_time_ns);
-    println!("bag:       {}", bag.path.display());
-    println!(
+    let _ = writeln!(o, "bag:       {}", bag.path.display());
+    let _ = writeln!(
+        o,
         "duration:  {:.3} s from {:.9} s (log time)",
         bag.duration_s(),
         start as f64 * 1e-9
     );
-    println!("messages:  {total} decoded, {skipped} skipped");
-    println!("files:");
+    let _ = writeln!(o, "messages:  {total} decoded, {skipped} skipped");
+    let _ = writeln!(o, "files:");
     for f in &bag.files {
         let comp: Vec<&str> = f
             .compression
             .iter()
             .map(|c| if c.is_empty() { "none" } else { c.as_str() })
             .collect();
-        println!(
+        let _ = writeln!(
+            o,
             "  {}  {:.3} MB, profile {:?}, {} messages in {} chunks, compression {}, {}",
             f.path.display(),
             f.bytes as f64 / 1e6,
@@ -98,7 +115,7 @@ fn info(path: &std::path::Path) -> Result<(), String> {
             }
         );
     }
-    println!("topics:");
+    let _ = writeln!(o, "topics:");
     let w = bag.topics.iter().map(|t| t.name.len()).max().unwrap_or(5);
     let wt = bag
         .topics
@@ -106,7 +123,8 @@ fn info(path: &std::path::Path) -> Result<(), String> {
         .map(|t| t.type_name.len())
         .max()
         .unwrap_or(4);
-    println!(
+    let _ = writeln!(
+        o,
         "  {:w$}  {:wt$}  {:>8}  {:>7}  {:>10}",
         "topic", "type", "count", "skipped", "rate [Hz]"
     );
@@ -118,23 +136,24 @@ fn info(path: &std::path::Path) -> Result<(), String> {
             }
             _ => "-".into(),
         };
-        println!(
+        let _ = writeln!(
+            o,
             "  {:w$}  {:wt$}  {:>8}  {:>7}  {:>10}",
             t.name, t.type_name, t.count, t.skipped, rate
         );
     }
     if !bag.provenance.is_empty() {
-        println!("provenance:");
+        let _ = writeln!(o, "provenance:");
         for (k, v) in &bag.provenance {
             if v.contains('\n') || v.len() > 100 {
-                println!("  {k}: ({} lines, {} bytes)", v.lines().count(), v.len());
+                let _ = writeln!(o, "  {k}: ({} lines, {} bytes)", v.lines().count(), v.len());
             } else {
-                println!("  {k}: {v}");
+                let _ = writeln!(o, "  {k}: {v}");
             }
         }
     }
     for w in &bag.warnings {
-        println!("warning: {w}");
+        let _ = writeln!(o, "warning: {w}");
     }
-    Ok(())
+    print_out(&o)
 }

@@ -2,7 +2,8 @@
 //! matching a regex) and writes a rosbag2 directory through [`flexstage_rosbag::BagWriter`]:
 //! the publisher's CDR bytes as received (no decode/re-encode), zstd/lz4 chunks completed every
 //! `flush_interval_s` (what a SIGKILL can lose), optional split by size or duration, the run's
-//! provenance in the metadata. SIGINT/SIGTERM → complete bag. A write error (unwritable path,
+//! provenance in the metadata. SIGINT/SIGTERM → complete bag; SIGKILL → the bag as of the last
+//! completed chunk or flush, every file with summary and footer and metadata.yaml current. A write error (unwritable path,
 //! full disk) stops the node with an error naming the file, after writing a metadata.yaml
 //! that lists what reached the disk. Lost samples are counted and reported, never hidden.
 

@@ -1,9 +1,11 @@
 //! Writing a rosbag2 directory. Messages are CDR-encoded exactly as on the wire (4-byte
-//! encapsulation header + XCDR1 little endian), chunked (zstd or lz4) so that a crash leaves
-//! every completed chunk readable; `flush` completes the open chunk (the recorder calls it
-//! periodically, bounding what a SIGKILL loses). The bag splits into `<name>_0.mcap`,
-//! `<name>_1.mcap`… by size or duration on request. `finish` writes the summaries and
-//! `metadata.yaml`. Nothing is dropped silently: a failed write is an error naming the file or
+//! encapsulation header + XCDR1 little endian), chunked (zstd or lz4); after every completed
+//! chunk and every `flush` (the recorder flushes periodically, bounding what a SIGKILL loses)
+//! each file on disk is a complete MCAP file with summary and footer (see `durable`) and
+//! `metadata.yaml` (written at creation, at each split, chunk and flush, through a rename)
+//! lists what is on disk: a killed recorder leaves a bag rosbag2 readers open as it is. The
+//! bag splits into `<name>_0.mcap`, `<name>_1.mcap`… by size or duration on request. `finish`
+//! writes the final summaries and `metadata.yaml`. Nothing is dropped silently: a failed write is an error naming the file or
 //! topic, and messages the caller could not record are counted into `custom_data`.
 
 use std::collections::BTreeMap;
