@@ -17,6 +17,9 @@ use crate::reader::ReadError;
 /// Highest metadata.yaml version this reader knows (rosbag2 Jazzy writes 9).
 pub const MAX_METADATA_VERSION: u64 = 9;
 
+/// Largest metadata.yaml read [bytes] (ours, with the URDF and params as provenance: ~20 kB).
+const MAX_METADATA_BYTES: u64 = 64 << 20;
+
 /// What metadata.yaml says, checked.
 #[derive(Debug, Default)]
 pub(crate) struct BagMeta {
@@ -82,6 +85,15 @@ pub(crate) fn read_metadata(dir: &Path) -> Result<Option<BagMeta>, ReadError> {
         return Ok(None);
     }
     confined(dir, "metadata.yaml", &meta)?;
+    let size = std::fs::metadata(&meta).map_err(|e| io(&meta, e))?.len();
+    if size > MAX_METADATA_BYTES {
+        return Err(meta_err(
+            &meta,
+            format!(
+                "{size} bytes: larger than any metadata.yaml ({MAX_METADATA_BYTES}-byte limit)"
+            ),
+        ));
+    }
     let text = std::fs::read_to_string(&meta).map_err(|e| io(&meta, e))?;
     let v: serde_yaml::Value =
         serde_yaml::from_str(&text).map_err(|e| meta_err(&meta, e.to_string()))?;

@@ -11,8 +11,9 @@ use std::io::Read;
 pub(crate) const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 /// Largest uncompressed chunk accepted [bytes]: rosbag2 writes 4 MiB chunks, our recorder at
-/// most 64 MiB; anything past this is a damaged size field.
-pub(crate) const MAX_CHUNK_BYTES: u64 = 1 << 30;
+/// most 64 MiB (plus one message); anything past this is a damaged size field or a
+/// decompression bomb. The buffer then grows by doubling to at most 256 MiB.
+pub(crate) const MAX_CHUNK_BYTES: u64 = 128 << 20;
 
 /// What a decompression buffer may reserve up front [bytes]; past it, it grows as data comes.
 const RESERVE_CAP: u64 = 16 << 20;
