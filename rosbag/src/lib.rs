@@ -6,14 +6,22 @@
 //! Written so that `ros2 bag`, Foxglove, Python `rosbags` and `mcap` read them; checked by
 //! tests against `rosbags` and `mcap-ros2-support`.
 
+mod bag_dir;
 pub mod decode;
+mod durable;
 mod file;
 mod metadata;
+mod parse;
 pub mod qos;
 pub mod reader;
+pub mod reindex;
+mod scan;
 pub mod writer;
 
 pub use decode::Decoded;
 pub use file::FileStats;
-pub use reader::{read_bag, Bag, BagMessage, FileSummary, ReadError, TopicSummary};
+pub use reader::{
+    read_bag, read_mcap_bytes, Bag, BagMessage, FileSummary, ReadError, TopicSummary,
+};
+pub use reindex::{reindex, ReindexedFile};
 pub use writer::{BagError, BagWriter, Compression, Split, TopicId, WriterOptions};
