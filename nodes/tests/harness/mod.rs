@@ -96,6 +96,47 @@ pub fn start(dom: &str, roles: &[&str], args: impl Fn(&str) -> Vec<String>) -> N
     nodes
 }
 
+/// The environment `source install/setup.bash` gives for the colcon-built flexstage_msgs
+/// (built, or found up to date, by scripts/install_ros_interfaces.sh, once per test process).
+pub fn interfaces_env() -> Vec<(&'static str, String)> {
+    static BUILT: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    let built = BUILT.get_or_init(|| {
+        let script = workspace().join("scripts/install_ros_interfaces.sh");
+        let out = Command::new("bash").arg(&script).output();
+        match out {
+            Ok(o) if o.status.success() => Ok(()),
+            Ok(o) => Err(format!(
+                "{} failed:\n{}{}",
+                script.display(),
+                String::from_utf8_lossy(&o.stdout),
+                String::from_utf8_lossy(&o.stderr)
+            )),
+            Err(e) => Err(format!("{}: {e}", script.display())),
+        }
+    });
+    if let Err(e) = built {
+        panic!("{e}");
+    }
+    let pkg = workspace().join("target/colcon/install/flexstage_msgs");
+    let join = |var: &str, dir: PathBuf| {
+        let old = std::env::var(var).unwrap_or_default();
+        let dir = dir.to_string_lossy().into_owned();
+        if old.is_empty() {
+            dir
+        } else {
+            format!("{dir}:{old}")
+        }
+    };
+    vec![
+        ("AMENT_PREFIX_PATH", join("AMENT_PREFIX_PATH", pkg.clone())),
+        (
+            "PYTHONPATH",
+            join("PYTHONPATH", pkg.join("lib/python3.11/site-packages")),
+        ),
+        ("LD_LIBRARY_PATH", join("LD_LIBRARY_PATH", pkg.join("lib"))),
+    ]
+}
+
 /// Run a peer script in tests/peer on domain `dom`; it must end with "peer: all checks passed".
 pub fn peer(dom: &str, script: &str, env: &[(&str, String)]) {
     let mut cmd = Command::new(python());
