@@ -18,6 +18,10 @@ pub const DEFINITIONS: &[(&str, &str)] = &[
         "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\nbyte level\nstring name\nstring message\nstring hardware_id\nKeyValue[] values\n",
     ),
     ("diagnostic_msgs/DiagnosticArray", "std_msgs/Header header\nDiagnosticStatus[] status\n"),
+    (
+        "rcl_interfaces/Log",
+        "uint8 DEBUG=10\nuint8 INFO=20\nuint8 WARN=30\nuint8 ERROR=40\nuint8 FATAL=50\nbuiltin_interfaces/Time stamp\nuint8 level\nstring name\nstring msg\nstring file\nstring function\nuint32 line\n",
+    ),
     ("flexstage_msgs/ActuatorCommand", include_str!("../msg/ActuatorCommand.msg")),
     ("flexstage_msgs/ActuatorState", include_str!("../msg/ActuatorState.msg")),
     ("flexstage_msgs/SensorReadings", include_str!("../msg/SensorReadings.msg")),

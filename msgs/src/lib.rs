@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 pub mod definitions;
+pub mod type_hash;
 
 /// ROS type name of a message, "pkg/msg/Name", and its package and short name.
 pub trait RosMessage {
@@ -26,6 +27,12 @@ pub trait RosMessage {
     fn schema_text() -> String {
         definitions::schema_text(&format!("{}/{}", Self::PACKAGE, Self::NAME))
             .expect("every RosMessage has a definition")
+    }
+
+    /// The RIHS01 type hash (REP-2011) of the type, from its definition.
+    fn type_hash() -> String {
+        type_hash::known_type_hash(&Self::type_name())
+            .expect("every RosMessage has a parsable definition")
     }
 }
 
