@@ -261,3 +261,34 @@ pub fn known_type_hash(type_name: &str) -> Result<String, TypeHashError> {
         crate::definitions::definition(&n.replacen("/msg/", "/", 1)).map(str::to_string)
     })
 }
+
+/// The RIHS01 hash of `type_name` ("pkg/msg/Name") from a `ros2msg` schema text as bags carry
+/// it (the type's definition, then each dependency after a line of `=` and `MSG: pkg/Name`).
+pub fn schema_type_hash(type_name: &str, schema: &str) -> Result<String, TypeHashError> {
+    let mut sections: Vec<(String, String)> = vec![(type_name.to_string(), String::new())];
+    for line in schema.lines() {
+        if line.len() >= 3 && line.chars().all(|c| c == '=') {
+            sections.push((String::new(), String::new()));
+            continue;
+        }
+        let (name, text) = sections.last_mut().expect("one section at least");
+        match line.strip_prefix("MSG: ") {
+            Some(n) if name.is_empty() => {
+                let n = n.trim();
+                *name = nested_name("", n, "schema").map_err(|_| {
+                    TypeHashError(format!("{type_name} schema: bad MSG line {n:?}"))
+                })?;
+            }
+            _ => {
+                text.push_str(line);
+                text.push('\n');
+            }
+        }
+    }
+    type_hash(type_name, &|n| {
+        sections
+            .iter()
+            .find(|(s, _)| s == n)
+            .map(|(_, t)| t.clone())
+    })
+}

@@ -148,3 +148,19 @@ fn malformed_definitions_are_refused_naming_type_and_line() {
         assert!(e.contains(needle), "{text:?}: {e}");
     }
 }
+
+/// The bag route (hash from a `ros2msg` schema text) gives the same hash as the definitions.
+#[test]
+fn schema_text_hashes_equal_definition_hashes() {
+    use flexstage_msgs::definitions::schema_text;
+    use flexstage_msgs::type_hash::schema_type_hash;
+    for (name, _) in DEFINITIONS {
+        let full = name.replacen('/', "/msg/", 1);
+        let s = schema_text(name).unwrap();
+        assert_eq!(
+            schema_type_hash(&full, &s).unwrap(),
+            known_type_hash(&full).unwrap(),
+            "{full}"
+        );
+    }
+}

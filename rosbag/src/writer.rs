@@ -175,7 +175,8 @@ impl BagWriter {
             &self.opts.provenance,
         )?;
         for t in &mut self.topics {
-            t.channel = f.add_channel(&t.name, &t.type_name, &t.schema, &channel_meta(&t.qos))?;
+            let meta = channel_meta(&t.type_name, &t.schema, &t.qos);
+            t.channel = f.add_channel(&t.name, &t.type_name, &t.schema, &meta)?;
         }
         Ok(f)
     }
@@ -211,9 +212,10 @@ impl BagWriter {
         schema_text: &str,
         qos_yaml: &str,
     ) -> Result<TopicId, BagError> {
-        let channel =
-            self.current()?
-                .add_channel(topic, type_name, schema_text, &channel_meta(qos_yaml))?;
+        let meta = channel_meta(type_name, schema_text, qos_yaml);
+        let channel = self
+            .current()?
+            .add_channel(topic, type_name, schema_text, &meta)?;
         self.topics.push(TopicInfo {
             name: topic.into(),
             type_name: type_name.into(),
@@ -399,10 +401,12 @@ impl BagWriter {
     }
 }
 
-fn channel_meta(qos: &str) -> BTreeMap<String, String> {
+fn channel_meta(type_name: &str, schema: &str, qos: &str) -> BTreeMap<String, String> {
+    // rosbag2 ≥ Iron stores the RIHS01 type hash here; a schema we cannot parse leaves it
+    // empty, which its readers accept (the type is still recorded, with its schema).
+    let hash = flexstage_msgs::type_hash::schema_type_hash(type_name, schema).unwrap_or_default();
     BTreeMap::from([
         ("offered_qos_profiles".to_string(), qos.to_string()),
-        // rosbag2 ≥ Iron stores the RIHS01 type hash here; empty is accepted by its readers.
-        ("topic_type_hash".to_string(), String::new()),
+        ("topic_type_hash".to_string(), hash),
     ])
 }
