@@ -22,6 +22,12 @@ pub const DEFINITIONS: &[(&str, &str)] = &[
         "rcl_interfaces/Log",
         "uint8 DEBUG=10\nuint8 INFO=20\nuint8 WARN=30\nuint8 ERROR=40\nuint8 FATAL=50\nbuiltin_interfaces/Time stamp\nuint8 level\nstring name\nstring msg\nstring file\nstring function\nuint32 line\n",
     ),
+    ("lifecycle_msgs/State", "uint8 id\nstring label\n"),
+    ("lifecycle_msgs/Transition", "uint8 id\nstring label\n"),
+    (
+        "lifecycle_msgs/TransitionEvent",
+        "uint64 timestamp\nTransition transition\nState start_state\nState goal_state\n",
+    ),
     ("flexstage_msgs/ActuatorCommand", include_str!("../msg/ActuatorCommand.msg")),
     ("flexstage_msgs/ActuatorState", include_str!("../msg/ActuatorState.msg")),
     ("flexstage_msgs/SensorReadings", include_str!("../msg/SensorReadings.msg")),

@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 pub mod definitions;
+pub mod lifecycle;
 pub mod type_hash;
 
 /// ROS type name of a message, "pkg/msg/Name", and its package and short name.

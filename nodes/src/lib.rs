@@ -44,6 +44,7 @@ pub enum NodeError {
 }
 
 pub mod launch;
+pub mod lifecycle;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

@@ -9,12 +9,13 @@ use std::time::{Duration, Instant};
 use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue, RosMessage};
 use ros2_client::{
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
-    Subscription,
+    ServiceMapping, ServiceTypeName, Subscription,
 };
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 pub use crate::dds::{context, domain_id, reliable_qos, sensor_qos};
+use crate::lifecycle::{Lifecycle, Servers};
 pub use crate::messages::{header, take_last};
 use crate::params::LiveParams;
 pub use crate::rate::Rate;
@@ -35,6 +36,7 @@ pub struct Shell {
     diagnostics: Publisher<DiagnosticArray>,
     use_sim_time: bool,
     started: Instant,
+    lifecycle: Option<Lifecycle>,
     _context: Context,
 }
 
@@ -112,6 +114,7 @@ impl Shell {
                 diagnostics,
                 use_sim_time,
                 started: Instant::now(),
+                lifecycle: None,
                 _context: ctx,
             },
             live,
@@ -173,6 +176,64 @@ impl Shell {
         self.node
             .create_subscription::<M>(&t, Some(qos.clone()))
             .map_err(|e| NodeError::Ros(format!("subscription {full}: {e:?}")))
+    }
+
+    /// Make this a managed (lifecycle) node: the REP-2006 services and `transition_event`
+    /// under its name. With `--managed` on the command line it starts unconfigured and waits
+    /// to be configured and activated; otherwise it starts active, as an unmanaged node.
+    pub fn manage(&mut self) -> Result<(), NodeError> {
+        let fqn = format!("{}/{}", self.namespace.trim_end_matches('/'), self.name);
+        let managed = self.args.other.iter().any(|a| a == "--managed");
+        let qos = reliable_qos();
+        macro_rules! server {
+            ($service:literal, $ty:literal) => {{
+                let name = Name::new(&fqn, $service)
+                    .map_err(|e| NodeError::Ros(format!("service {fqn}/{}: {e:?}", $service)))?;
+                self.node
+                    .create_server(
+                        ServiceMapping::Enhanced,
+                        &name,
+                        &ServiceTypeName::new("lifecycle_msgs", $ty),
+                        qos.clone(),
+                        qos.clone(),
+                    )
+                    .map_err(|e| NodeError::Ros(format!("service {fqn}/{}: {e:?}", $service)))?
+            }};
+        }
+        let servers = Servers {
+            change_state: server!("change_state", "ChangeState"),
+            get_state: server!("get_state", "GetState"),
+            get_available_states: server!("get_available_states", "GetAvailableStates"),
+            get_available_transitions: server!(
+                "get_available_transitions",
+                "GetAvailableTransitions"
+            ),
+            get_transition_graph: server!("get_transition_graph", "GetAvailableTransitions"),
+        };
+        let events =
+            Self::make_publisher(&mut self.node, &format!("{fqn}/transition_event"), &qos)?;
+        let lc = Lifecycle::serve(&self.name, servers, events, managed)
+            .map_err(|e| NodeError::Ros(format!("lifecycle thread of {fqn}: {e}")))?;
+        self.lifecycle = Some(lc);
+        Ok(())
+    }
+
+    /// Whether the node may drive its outputs: always for an unmanaged node, in the active
+    /// state for a managed one. Reports the lifecycle transitions since the last call on
+    /// /diagnostics and rosout.
+    pub fn active(&self) -> bool {
+        let Some(lc) = &self.lifecycle else {
+            return true;
+        };
+        for (ok, what) in lc.take_events() {
+            let level = if ok {
+                DiagnosticStatus::OK
+            } else {
+                DiagnosticStatus::WARN
+            };
+            self.diagnose(self.now(), level, &what, &[]);
+        }
+        lc.active()
     }
 
     /// Whether the node follows /clock (`-p use_sim_time:=true`).

@@ -46,9 +46,21 @@ impl Watchdog {
     }
 
     /// [`Self::starve`], and on entering the safe state its WARN on /diagnostics and rosout.
+    /// A node that is not active (lifecycle) enters the safe state on this period.
     pub fn starve_reported(&mut self, sh: &crate::shell::Shell, t: f64, current: &[f64]) {
+        let inactive = !sh.active();
+        if inactive {
+            self.silent = self.silent.max(self.limit.saturating_sub(1));
+        }
         if self.starve(t, current) {
-            let msg = format!("watchdog: {}", self.describe());
+            let msg = if inactive {
+                format!(
+                    "not active (lifecycle): safe state (hold {} s, then ramp to 0 in {} s)",
+                    self.hold_s, self.ramp_s
+                )
+            } else {
+                format!("watchdog: {}", self.describe())
+            };
             sh.diagnose(t, flexstage_msgs::DiagnosticStatus::WARN, &msg, &[]);
         }
     }

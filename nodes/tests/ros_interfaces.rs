@@ -28,3 +28,18 @@ fn rclpy_peer_with_generated_flexstage_msgs_decodes_and_commands_the_planar_set(
     ));
     peer(&dom, "msgs_peer.py", &env);
 }
+
+/// REP-2006 through lifecycle_msgs service clients (as `ros2 lifecycle` uses them) against
+/// the planar set with a managed driver and controller (tests/peer/lifecycle_peer.py).
+#[test]
+fn rclpy_lifecycle_client_configures_activates_and_deactivates_driver_and_controller() {
+    let _one_at_a_time = serial();
+    let env = interfaces_env();
+    let dom = domain(12);
+    let mut nodes = start(&dom, &PLANAR, |n| match n {
+        "ppca_driver" | "controller" => vec!["--managed".into()],
+        _ => vec![],
+    });
+    peer(&dom, "lifecycle_peer.py", &env);
+    assert_alive(&mut nodes, "");
+}

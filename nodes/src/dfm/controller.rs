@@ -25,6 +25,7 @@ fn validate(p: &ControllerParams) -> Result<(), String> {
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
+    sh.manage()?;
     let (mut p, mut version) = params.get();
     let mut s = super::setup()?;
     // ZN on the simulated loop as this node will run it: its rate and the assumed DDS delay.
@@ -87,6 +88,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
         }
         let (pose_msg, _) = next_input(&sh, &pose_sub, &mut rate);
+        // Not active (lifecycle): no pose taken (the loop holds), no command sent.
+        let active = sh.active();
+        let pose_msg = pose_msg.filter(|_| active);
         // Lockstep: the command answers the pose's step, so it carries the pose's stamp.
         let stamp = match (&pose_msg, sh.use_sim_time()) {
             (Some(m), true) => m.header.stamp.as_secs(),
@@ -102,7 +106,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if let (Some(yy), true) = (y, since < p.stale_periods) {
             last = ctrl.update(t, &Step(setpoint), yy);
         }
-        if y.is_some() {
+        if active && y.is_some() {
             let _ = cmd.publish(TaskCommand {
                 header: header(stamp, "home"),
                 axis: vec!["x".into()],

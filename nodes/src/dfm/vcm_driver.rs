@@ -21,6 +21,7 @@ fn validate(p: &VcmDriverParams) -> Result<(), String> {
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<VcmDriverParams>("vcm_driver", super::NAMESPACE, argv, validate, stop)?;
+    sh.manage()?;
     let p = params.get().0;
     // The chain comes from this node's own section (params file + -p overrides).
     let chain = p.chain();
@@ -31,6 +32,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         let (cmd, _) = next_input(&sh, &sub, &mut rate);
+        // Not active (lifecycle): commands are ignored and the safe state is taken at once.
+        let active = sh.active();
+        let cmd = cmd.filter(|_| active);
         // Lockstep: the state answers the command's step, so it carries the command's stamp.
         let t = match (&cmd, sh.use_sim_time()) {
             (Some(m), true) => m.header.stamp.as_secs(),
@@ -59,7 +63,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 ),
                 &[],
             ),
-            None => silent += 1,
+            None if active => silent += 1,
+            None => silent = silent.max(p.watchdog_periods),
         }
         if silent >= p.watchdog_periods && !safe {
             safe = true;
@@ -67,9 +72,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(
                 t,
                 DiagnosticStatus::WARN,
-                &format!(
-                    "watchdog: no command for {silent} periods; coil current to zero (safe state)"
-                ),
+                &if active {
+                    format!("watchdog: no command for {silent} periods; coil current to zero (safe state)")
+                } else {
+                    "not active (lifecycle): coil current to zero (safe state)".to_string()
+                },
                 &[],
             );
         }

@@ -34,6 +34,7 @@ fn limits(p: &ControllerParams) -> ([f64; 6], [f64; 6]) {
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
+    sh.manage()?;
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
     let dt = s.dt_s();
@@ -76,7 +77,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 coarse = Vector6::new(e[0], e[1], e[2], 0.0, 0.0, 0.0);
             }
         }
-        match take_last(&pose_sub) {
+        // Not active (lifecycle): no pose taken (the integral holds), no command sent.
+        let active = sh.active();
+        match take_last(&pose_sub).filter(|_| active) {
             Some(m) => {
                 pose = Some(Vector6::from_iterator(from_pose(&super::AXES, &m.pose)));
                 since = 0;
@@ -104,7 +107,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
             _ => {}
         }
-        if pose.is_some() {
+        if active && pose.is_some() {
             let _ = cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),
                 axis: axes.clone(),

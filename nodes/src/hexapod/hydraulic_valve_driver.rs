@@ -35,6 +35,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         validate,
         stop,
     )?;
+    sh.manage()?;
     let p = params.get().0;
     let mut s = super::setup()?;
     s.params.valve_driver = p.clone();
@@ -65,7 +66,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
         }
         let mut clamped = [false; LEGS];
-        match take_last(&cmd_sub) {
+        match take_last(&cmd_sub).filter(|_| sh.active()) {
             Some(m) if m.setpoint.len() == LEGS && m.setpoint.iter().all(|v| v.is_finite()) => {
                 let r = Vector6::from_fn(|i, _| m.setpoint[i].clamp(d_lo, d_hi));
                 for i in 0..LEGS {

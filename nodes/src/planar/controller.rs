@@ -59,6 +59,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         |p| p.validate(),
         stop,
     )?;
+    sh.manage()?;
     let (mut p, mut version) = params.get();
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
@@ -77,6 +78,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     while !sh.stopping() {
         // One period per pose (lockstep under sim time) or per wall-clock tick.
         let (pose_msg, late) = next_input(&sh, &pose_sub, &mut rate);
+        // Not active (lifecycle): no pose taken (the PID holds), no command sent.
+        let active = sh.active();
+        let pose_msg = pose_msg.filter(|_| active);
         let t = match (&pose_msg, sh.use_sim_time()) {
             (Some(m), true) => m.header.stamp.as_secs(),
             _ => sh.now(),
@@ -126,7 +130,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if let Some(c) = cmd {
             last_cmd = c;
         }
-        if pose.is_some() || p.mode == "semi_closed" {
+        if active && (pose.is_some() || p.mode == "semi_closed") {
             let _ = cmd_pub.publish(TaskCommand {
                 header: header(t, "planar_3dof_home"),
                 axis: axes.clone(),

@@ -71,6 +71,7 @@ fn validate(p: &PpcaDriverParams) -> Result<(), String> {
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<PpcaDriverParams>("ppca_driver", super::NAMESPACE, argv, validate, stop)?;
+    sh.manage()?;
     let p = params.get().0;
     let mut ppcas: Vec<Ppca> = (0..3)
         .map(|i| Ppca::new(p.ppca.clone(), p.seed + i))
@@ -86,6 +87,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         let (cmd, _) = next_input(&sh, &cmd_sub, &mut rate);
+        // Not active (lifecycle): commands are ignored and the watchdog trips at once.
+        let cmd = cmd.filter(|_| sh.active());
         // Under lockstep the state answers the command's step: same stamp.
         let t = match (&cmd, sh.use_sim_time()) {
             (Some(m), true) => m.header.stamp.as_secs(),

@@ -25,6 +25,7 @@ pub(crate) fn validate(p: &ApaDriverParams) -> Result<(), String> {
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<ApaDriverParams>("apa_driver", super::NAMESPACE, argv, validate, stop)?;
+    sh.manage()?;
     let (mut p, mut version) = params.get();
     let mut apa = Apa::new(p.apa.clone(), 0).map_err(|e| NodeError::Core(e.to_string()))?;
     let sub = sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos())?;
@@ -44,7 +45,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             (p, version) = (np, nv);
         }
         let mut clamped = [false; 3];
-        match take_last(&sub) {
+        match take_last(&sub).filter(|_| sh.active()) {
             Some(m) if m.setpoint.len() == 3 => {
                 for i in 0..3 {
                     let (v, c) = apa.clamp_voltage(m.setpoint[i], applied[i]);

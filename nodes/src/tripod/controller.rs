@@ -49,6 +49,7 @@ fn law(gains: FlatnessGains, p: &ControllerParams) -> Result<FlatnessController,
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
+    sh.manage()?;
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
     let gains = FlatnessGains::new(&s.model).map_err(|e| NodeError::Core(e.to_string()))?;
@@ -89,7 +90,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if let Some(m) = take_last(&act_sub) {
             clamped = m.status.iter().any(|s| *s == ActuatorState::CLAMPED);
         }
-        match take_last(&est_sub) {
+        // Not active (lifecycle): no estimate taken (the loop holds), no command sent.
+        let active = sh.active();
+        match take_last(&est_sub).filter(|_| active) {
             Some(m) if m.value.len() == 9 && m.value.iter().all(|v| v.is_finite()) => {
                 let g =
                     |k: usize| Vector3::new(m.value[3 * k], m.value[3 * k + 1], m.value[3 * k + 2]);
@@ -121,7 +124,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
             _ => {}
         }
-        if let Some(v) = &last {
+        if let (true, Some(v)) = (active, &last) {
             let _ = cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),
                 axis: axes.clone(),
