@@ -1,6 +1,8 @@
 //! Start a stage's node set: as separate processes (the node binaries next to the current
 //! executable) or as threads of one process (`embedded`, no ROS installation needed). SIGINT
-//! stops all; a node that dies is reported and the launcher exits non-zero.
+//! stops all; a node that dies is reported and the launcher exits non-zero. The drivers and
+//! controllers start as managed (lifecycle) nodes and are brought up in order: all configured,
+//! then the drivers activated, then the controllers.
 
 use std::process::{Child, Command};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -51,6 +53,49 @@ pub fn stage_nodes(stage: &str) -> Result<Vec<(&'static str, NodeMain)>, NodeErr
     }
 }
 
+/// Longest wait for one lifecycle transition of the bring-up (nodes may still be starting).
+const BRING_UP_STEP: Duration = Duration::from_secs(30);
+
+/// Whether `role` is a managed node, and if so whether it is a driver (activated first).
+fn managed_role(role: &str) -> Option<bool> {
+    if role.ends_with("_driver") {
+        Some(true)
+    } else if role == "controller" {
+        Some(false)
+    } else {
+        None
+    }
+}
+
+/// The managed nodes of `stage`: (fully qualified name, is a driver).
+fn managed_nodes(stage: &str) -> Result<Vec<(String, bool)>, NodeError> {
+    Ok(stage_nodes(stage)?
+        .into_iter()
+        .filter_map(|(role, _)| managed_role(role).map(|d| (format!("/{stage}/{role}"), d)))
+        .collect())
+}
+
+/// Configure the managed nodes of `stage`, activate its drivers, then its controllers. An
+/// error stops the set; a stop (SIGINT) during the bring-up is not an error.
+fn bring_up(stage: &str, stop: &Arc<AtomicBool>) -> Result<(), NodeError> {
+    match crate::lifecycle::client::bring_up(&managed_nodes(stage)?, stop.clone(), BRING_UP_STEP) {
+        Ok(()) => Ok(()),
+        Err(_) if stop.load(Ordering::Relaxed) => Ok(()),
+        Err(e) => {
+            stop.store(true, Ordering::Relaxed);
+            Err(NodeError::Core(format!("bringing {stage} up: {e}")))
+        }
+    }
+}
+
+/// `--managed` for the managed roles (the node's own argument, before `--ros-args`).
+fn managed_flag(role: &str) -> Vec<String> {
+    match managed_role(role) {
+        Some(_) => vec!["--managed".into()],
+        None => Vec::new(),
+    }
+}
+
 /// `--params-file params/<stage>.yaml` if that file exists (run from the repository): every
 /// node reads its section of the stage's file; otherwise the compiled-in copy gives the values.
 fn stage_params_file(stage: &str) -> Vec<String> {
@@ -77,22 +122,23 @@ pub fn embedded(
     let mut handles = Vec::new();
     let extra_args = [stage_params_file(stage), extra_args.to_vec()].concat();
     for (name, run) in stage_nodes(stage)? {
-        let (s, args) = (stop.clone(), extra_args.clone());
+        let s = stop.clone();
+        let args = [managed_flag(name), extra_args.clone()].concat();
         let h = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || run(&args, s).map_err(|e| format!("{name}: {e}")))
             .map_err(|e| NodeError::Core(format!("{name}: cannot start thread: {e}")))?;
         handles.push((name, h));
     }
+    let mut result = bring_up(stage, &stop);
     // A node that returns (error or not) before stop is a failure of the set.
-    let mut result = Ok(());
     loop {
         if let Some(i) = handles.iter().position(|(_, h)| h.is_finished()) {
             let (name, h) = handles.remove(i);
             let r = h
                 .join()
                 .unwrap_or_else(|_| Err(format!("{name}: panicked")));
-            if !stop.load(Ordering::Relaxed) {
+            if !stop.load(Ordering::Relaxed) && result.is_ok() {
                 result = Err(NodeError::Core(
                     r.err()
                         .unwrap_or_else(|| format!("{name}: stopped unexpectedly")),
@@ -118,14 +164,14 @@ pub fn processes(
     for (name, _) in stage_nodes(stage)? {
         let exe = bin_dir.join(name);
         // Each role binary learns its stage from --stage and its namespace from __ns.
-        let mut args: Vec<String> = vec![
-            "--stage".into(),
-            stage.into(),
+        let mut args: Vec<String> = vec!["--stage".into(), stage.into()];
+        args.extend(managed_flag(name));
+        args.extend([
             "--ros-args".into(),
             "-r".into(),
             format!("__ns:=/{stage}"),
             "--".into(),
-        ];
+        ]);
         args.extend(stage_params_file(stage));
         args.extend(extra_args.iter().cloned());
         let child = Command::new(&exe)
@@ -134,7 +180,7 @@ pub fn processes(
             .map_err(|e| NodeError::Core(format!("cannot start {}: {e}", exe.display())))?;
         children.push((name, child));
     }
-    let mut result = Ok(());
+    let mut result = bring_up(stage, &stop);
     while !stop.load(Ordering::Relaxed) {
         for (name, c) in children.iter_mut() {
             if let Ok(Some(st)) = c.try_wait() {

@@ -43,3 +43,48 @@ fn rclpy_lifecycle_client_configures_activates_and_deactivates_driver_and_contro
     peer(&dom, "lifecycle_peer.py", &env);
     assert_alive(&mut nodes, "");
 }
+
+/// `launch::processes` starts the planar set with its driver and controller managed and
+/// brings them up (configure all, activate the driver, then the controller); the rclpy peer
+/// finds both active and the loop working, and ros2-client's lifecycle client reads the
+/// REP-2006 transition graph (25 transitions) from the driver.
+#[test]
+fn launcher_brings_the_managed_planar_set_up_in_order() {
+    use flexstage_nodes::lifecycle::client::LifecycleClient;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    use std::time::Duration;
+
+    let _one_at_a_time = serial();
+    let env = interfaces_env();
+    let dom = domain(13);
+    std::env::set_var("ROS_DOMAIN_ID", &dom);
+    let stop = Arc::new(AtomicBool::new(false));
+    let bins = std::path::Path::new(bin("stage_sim"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let s = stop.clone();
+    let launcher = std::thread::spawn(move || {
+        flexstage_nodes::launch::processes("planar_3dof", &bins, &[], s)
+    });
+    let graph = {
+        let fqn = "/planar_3dof/ppca_driver".to_string();
+        let c = LifecycleClient::new(std::slice::from_ref(&fqn), stop.clone()).unwrap();
+        c.transition_graph(&fqn, Duration::from_secs(40))
+    };
+    peer(&dom, "launch_peer.py", &env);
+    stop.store(true, Ordering::Relaxed);
+    let result = launcher.join().unwrap();
+    let graph = graph.unwrap();
+    assert_eq!(graph.len(), 25);
+    let deactivate = graph.iter().find(|t| t.transition.id == 4).unwrap();
+    assert_eq!(
+        (
+            deactivate.start_state.label.as_str(),
+            deactivate.goal_state.label.as_str()
+        ),
+        ("active", "deactivating")
+    );
+    result.unwrap();
+}

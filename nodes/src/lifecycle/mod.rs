@@ -5,6 +5,7 @@
 //! and the node loop asks [`Lifecycle::active`] each period (drivers hold their safe state,
 //! controllers stop commanding while not active).
 
+pub mod client;
 pub mod machine;
 
 use std::sync::atomic::{AtomicU8, Ordering};
