@@ -88,3 +88,18 @@ fn launcher_brings_the_managed_planar_set_up_in_order() {
     );
     result.unwrap();
 }
+
+/// docs/interfaces.md "The commands users type": every `ros2` line run through rclpy as the
+/// ros2cli verb does it, against the planar set (unmanaged start: drivers and controllers
+/// active, lifecycle services still served).
+#[test]
+fn docs_commands_work_as_written() {
+    let _one_at_a_time = serial();
+    let mut env = interfaces_env();
+    let doc = workspace().join("docs/interfaces.md");
+    env.push(("FLEXSTAGE_DOC", doc.to_string_lossy().into_owned()));
+    let dom = domain(14);
+    let mut nodes = start(&dom, &PLANAR, |_| vec![]);
+    peer(&dom, "docs_commands_peer.py", &env);
+    assert_alive(&mut nodes, "");
+}
