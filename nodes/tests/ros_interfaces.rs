@@ -103,3 +103,65 @@ fn docs_commands_work_as_written() {
     peer(&dom, "docs_commands_peer.py", &env);
     assert_alive(&mut nodes, "");
 }
+
+/// The other stages' managed drivers (VCM, APA, hydraulic valve) and controllers through the
+/// same lifecycle (tests/peer/stage_lifecycle_peer.py).
+#[test]
+fn every_stage_s_driver_and_controller_are_managed_nodes() {
+    let _one_at_a_time = serial();
+    let env = interfaces_env();
+    for (i, (stage, driver, roles)) in [
+        (
+            "dfm_1dof",
+            "vcm_driver",
+            &[
+                "stage_sim",
+                "vcm_driver",
+                "sensor_fusion",
+                "kinematics",
+                "controller",
+            ][..],
+        ),
+        (
+            "tripod_3axis",
+            "apa_driver",
+            &[
+                "stage_sim",
+                "apa_driver",
+                "sensor_fusion",
+                "kinematics",
+                "controller",
+            ][..],
+        ),
+        (
+            "hexapod_6dof",
+            "hydraulic_valve_driver",
+            &[
+                "stage_sim",
+                "hydraulic_valve_driver",
+                "cnc_coarse_axis",
+                "sensor_fusion",
+                "kinematics",
+                "controller",
+            ][..],
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let dom = domain(15 + i as u32);
+        let args = stage_args(stage);
+        let mut nodes = start(&dom, roles, |n| {
+            let mut a = args(n);
+            if n == driver || n == "controller" {
+                a.insert(2, "--managed".into());
+            }
+            a
+        });
+        let mut e = env.clone();
+        e.push(("FLEXSTAGE_NS", format!("/{stage}")));
+        e.push(("FLEXSTAGE_DRIVER", driver.to_string()));
+        peer(&dom, "stage_lifecycle_peer.py", &e);
+        assert_alive(&mut nodes, "");
+    }
+}

@@ -156,6 +156,8 @@ pub fn peer(dom: &str, script: &str, env: &[(&str, String)]) {
         out.status.success() && text.contains("peer: all checks passed"),
         "rclpy peer {script} failed:\n{text}"
     );
+    // The peer's figures, shown with `cargo test -- --nocapture`.
+    println!("{script}:\n{text}");
 }
 
 pub fn assert_alive(nodes: &mut Nodes, except: &str) {
