@@ -22,6 +22,25 @@ pub const DEFINITIONS: &[(&str, &str)] = &[
         "rcl_interfaces/Log",
         "uint8 DEBUG=10\nuint8 INFO=20\nuint8 WARN=30\nuint8 ERROR=40\nuint8 FATAL=50\nbuiltin_interfaces/Time stamp\nuint8 level\nstring name\nstring msg\nstring file\nstring function\nuint32 line\n",
     ),
+    // Published by ros2-client itself for every node: /parameter_events, ros_discovery_info.
+    (
+        "rcl_interfaces/ParameterValue",
+        "uint8 type\nbool bool_value\nint64 integer_value\nfloat64 double_value\nstring string_value\nbyte[] byte_array_value\nbool[] bool_array_value\nint64[] integer_array_value\nfloat64[] double_array_value\nstring[] string_array_value\n",
+    ),
+    ("rcl_interfaces/Parameter", "string name\nParameterValue value\n"),
+    (
+        "rcl_interfaces/ParameterEvent",
+        "builtin_interfaces/Time stamp\nstring node\nParameter[] new_parameters\nParameter[] changed_parameters\nParameter[] deleted_parameters\n",
+    ),
+    ("rmw_dds_common/Gid", "char[16] data\n"),
+    (
+        "rmw_dds_common/NodeEntitiesInfo",
+        "string<=256 node_namespace\nstring<=256 node_name\nGid[] reader_gid_seq\nGid[] writer_gid_seq\n",
+    ),
+    (
+        "rmw_dds_common/ParticipantEntitiesInfo",
+        "Gid gid\nNodeEntitiesInfo[] node_entities_info_seq\n",
+    ),
     ("lifecycle_msgs/State", "uint8 id\nstring label\n"),
     ("lifecycle_msgs/Transition", "uint8 id\nstring label\n"),
     (
@@ -55,7 +74,8 @@ fn nested(owner: &str, text: &str) -> Vec<String> {
         if line.contains('=') && !line.contains(' ') {
             continue;
         }
-        let base = ty.split('[').next().unwrap_or_default();
+        // `string<=N` is a bounded string, `T[<=N]` a bounded sequence: the bound is no type.
+        let base = ty.split(['[', '<']).next().unwrap_or_default();
         let primitive = matches!(
             base,
             "bool"
