@@ -16,12 +16,23 @@ pub struct RecordArgs {
     #[arg(long, default_value = "planar_3dof")]
     stage: String,
     /// Topics to record, comma separated (relative to the stage namespace or absolute);
-    /// default: every topic of the stage's node set.
+    /// default: every topic discovery finds a publisher of.
     #[arg(long, value_delimiter = ',')]
     topics: Vec<String>,
     /// Only the topics whose full name matches this regex.
     #[arg(long)]
     regex: Option<String>,
+    /// Topics whose full name matches this regex are not recorded.
+    #[arg(long)]
+    exclude: Option<String>,
+    /// Directory of `<pkg>/msg/<Name>.msg` definitions (repeatable), searched before the
+    /// interface packages under AMENT_PREFIX_PATH.
+    #[arg(long)]
+    msg_path: Vec<PathBuf>,
+    /// rosbag2 QoS override YAML (`/topic: {reliability: reliable, durability: volatile,
+    /// history: keep_last, depth: 10}`).
+    #[arg(long)]
+    qos_profile_overrides_path: Option<PathBuf>,
     /// Chunk compression: zstd, lz4 or none.
     #[arg(long, default_value = "zstd")]
     compression: String,
@@ -80,6 +91,23 @@ fn ros_argv(a: &RecordArgs) -> Vec<String> {
     }
     if let Some(r) = &a.regex {
         p.push(("regex".into(), quoted(r)));
+    }
+    if let Some(x) = &a.exclude {
+        p.push(("exclude".into(), quoted(x)));
+    }
+    if !a.msg_path.is_empty() {
+        let list: Vec<String> = a
+            .msg_path
+            .iter()
+            .map(|d| quoted(&d.to_string_lossy()))
+            .collect();
+        p.push(("msg_path".into(), format!("[{}]", list.join(", "))));
+    }
+    if let Some(f) = &a.qos_profile_overrides_path {
+        p.push((
+            "qos_profile_overrides_path".into(),
+            quoted(&f.to_string_lossy()),
+        ));
     }
     if let Some(s) = a.split_size {
         p.push(("split_max_bytes".into(), s.to_string()));

@@ -117,21 +117,31 @@ fn nested(owner: &str, text: &str) -> Vec<String> {
 /// The MCAP/rosbag2 `ros2msg` schema text of `pkg/Name`: its definition followed by every
 /// nested type it depends on (depth first, each once). None if a type is unknown.
 pub fn schema_text(name: &str) -> Option<String> {
-    let mut text = definition(name)?.to_string();
+    schema_text_or_missing(name, &|n| definition(n).map(str::to_string)).ok()
+}
+
+/// [`schema_text`] with the definitions of `pkg/Name` from `lookup` (e.g. installed interface
+/// packages), or the first type (`pkg/Name`) whose definition `lookup` lacks.
+pub fn schema_text_or_missing(
+    name: &str,
+    lookup: &dyn Fn(&str) -> Option<String>,
+) -> Result<String, String> {
+    let top = lookup(name).ok_or_else(|| name.to_string())?;
+    let mut text = top.clone();
     let mut seen: Vec<String> = vec![name.to_string()];
-    let mut stack: Vec<String> = nested(name, definition(name)?).into_iter().rev().collect();
+    let mut stack: Vec<String> = nested(name, &top).into_iter().rev().collect();
     while let Some(dep) = stack.pop() {
         if seen.contains(&dep) {
             continue;
         }
-        let d = definition(&dep)?;
+        let d = lookup(&dep).ok_or_else(|| dep.clone())?;
         text.push_str(&format!("\n{}\nMSG: {dep}\n{d}", "=".repeat(80)));
         seen.push(dep.clone());
-        for n in nested(&dep, d).into_iter().rev() {
+        for n in nested(&dep, &d).into_iter().rev() {
             stack.push(n);
         }
     }
-    Some(text)
+    Ok(text)
 }
 
 #[cfg(test)]

@@ -1,14 +1,19 @@
-//! `recorder`: subscribes to a stage's topics (all the stage's known topics, a list, or those
-//! matching a regex) and writes a rosbag2 directory through [`flexstage_rosbag::BagWriter`]:
+//! `recorder`: subscribes, as rosbag2 does, to the topics discovery finds publishers of (all,
+//! a list, those matching a regex, minus those matching `exclude`), each with a QoS
+//! compatible with its publishers' offered QoS (stored in the bag) or the topic's override,
+//! and writes a rosbag2 directory through [`flexstage_rosbag::BagWriter`]:
 //! the publisher's CDR bytes as received (no decode/re-encode), zstd/lz4 chunks completed every
 //! `flush_interval_s` (what a SIGKILL can lose), optional split by size or duration, the run's
 //! provenance in the metadata. SIGINT/SIGTERM → complete bag. A write error (unwritable path,
 //! full disk) stops the node with an error naming the file, after writing a metadata.yaml
 //! that lists what reached the disk. Lost samples are counted and reported, never hidden.
 
+mod definitions;
 mod params;
 mod provenance;
+mod qos;
 mod raw;
+mod subscribe;
 mod topics;
 
 use std::path::PathBuf;
@@ -17,17 +22,18 @@ use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use flexstage_msgs::DiagnosticStatus;
-use flexstage_rosbag::qos::{offered_qos_yaml, Reliability};
-use flexstage_rosbag::{BagWriter, TopicId};
-use ros2_client::qos::History;
+use flexstage_rosbag::BagWriter;
 
-use crate::shell::{reliable_qos, sensor_qos, Shell};
+use crate::shell::Shell;
 use crate::NodeError;
+use definitions::Definitions;
 pub use params::RecorderParams;
 use params::{validate, writer_options};
 use provenance::provenance;
-use raw::RawTopicReader;
-pub use topics::{select_topics, STAGE_TOPICS};
+use qos::load_overrides;
+pub use qos::{parse_overrides, Override};
+use subscribe::{Recording, Subscribing};
+use topics::Selection;
 
 fn wall_ns() -> u64 {
     SystemTime::now()
@@ -75,7 +81,6 @@ pub fn record(
     let (sh, params) =
         Shell::start::<RecorderParams>("recorder", default_ns, argv, validate, stop)?;
     let (p, _) = params.get();
-    let topics = select_topics(&sh, &p)?;
     let opts = writer_options(&p, provenance(&sh, &p)?)?;
     let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
     let mut bag = BagWriter::create(std::path::Path::new(&p.output), opts).map_err(bag_err)?;
@@ -85,38 +90,49 @@ pub fn record(
         .domain_participant()
         .create_subscriber(&rustdds::QosPolicyBuilder::new().build())
         .map_err(|e| NodeError::Ros(format!("DDS subscriber: {e:?}")))?;
-    let mut readers: Vec<(TopicId, String, RawTopicReader)> = Vec::new();
-    for (name, ty, rel, depth) in &topics {
-        let schema = flexstage_msgs::definitions::schema_text(&ty.replace("/msg/", "/"))
-            .ok_or_else(|| NodeError::Core(format!("recorder: no definition of {ty}")))?;
-        let id = bag
-            .add_topic_raw(name, ty, &schema, &offered_qos_yaml(*rel, *depth))
-            .map_err(bag_err)?;
-        // A best-effort reader matches any writer; a reliable one only reliable writers, and
-        // then loses nothing.
-        let qos = match rel {
-            Reliability::Reliable => reliable_qos(),
-            Reliability::BestEffort => sensor_qos(),
-        }
-        .history(History::KeepLast {
-            depth: p.queue_depth as usize,
-        });
-        let r = RawTopicReader::new(&ctx, &subscriber, name, ty, &qos)?;
-        readers.push((id, name.clone(), r));
-    }
+    let overrides = if p.qos_profile_overrides_path.is_empty() {
+        Default::default()
+    } else {
+        load_overrides(&p.qos_profile_overrides_path).map_err(NodeError::Params)?
+    };
+    let mut subs = Subscribing {
+        ctx: &ctx,
+        subscriber: &subscriber,
+        selection: Selection::new(&sh, &p)?,
+        definitions: Definitions::new(&p.msg_path).map_err(NodeError::Params)?,
+        overrides,
+        depth: p.queue_depth,
+        seen: Default::default(),
+    };
+    let mut readers: Vec<Recording> = Vec::new();
     sh.diagnose(
         sh.now(),
         DiagnosticStatus::OK,
-        &format!("recording {} topics to {}", readers.len(), p.output),
+        &format!("recording to {}", p.output),
         &[],
     );
+    // rosbag2 polls the graph every 100 ms for new topics.
+    let poll_every = Duration::from_millis(100);
+    let mut last_poll: Option<Instant> = None;
     let flush_every = Duration::from_secs_f64(p.flush_interval_s);
     let mut last_flush = Instant::now();
     let mut result: Result<(), NodeError> = Ok(());
     'outer: loop {
         let stopping = sh.stopping();
+        if last_poll.is_none_or(|t| t.elapsed() >= poll_every) {
+            if let Err(e) = subs.poll(&sh, &mut bag, &mut readers) {
+                result = Err(e);
+                break;
+            }
+            last_poll = Some(Instant::now());
+        }
         let mut any = false;
-        for (id, name, r) in readers.iter_mut() {
+        for Recording {
+            id,
+            name,
+            reader: r,
+        } in readers.iter_mut()
+        {
             // Drain each queue, so a SIGINT still writes what already arrived.
             loop {
                 match r.take() {
@@ -150,9 +166,12 @@ pub fn record(
             std::thread::sleep(Duration::from_micros(500));
         }
     }
-    let lost: u64 = readers.iter().map(|r| r.2.lost).sum();
+    let lost: u64 = readers.iter().map(|r| r.reader.lost).sum();
     bag.count_drops(lost);
-    for (_, name, r) in &readers {
+    for Recording {
+        name, reader: r, ..
+    } in &readers
+    {
         if r.lost > 0 {
             bag.set_custom(
                 &format!("flexstage_lost{}", name.replace('/', "_")),

@@ -15,8 +15,15 @@ pub struct RecorderParams {
     pub output: String,
     /// Topics to record (relative names resolve in the stage namespace); empty = all known.
     pub topics: Vec<String>,
-    /// Only the known topics whose resolved name matches this regex (empty = no filter).
+    /// Only the topics whose resolved name matches this regex (empty = no filter).
     pub regex: String,
+    /// Topics whose resolved name matches this regex are not recorded (empty = none).
+    pub exclude: String,
+    /// Directories of `<pkg>/msg/<Name>.msg` definitions, searched before AMENT_PREFIX_PATH.
+    pub msg_path: Vec<String>,
+    /// rosbag2 QoS override file (`/topic: {reliability: …, durability: …, history: …,
+    /// depth: …}`); empty = none.
+    pub qos_profile_overrides_path: String,
     /// Chunk compression: zstd | lz4 | none.
     pub compression: String,
     /// Compressor level (0 = default; zstd 1–22).
@@ -47,6 +54,9 @@ impl Default for RecorderParams {
             output: String::new(),
             topics: vec![],
             regex: String::new(),
+            exclude: String::new(),
+            msg_path: vec![],
+            qos_profile_overrides_path: String::new(),
             compression: "zstd".into(),
             compression_level: 0,
             chunk_size_bytes: 256 * 1024,
@@ -95,6 +105,10 @@ pub(super) fn validate(p: &RecorderParams) -> Result<(), String> {
         return Err("queue_depth must be ≥ 1".into());
     }
     regex::Regex::new(&p.regex).map_err(|e| format!("regex {:?}: {e}", p.regex))?;
+    regex::Regex::new(&p.exclude).map_err(|e| format!("exclude {:?}: {e}", p.exclude))?;
+    if !p.qos_profile_overrides_path.is_empty() {
+        super::qos::load_overrides(&p.qos_profile_overrides_path)?;
+    }
     Ok(())
 }
 

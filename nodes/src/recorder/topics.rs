@@ -1,106 +1,101 @@
-//! Which topics the recorder subscribes to: the stage's known topics (name, type, the QoS
-//! their publishers offer), narrowed by the `topics` list and the `regex`.
+//! Which topics the recorder subscribes to, as rosbag2 chooses them: the ROS topics DDS
+//! discovery reports publishers for (with each publisher's offered QoS), narrowed by the
+//! `topics` list, the `regex` and the `exclude` regex.
 
-use flexstage_rosbag::qos::Reliability;
+use std::collections::BTreeMap;
 
+use super::qos::Offered;
 use super::RecorderParams;
 use crate::shell::Shell;
 use crate::NodeError;
 
-/// The topics every stage's node set publishes: (name relative to the stage namespace or
-/// absolute, type, offered reliability, offered depth) — what the node shells create.
-pub const STAGE_TOPICS: &[(&str, &str, Reliability, u32)] = &[
-    (
-        "setpoint",
-        "geometry_msgs/msg/PoseStamped",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "pose",
-        "geometry_msgs/msg/PoseStamped",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "task_command",
-        "flexstage_msgs/msg/TaskCommand",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "actuator_command",
-        "flexstage_msgs/msg/ActuatorCommand",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "actuator_state",
-        "flexstage_msgs/msg/ActuatorState",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "sensors",
-        "flexstage_msgs/msg/SensorReadings",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "joint_states",
-        "sensor_msgs/msg/JointState",
-        Reliability::BestEffort,
-        5,
-    ),
-    (
-        "/clock",
-        "rosgraph_msgs/msg/Clock",
-        Reliability::Reliable,
-        10,
-    ),
-    (
-        "/diagnostics",
-        "diagnostic_msgs/msg/DiagnosticArray",
-        Reliability::Reliable,
-        10,
-    ),
-];
+/// The recorder's topic filter.
+pub struct Selection {
+    /// Resolved names (empty = every topic).
+    names: Vec<String>,
+    regex: regex::Regex,
+    exclude: Option<regex::Regex>,
+}
 
-/// The topics to record: (resolved name, type, reliability, depth).
-pub fn select_topics(
-    sh: &Shell,
-    p: &RecorderParams,
-) -> Result<Vec<(String, &'static str, Reliability, u32)>, NodeError> {
-    let known: Vec<_> = STAGE_TOPICS
-        .iter()
-        .map(|(n, t, r, d)| (sh.resolve(n), *t, *r, *d))
-        .collect();
-    let mut out = Vec::new();
-    if p.topics.is_empty() {
-        out = known.clone();
-    } else {
-        for want in &p.topics {
-            let full = sh.resolve(want);
-            let k = known.iter().find(|k| k.0 == full).ok_or_else(|| {
-                NodeError::Params(format!(
-                    "recorder topics: {full} is not a topic of the stage (known: {})",
-                    known
-                        .iter()
-                        .map(|k| k.0.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ))
-            })?;
-            out.push(k.clone());
+impl Selection {
+    /// From the `topics`, `regex` and `exclude` parameters (names resolved by `sh`).
+    pub fn new(sh: &Shell, p: &RecorderParams) -> Result<Self, NodeError> {
+        let re = |key: &str, s: &str| {
+            regex::Regex::new(s).map_err(|e| NodeError::Params(format!("recorder {key}: {e}")))
+        };
+        Ok(Selection {
+            names: p.topics.iter().map(|t| sh.resolve(t)).collect(),
+            regex: re("regex", &p.regex)?,
+            exclude: if p.exclude.is_empty() {
+                None
+            } else {
+                Some(re("exclude", &p.exclude)?)
+            },
+        })
+    }
+
+    /// Is `name` (absolute) to be recorded?
+    pub fn wants(&self, name: &str) -> bool {
+        (self.names.is_empty() || self.names.iter().any(|n| n == name))
+            && self.regex.is_match(name)
+            && !self.exclude.as_ref().is_some_and(|x| x.is_match(name))
+    }
+}
+
+/// ROS 2's DDS type name `pkg::msg::dds_::Name_` as `pkg/msg/Name`.
+pub fn ros_type(dds: &str) -> Option<String> {
+    let mut it = dds.split("::");
+    match (it.next(), it.next(), it.next(), it.next(), it.next()) {
+        (Some(pkg), Some("msg"), Some("dds_"), Some(name), None) => {
+            let name = name.strip_suffix('_')?;
+            (!pkg.is_empty() && !name.is_empty()).then(|| format!("{pkg}/msg/{name}"))
+        }
+        _ => None,
+    }
+}
+
+/// A discovered ROS topic: its type and what each of its publishers offers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Discovered {
+    /// `pkg/msg/Name`.
+    pub type_name: String,
+    /// One entry per publisher.
+    pub offered: Vec<Offered>,
+}
+
+/// The ROS topics (DDS topics `rt/…` of a ROS message type) discovery knows publishers of,
+/// by absolute name. A publisher of another type than the topic's first is left out.
+pub fn discovered(dp: &rustdds::DomainParticipant) -> BTreeMap<String, Discovered> {
+    let mut out: BTreeMap<String, Discovered> = BTreeMap::new();
+    for w in dp.discovered_writers() {
+        let d = &w.publication_topic_data;
+        let (Some(rest), Some(ty)) = (d.topic_name.strip_prefix("rt/"), ros_type(&d.type_name))
+        else {
+            continue;
+        };
+        let e = out.entry(format!("/{rest}")).or_insert(Discovered {
+            type_name: ty.clone(),
+            offered: vec![],
+        });
+        if e.type_name == ty {
+            e.offered.push(Offered::from_discovery(&w));
         }
     }
-    let re = regex::Regex::new(&p.regex).map_err(|e| NodeError::Params(e.to_string()))?;
-    out.retain(|k| re.is_match(&k.0));
-    if out.is_empty() {
-        return Err(NodeError::Params(format!(
-            "recorder: no topic selected (topics {:?}, regex {:?})",
-            p.topics, p.regex
-        )));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dds_type_names_map_to_ros_ones() {
+        assert_eq!(
+            ros_type("geometry_msgs::msg::dds_::PoseStamped_").as_deref(),
+            Some("geometry_msgs/msg/PoseStamped")
+        );
+        assert_eq!(ros_type("std_srvs::srv::dds_::Trigger_Request_"), None);
+        assert_eq!(ros_type("ParticipantEntitiesInfo"), None);
+        assert_eq!(ros_type("a::msg::dds_::B"), None);
     }
-    Ok(out)
 }
