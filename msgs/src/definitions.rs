@@ -18,6 +18,35 @@ pub const DEFINITIONS: &[(&str, &str)] = &[
         "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\nbyte level\nstring name\nstring message\nstring hardware_id\nKeyValue[] values\n",
     ),
     ("diagnostic_msgs/DiagnosticArray", "std_msgs/Header header\nDiagnosticStatus[] status\n"),
+    (
+        "rcl_interfaces/Log",
+        "uint8 DEBUG=10\nuint8 INFO=20\nuint8 WARN=30\nuint8 ERROR=40\nuint8 FATAL=50\nbuiltin_interfaces/Time stamp\nuint8 level\nstring name\nstring msg\nstring file\nstring function\nuint32 line\n",
+    ),
+    // Published by ros2-client itself for every node: /parameter_events, ros_discovery_info.
+    (
+        "rcl_interfaces/ParameterValue",
+        "uint8 type\nbool bool_value\nint64 integer_value\nfloat64 double_value\nstring string_value\nbyte[] byte_array_value\nbool[] bool_array_value\nint64[] integer_array_value\nfloat64[] double_array_value\nstring[] string_array_value\n",
+    ),
+    ("rcl_interfaces/Parameter", "string name\nParameterValue value\n"),
+    (
+        "rcl_interfaces/ParameterEvent",
+        "builtin_interfaces/Time stamp\nstring node\nParameter[] new_parameters\nParameter[] changed_parameters\nParameter[] deleted_parameters\n",
+    ),
+    ("rmw_dds_common/Gid", "char[16] data\n"),
+    (
+        "rmw_dds_common/NodeEntitiesInfo",
+        "string<=256 node_namespace\nstring<=256 node_name\nGid[] reader_gid_seq\nGid[] writer_gid_seq\n",
+    ),
+    (
+        "rmw_dds_common/ParticipantEntitiesInfo",
+        "Gid gid\nNodeEntitiesInfo[] node_entities_info_seq\n",
+    ),
+    ("lifecycle_msgs/State", "uint8 id\nstring label\n"),
+    ("lifecycle_msgs/Transition", "uint8 id\nstring label\n"),
+    (
+        "lifecycle_msgs/TransitionEvent",
+        "uint64 timestamp\nTransition transition\nState start_state\nState goal_state\n",
+    ),
     ("flexstage_msgs/ActuatorCommand", include_str!("../msg/ActuatorCommand.msg")),
     ("flexstage_msgs/ActuatorState", include_str!("../msg/ActuatorState.msg")),
     ("flexstage_msgs/SensorReadings", include_str!("../msg/SensorReadings.msg")),
@@ -45,7 +74,8 @@ fn nested(owner: &str, text: &str) -> Vec<String> {
         if line.contains('=') && !line.contains(' ') {
             continue;
         }
-        let base = ty.split('[').next().unwrap_or_default();
+        // `string<=N` is a bounded string, `T[<=N]` a bounded sequence: the bound is no type.
+        let base = ty.split(['[', '<']).next().unwrap_or_default();
         let primitive = matches!(
             base,
             "bool"
@@ -87,21 +117,31 @@ fn nested(owner: &str, text: &str) -> Vec<String> {
 /// The MCAP/rosbag2 `ros2msg` schema text of `pkg/Name`: its definition followed by every
 /// nested type it depends on (depth first, each once). None if a type is unknown.
 pub fn schema_text(name: &str) -> Option<String> {
-    let mut text = definition(name)?.to_string();
+    schema_text_or_missing(name, &|n| definition(n).map(str::to_string)).ok()
+}
+
+/// [`schema_text`] with the definitions of `pkg/Name` from `lookup` (e.g. installed interface
+/// packages), or the first type (`pkg/Name`) whose definition `lookup` lacks.
+pub fn schema_text_or_missing(
+    name: &str,
+    lookup: &dyn Fn(&str) -> Option<String>,
+) -> Result<String, String> {
+    let top = lookup(name).ok_or_else(|| name.to_string())?;
+    let mut text = top.clone();
     let mut seen: Vec<String> = vec![name.to_string()];
-    let mut stack: Vec<String> = nested(name, definition(name)?).into_iter().rev().collect();
+    let mut stack: Vec<String> = nested(name, &top).into_iter().rev().collect();
     while let Some(dep) = stack.pop() {
         if seen.contains(&dep) {
             continue;
         }
-        let d = definition(&dep)?;
+        let d = lookup(&dep).ok_or_else(|| dep.clone())?;
         text.push_str(&format!("\n{}\nMSG: {dep}\n{d}", "=".repeat(80)));
         seen.push(dep.clone());
-        for n in nested(&dep, d).into_iter().rev() {
+        for n in nested(&dep, &d).into_iter().rev() {
             stack.push(n);
         }
     }
-    Some(text)
+    Ok(text)
 }
 
 #[cfg(test)]
