@@ -33,6 +33,16 @@ pub struct RecordArgs {
     /// history: keep_last, depth: 10}`).
     #[arg(long)]
     qos_profile_overrides_path: Option<PathBuf>,
+    /// Snapshot mode: keep messages in a ring buffer and write it to the bag when the
+    /// recorder's `~/snapshot` service (std_srvs/srv/Trigger) is called.
+    #[arg(long)]
+    snapshot_mode: bool,
+    /// Snapshot ring buffer bound [bytes].
+    #[arg(long, default_value_t = 100 * 1024 * 1024)]
+    max_cache_size: u64,
+    /// Snapshot ring buffer bound: the last this many seconds (0 = size bound only).
+    #[arg(long, default_value_t = 0.0)]
+    snapshot_duration: f64,
     /// Chunk compression: zstd, lz4 or none.
     #[arg(long, default_value = "zstd")]
     compression: String,
@@ -91,6 +101,14 @@ fn ros_argv(a: &RecordArgs) -> Vec<String> {
     }
     if let Some(r) = &a.regex {
         p.push(("regex".into(), quoted(r)));
+    }
+    if a.snapshot_mode {
+        p.push(("snapshot_mode".into(), "true".into()));
+        p.push(("max_cache_size".into(), a.max_cache_size.to_string()));
+        p.push((
+            "snapshot_duration_s".into(),
+            format!("{:?}", a.snapshot_duration),
+        ));
     }
     if let Some(x) = &a.exclude {
         p.push(("exclude".into(), quoted(x)));

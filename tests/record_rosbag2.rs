@@ -210,3 +210,110 @@ fn bad_qos_override_file_is_a_clear_error() {
     );
     assert!(!dir.join("bag").exists(), "no bag for a bad configuration");
 }
+
+/// Snapshot-mode recording of /sn/data with `extra` bounds; (peer's report, mcap rows
+/// [index, log time ns, bytes], rosbags indices).
+fn snapshot_run(name: &str, offset: u32, extra: &[&str]) -> (Value, Vec<[u64; 3]>, Vec<u64>) {
+    let dom = (30 + (std::process::id() + offset) % 150).to_string();
+    let dir = scratch(name);
+    let bag = dir.join("bag");
+    let rec = Command::new(env!("CARGO_BIN_EXE_flexstage"))
+        .args([
+            "record",
+            "--stage",
+            "sn",
+            "--topics",
+            "data",
+            "--snapshot-mode",
+            "-o",
+        ])
+        .arg(&bag)
+        .args(extra)
+        .env("ROS_DOMAIN_ID", &dom)
+        .env("AMENT_PREFIX_PATH", workspace().join(".venv"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = Command::new(python())
+        .arg(workspace().join("tests/peer/record_snapshot_peer.py"))
+        .args(["publish", "/sn", "2.5"])
+        .env("ROS_DOMAIN_ID", &dom)
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .output()
+        .unwrap();
+    let _ = Command::new("kill")
+        .args(["-INT", &rec.id().to_string()])
+        .status();
+    let rec = rec.wait_with_output().unwrap();
+    let pubout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && rec.status.success(),
+        "{pubout}{}\nrecorder: {}{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&rec.stdout),
+        String::from_utf8_lossy(&rec.stderr)
+    );
+    let p: Value = serde_json::from_str(pubout.lines().last().unwrap()).unwrap();
+    let out = Command::new(python())
+        .arg(workspace().join("tests/peer/record_snapshot_peer.py"))
+        .arg("read")
+        .arg(&bag)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows: Vec<[u64; 3]> = serde_json::from_value(v["mcap"].clone()).unwrap();
+    let rb: Vec<u64> = serde_json::from_value(v["rosbags"].clone()).unwrap();
+    (p, rows, rb)
+}
+
+/// The snapshot is the newest messages up to the call, without a gap, read alike by both
+/// readers.
+fn check_snapshot(p: &Value, rows: &[[u64; 3]], rb: &[u64]) {
+    assert_eq!(p["success"], true, "{p}");
+    let idx: Vec<u64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(idx, rb, "mcap and rosbags read the same messages");
+    let last = p["last_before_call"].as_u64().unwrap();
+    assert_eq!(
+        *idx.last().unwrap(),
+        last,
+        "the snapshot ends at the call: {p}"
+    );
+    let first = idx[0];
+    assert_eq!(idx, (first..=last).collect::<Vec<_>>(), "no gap");
+    assert!(
+        p["message"]
+            .as_str()
+            .unwrap()
+            .starts_with(&format!("{} messages", idx.len())),
+        "{p}"
+    );
+}
+
+#[test]
+fn snapshot_mode_dumps_the_last_seconds_on_the_service_call() {
+    let (p, rows, rb) = snapshot_run("snapdur", 7, &["--snapshot-duration", "1.0"]);
+    check_snapshot(&p, &rows, &rb);
+    let span_s = (rows.last().unwrap()[1] - rows[0][1]) as f64 * 1e-9;
+    // 2.5 s were published at 200 Hz: the buffer kept 1 s of them (one period of slack).
+    assert!((0.99..=1.0).contains(&span_s), "span {span_s} s");
+    assert!((190..=202).contains(&rows.len()), "{} messages", rows.len());
+}
+
+#[test]
+fn snapshot_mode_dumps_the_last_bytes_on_the_service_call() {
+    let max = 3000u64;
+    let (p, rows, rb) = snapshot_run("snapsize", 9, &["--max-cache-size", "3000"]);
+    check_snapshot(&p, &rows, &rb);
+    let bytes: u64 = rows.iter().map(|r| r[2]).sum();
+    let biggest = rows.iter().map(|r| r[2]).max().unwrap();
+    assert!(
+        bytes <= max && bytes + biggest > max,
+        "{bytes} bytes held, bound {max}"
+    );
+}

@@ -13,6 +13,7 @@ mod params;
 mod provenance;
 mod qos;
 mod raw;
+mod snapshot;
 mod subscribe;
 mod topics;
 
@@ -32,6 +33,7 @@ use params::{validate, writer_options};
 use provenance::provenance;
 use qos::load_overrides;
 pub use qos::{parse_overrides, Override};
+use snapshot::{Buffered, Ring, SnapshotServer, TriggerResponse};
 use subscribe::{Recording, Subscribing};
 use topics::Selection;
 
@@ -78,7 +80,7 @@ pub fn record(
     argv: &[String],
     stop: Arc<AtomicBool>,
 ) -> Result<RecordSummary, NodeError> {
-    let (sh, params) =
+    let (mut sh, params) =
         Shell::start::<RecorderParams>("recorder", default_ns, argv, validate, stop)?;
     let (p, _) = params.get();
     let opts = writer_options(&p, provenance(&sh, &p)?)?;
@@ -105,6 +107,15 @@ pub fn record(
         seen: Default::default(),
     };
     let mut readers: Vec<Recording> = Vec::new();
+    let mut snap = if p.snapshot_mode {
+        let span = (p.snapshot_duration_s > 0.0).then(|| (p.snapshot_duration_s * 1e9) as u64);
+        Some((
+            snapshot::server(&mut sh)?,
+            Ring::new(p.max_cache_size, span),
+        ))
+    } else {
+        None
+    };
     sh.diagnose(
         sh.now(),
         DiagnosticStatus::OK,
@@ -138,6 +149,14 @@ pub fn record(
                 match r.take() {
                     Ok(Some(bytes)) => {
                         any = true;
+                        if let Some((_, ring)) = snap.as_mut() {
+                            ring.push(Buffered {
+                                topic: *id,
+                                time_ns: wall_ns(),
+                                data: bytes,
+                            });
+                            continue;
+                        }
                         if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
                             bag.count_drop();
                             result = Err(bag_err(e));
@@ -150,6 +169,12 @@ pub fn record(
                         break 'outer;
                     }
                 }
+            }
+        }
+        if let Some((server, ring)) = snap.as_mut() {
+            if let Err(e) = serve_snapshot(server, ring, &mut bag) {
+                result = Err(e);
+                break;
             }
         }
         if last_flush.elapsed() >= flush_every {
@@ -201,6 +226,40 @@ pub fn record(
             Err(NodeError::Core(format!("{e}; {kept}")))
         }
     }
+}
+
+/// Answer a waiting `~/snapshot` request: write the buffer to the bag, completed on disk.
+fn serve_snapshot(
+    server: &SnapshotServer,
+    ring: &mut Ring,
+    bag: &mut BagWriter,
+) -> Result<(), NodeError> {
+    let Ok(Some((id, _))) = server.receive_request() else {
+        return Ok(());
+    };
+    let bytes = ring.bytes();
+    let msgs = ring.take();
+    let n = msgs.len();
+    let mut written: Result<(), flexstage_rosbag::BagError> = Ok(());
+    for m in msgs {
+        written = bag.write_cdr(m.topic, m.time_ns, &m.data);
+        if written.is_err() {
+            break;
+        }
+    }
+    let written = written.and_then(|()| bag.flush());
+    let response = match &written {
+        Ok(()) => TriggerResponse {
+            success: true,
+            message: format!("{n} messages ({bytes} bytes) written"),
+        },
+        Err(e) => TriggerResponse {
+            success: false,
+            message: e.to_string(),
+        },
+    };
+    let _ = server.send_response(id, response);
+    written.map_err(|e| NodeError::Core(format!("recorder snapshot: {e}")))
 }
 
 /// Entry point of the recorder (namespace from `__ns`, default /planar_3dof).

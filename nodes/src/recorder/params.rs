@@ -38,6 +38,12 @@ pub struct RecorderParams {
     pub flush_interval_s: f64,
     /// Reader queue per topic [messages] (overflow is counted as lost).
     pub queue_depth: u32,
+    /// Snapshot mode: buffer in memory, write to the bag only when `~/snapshot` is called.
+    pub snapshot_mode: bool,
+    /// Snapshot buffer bound [bytes of CDR].
+    pub max_cache_size: u64,
+    /// Snapshot buffer bound: span of reception times it keeps [s] (0 = size bound only).
+    pub snapshot_duration_s: f64,
     /// Provenance: URDF file stored in the bag (empty = none).
     pub urdf_file: String,
     /// Provenance: params file stored in the bag (empty = none).
@@ -64,6 +70,9 @@ impl Default for RecorderParams {
             split_max_duration_s: 0.0,
             flush_interval_s: 1.0,
             queue_depth: 1000,
+            snapshot_mode: false,
+            max_cache_size: 100 * 1024 * 1024,
+            snapshot_duration_s: 0.0,
             urdf_file: String::new(),
             params_file: String::new(),
             seed: -1,
@@ -99,6 +108,18 @@ pub(super) fn validate(p: &RecorderParams) -> Result<(), String> {
         return Err(format!(
             "flush_interval_s = {} must be in (0, 3600]",
             p.flush_interval_s
+        ));
+    }
+    if p.snapshot_mode && !(1..=1 << 40).contains(&p.max_cache_size) {
+        return Err(format!(
+            "max_cache_size = {} must be in [1, 1 TiB] bytes in snapshot mode",
+            p.max_cache_size
+        ));
+    }
+    if !(p.snapshot_duration_s >= 0.0 && p.snapshot_duration_s.is_finite()) {
+        return Err(format!(
+            "snapshot_duration_s = {} must be ≥ 0",
+            p.snapshot_duration_s
         ));
     }
     if p.queue_depth == 0 {
