@@ -128,7 +128,7 @@ pub fn record(
     let flush_every = Duration::from_secs_f64(p.flush_interval_s);
     let mut last_flush = Instant::now();
     let mut result: Result<(), NodeError> = Ok(());
-    'outer: loop {
+    loop {
         let stopping = sh.stopping();
         if last_poll.is_none_or(|t| t.elapsed() >= poll_every) {
             if let Err(e) = subs.poll(&sh, &mut bag, &mut readers) {
@@ -137,40 +137,13 @@ pub fn record(
             }
             last_poll = Some(Instant::now());
         }
-        let mut any = false;
-        for Recording {
-            id,
-            name,
-            reader: r,
-        } in readers.iter_mut()
-        {
-            // Drain each queue, so a SIGINT still writes what already arrived.
-            loop {
-                match r.take() {
-                    Ok(Some(bytes)) => {
-                        any = true;
-                        if let Some((_, ring)) = snap.as_mut() {
-                            ring.push(Buffered {
-                                topic: *id,
-                                time_ns: wall_ns(),
-                                data: bytes,
-                            });
-                            continue;
-                        }
-                        if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
-                            bag.count_drop();
-                            result = Err(bag_err(e));
-                            break 'outer;
-                        }
-                    }
-                    Ok(None) => break,
-                    Err(e) => {
-                        result = Err(NodeError::Ros(format!("recorder reading {name}: {e}")));
-                        break 'outer;
-                    }
-                }
+        let any = match drain(&mut readers, &mut bag, snap.as_mut().map(|s| &mut s.1)) {
+            Ok(any) => any,
+            Err(e) => {
+                result = Err(e);
+                break;
             }
-        }
+        };
         if let Some((server, ring)) = snap.as_mut() {
             if let Err(e) = serve_snapshot(server, ring, &mut bag) {
                 result = Err(e);
@@ -191,11 +164,57 @@ pub fn record(
             std::thread::sleep(Duration::from_micros(500));
         }
     }
+    close(bag, &readers, result, PathBuf::from(&p.output))
+}
+
+/// Take every waiting sample of every reader (so a SIGINT still writes what already arrived)
+/// into the bag, or into `ring` in snapshot mode; whether there was any.
+fn drain(
+    readers: &mut [Recording],
+    bag: &mut BagWriter,
+    mut ring: Option<&mut Ring>,
+) -> Result<bool, NodeError> {
+    let mut any = false;
+    for Recording {
+        id,
+        name,
+        reader: r,
+    } in readers.iter_mut()
+    {
+        while let Some(bytes) = r
+            .take()
+            .map_err(|e| NodeError::Ros(format!("recorder reading {name}: {e}")))?
+        {
+            any = true;
+            if let Some(ring) = ring.as_mut() {
+                ring.push(Buffered {
+                    topic: *id,
+                    time_ns: wall_ns(),
+                    data: bytes,
+                });
+            } else if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
+                bag.count_drop();
+                return Err(NodeError::Core(format!("recorder: {e}")));
+            }
+        }
+    }
+    Ok(any)
+}
+
+/// Count the losses into the bag and complete it (or, after `result`'s error, keep what
+/// reached the disk readable and say where).
+fn close(
+    mut bag: BagWriter,
+    readers: &[Recording],
+    result: Result<(), NodeError>,
+    dir: PathBuf,
+) -> Result<RecordSummary, NodeError> {
+    let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
     let lost: u64 = readers.iter().map(|r| r.reader.lost).sum();
     bag.count_drops(lost);
     for Recording {
         name, reader: r, ..
-    } in &readers
+    } in readers
     {
         if r.lost > 0 {
             bag.set_custom(
@@ -206,7 +225,6 @@ pub fn record(
     }
     let counts = bag.counts();
     let files = bag.files().len();
-    let dir = PathBuf::from(&p.output);
     match result {
         Ok(()) => {
             bag.finish().map_err(bag_err)?;
