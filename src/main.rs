@@ -84,7 +84,7 @@ enum Verb {
         ros_args: Vec<String>,
     },
     /// Record a stage's topics from DDS into a rosbag2 directory (MCAP) until SIGINT.
-    Record(cli_record::RecordArgs),
+    Record(Box<cli_record::RecordArgs>),
     /// Inspect a bag (rosbag2 directory or .mcap file).
     Bag(cli_bag::BagArgs),
     /// The papers' metrics of a recorded run (circle, steps, scan) and, with --plots, its figures.
@@ -358,7 +358,7 @@ fn main() -> ExitCode {
             duration,
             ros_args,
         } => launch(stage, embedded, duration, &ros_args),
-        Verb::Record(a) => cli_record::run(a),
+        Verb::Record(a) => cli_record::run(*a),
         Verb::Bag(a) => cli_bag::run(a),
         Verb::Analyse(a) => cli_analyse::run(a),
         Verb::Discover(a) => cli_discover::run(a),

@@ -32,7 +32,6 @@ pub use params::RecorderParams;
 use params::{validate, writer_options};
 use provenance::provenance;
 use qos::load_overrides;
-pub use qos::{parse_overrides, Override};
 use snapshot::{Buffered, Ring, SnapshotServer, TriggerResponse};
 use subscribe::{Recording, Subscribing};
 use topics::Selection;
@@ -108,7 +107,7 @@ pub fn record(
     };
     let mut readers: Vec<Recording> = Vec::new();
     let mut snap = if p.snapshot_mode {
-        let span = (p.snapshot_duration_s > 0.0).then(|| (p.snapshot_duration_s * 1e9) as u64);
+        let span = (p.snapshot_duration_s > 0.0).then_some((p.snapshot_duration_s * 1e9) as u64);
         Some((
             snapshot::server(&mut sh)?,
             Ring::new(p.max_cache_size, span),

@@ -13,7 +13,8 @@ use crate::NodeError;
 pub struct RecorderParams {
     /// Bag directory to create (must not exist).
     pub output: String,
-    /// Topics to record (relative names resolve in the stage namespace); empty = all known.
+    /// Topics to record (relative names resolve in the stage namespace); empty = every topic
+    /// discovery finds a publisher of.
     pub topics: Vec<String>,
     /// Only the topics whose resolved name matches this regex (empty = no filter).
     pub regex: String,

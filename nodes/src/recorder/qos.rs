@@ -230,20 +230,14 @@ mod tests {
                 depth: 10
             }
         );
-        assert_eq!(
-            m["/b"]
-                .apply(adapted(
-                    &[Offered {
-                        reliable: true,
-                        transient_local: true,
-                        deadline_ns: None,
-                        lifespan_ns: None
-                    }],
-                    5
-                ))
-                .reliable,
-            false
-        );
+        let both = Offered {
+            reliable: true,
+            transient_local: true,
+            deadline_ns: None,
+            lifespan_ns: None,
+        };
+        let b = m["/b"].apply(adapted(&[both], 5));
+        assert!(!b.reliable && b.transient_local && b.depth == 5, "{b:?}");
         let e = parse_overrides("o.yaml", "/a: {reliability: sometimes}").unwrap_err();
         assert!(
             e.contains("o.yaml") && e.contains("/a") && e.contains("sometimes"),
