@@ -14,6 +14,7 @@ mod params;
 mod provenance;
 mod qos;
 mod raw;
+mod snapshot;
 mod subscribe;
 mod topics;
 
@@ -32,7 +33,7 @@ use params::{validate, writer_options};
 pub use params::{RecorderParams, MIN_SPLIT_BYTES, MIN_SPLIT_DURATION_S};
 use provenance::provenance;
 use qos::load_overrides;
-pub use qos::{parse_overrides, Override};
+use snapshot::{Buffered, Ring, SnapshotServer, TriggerResponse};
 use subscribe::{Recording, Subscribing};
 use topics::Selection;
 
@@ -79,7 +80,7 @@ pub fn record(
     argv: &[String],
     stop: Arc<AtomicBool>,
 ) -> Result<RecordSummary, NodeError> {
-    let (sh, params) =
+    let (mut sh, params) =
         Shell::start::<RecorderParams>("recorder", default_ns, argv, validate, stop)?;
     let (p, _) = params.get();
     let opts = writer_options(&p, provenance(&sh, &p)?)?;
@@ -106,6 +107,15 @@ pub fn record(
         seen: Default::default(),
     };
     let mut readers: Vec<Recording> = Vec::new();
+    let mut snap = if p.snapshot_mode {
+        let span = (p.snapshot_duration_s > 0.0).then_some((p.snapshot_duration_s * 1e9) as u64);
+        Some((
+            snapshot::server(&mut sh)?,
+            Ring::new(p.max_cache_size, span),
+        ))
+    } else {
+        None
+    };
     sh.diagnose(
         sh.now(),
         DiagnosticStatus::OK,
@@ -118,7 +128,7 @@ pub fn record(
     let flush_every = Duration::from_secs_f64(p.flush_interval_s);
     let mut last_flush = Instant::now();
     let mut result: Result<(), NodeError> = Ok(());
-    'outer: loop {
+    loop {
         let stopping = sh.stopping();
         if last_poll.is_none_or(|t| t.elapsed() >= poll_every) {
             if let Err(e) = subs.poll(&sh, &mut bag, &mut readers) {
@@ -127,30 +137,17 @@ pub fn record(
             }
             last_poll = Some(Instant::now());
         }
-        let mut any = false;
-        for Recording {
-            id,
-            name,
-            reader: r,
-        } in readers.iter_mut()
-        {
-            // Drain each queue, so a SIGINT still writes what already arrived.
-            loop {
-                match r.take() {
-                    Ok(Some(bytes)) => {
-                        any = true;
-                        if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
-                            bag.count_drop();
-                            result = Err(bag_err(e));
-                            break 'outer;
-                        }
-                    }
-                    Ok(None) => break,
-                    Err(e) => {
-                        result = Err(NodeError::Ros(format!("recorder reading {name}: {e}")));
-                        break 'outer;
-                    }
-                }
+        let any = match drain(&mut readers, &mut bag, snap.as_mut().map(|s| &mut s.1)) {
+            Ok(any) => any,
+            Err(e) => {
+                result = Err(e);
+                break;
+            }
+        };
+        if let Some((server, ring)) = snap.as_mut() {
+            if let Err(e) = serve_snapshot(server, ring, &mut bag) {
+                result = Err(e);
+                break;
             }
         }
         if last_flush.elapsed() >= flush_every {
@@ -167,11 +164,57 @@ pub fn record(
             std::thread::sleep(Duration::from_micros(500));
         }
     }
+    close(bag, &readers, result, PathBuf::from(&p.output))
+}
+
+/// Take every waiting sample of every reader (so a SIGINT still writes what already arrived)
+/// into the bag, or into `ring` in snapshot mode; whether there was any.
+fn drain(
+    readers: &mut [Recording],
+    bag: &mut BagWriter,
+    mut ring: Option<&mut Ring>,
+) -> Result<bool, NodeError> {
+    let mut any = false;
+    for Recording {
+        id,
+        name,
+        reader: r,
+    } in readers.iter_mut()
+    {
+        while let Some(bytes) = r
+            .take()
+            .map_err(|e| NodeError::Ros(format!("recorder reading {name}: {e}")))?
+        {
+            any = true;
+            if let Some(ring) = ring.as_mut() {
+                ring.push(Buffered {
+                    topic: *id,
+                    time_ns: wall_ns(),
+                    data: bytes,
+                });
+            } else if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
+                bag.count_drop();
+                return Err(NodeError::Core(format!("recorder: {e}")));
+            }
+        }
+    }
+    Ok(any)
+}
+
+/// Count the losses into the bag and complete it (or, after `result`'s error, keep what
+/// reached the disk readable and say where).
+fn close(
+    mut bag: BagWriter,
+    readers: &[Recording],
+    result: Result<(), NodeError>,
+    dir: PathBuf,
+) -> Result<RecordSummary, NodeError> {
+    let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
     let lost: u64 = readers.iter().map(|r| r.reader.lost).sum();
     bag.count_drops(lost);
     for Recording {
         name, reader: r, ..
-    } in &readers
+    } in readers
     {
         if r.lost > 0 {
             bag.set_custom(
@@ -182,7 +225,6 @@ pub fn record(
     }
     let counts = bag.counts();
     let files = bag.files().len();
-    let dir = PathBuf::from(&p.output);
     match result {
         Ok(()) => {
             bag.finish().map_err(bag_err)?;
@@ -202,6 +244,40 @@ pub fn record(
             Err(NodeError::Core(format!("{e}; {kept}")))
         }
     }
+}
+
+/// Answer a waiting `~/snapshot` request: write the buffer to the bag, completed on disk.
+fn serve_snapshot(
+    server: &SnapshotServer,
+    ring: &mut Ring,
+    bag: &mut BagWriter,
+) -> Result<(), NodeError> {
+    let Ok(Some((id, _))) = server.receive_request() else {
+        return Ok(());
+    };
+    let bytes = ring.bytes();
+    let msgs = ring.take();
+    let n = msgs.len();
+    let mut written: Result<(), flexstage_rosbag::BagError> = Ok(());
+    for m in msgs {
+        written = bag.write_cdr(m.topic, m.time_ns, &m.data);
+        if written.is_err() {
+            break;
+        }
+    }
+    let written = written.and_then(|()| bag.flush());
+    let response = match &written {
+        Ok(()) => TriggerResponse {
+            success: true,
+            message: format!("{n} messages ({bytes} bytes) written"),
+        },
+        Err(e) => TriggerResponse {
+            success: false,
+            message: e.to_string(),
+        },
+    };
+    let _ = server.send_response(id, response);
+    written.map_err(|e| NodeError::Core(format!("recorder snapshot: {e}")))
 }
 
 /// Entry point of the recorder (namespace from `__ns`, default /planar_3dof).
