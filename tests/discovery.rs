@@ -90,12 +90,12 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
         );
     }
     eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}; attributions {attributions:?}");
-    // Measured 2/48 causes not hidden (truth-vs-fit form gaps taken up by a second class).
+    // Measured 1/49 causes not hidden (2/48 before the support rules).
     assert!(
         rate(false_found, found) <= 0.15,
         "false discoveries {false_found}/{found}"
     );
-    // Issue target 95 %; measured 45/45.
+    // Issue target 95 %; measured 47/48 (16 classes × 3 seeds; 45/45 before `quantization`).
     assert!(
         rate(right, n) >= 0.95,
         "right cause and component in {right}/{n}"

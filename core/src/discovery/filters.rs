@@ -120,6 +120,56 @@ pub fn line_response(
     )
 }
 
+/// Forces on a line's moving part inside its mode, in displacement units (force over the
+/// line's static stiffness): Coulomb friction F·tanh(q̇/v_s) of a guide, cable or seal, and a
+/// cubic spring term β·q³/x_ref² (β > 0 adds displacement, as the static cubic correction).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModeForces {
+    /// Coulomb friction over stiffness F [m] and its smoothing velocity v_s [m/s].
+    pub friction: Option<(f64, f64)>,
+    /// Cubic coefficient β/x_ref² [1/m²].
+    pub cubic_per_m2: f64,
+}
+
+/// The line's mode q̈ + 2ζωq̇ + ω²(q − c·q³) = ω²(x − F·tanh(q̇/v_s)) driven by the held input
+/// `x` (RK4, four substeps per sample: the friction term is the stiffest, ω²F/v_s), started
+/// at rest at the first sample. Used instead of [`line_response`]'s exact linear update when
+/// the line carries a force inside its mode (the DFM head's guide friction or flexure
+/// stiffening act on the moving mass, not on the commanded displacement). `None` for a
+/// non-finite result.
+pub fn nonlinear_mode(x: &[f64], mode: Mode, forces: ModeForces, dt_s: f64) -> Option<Vec<f64>> {
+    let w = 2.0 * PI * mode.freq_hz;
+    let (w2, c) = (w * w, 2.0 * mode.zeta * w);
+    let (f, vs) = forces.friction.unwrap_or((0.0, 1.0));
+    let k3 = forces.cubic_per_m2;
+    let acc = |q: f64, v: f64, u: f64| w2 * (u - f * (v / vs).tanh() - q + k3 * q * q * q) - c * v;
+    let n_sub = 4;
+    let h = dt_s / n_sub as f64;
+    let (mut q, mut v) = (x.first().copied().unwrap_or(0.0), 0.0);
+    let mut out = Vec::with_capacity(x.len());
+    for &u in x {
+        for _ in 0..n_sub {
+            let (k1q, k1v) = (v, acc(q, v, u));
+            let (k2q, k2v) = (
+                v + 0.5 * h * k1v,
+                acc(q + 0.5 * h * k1q, v + 0.5 * h * k1v, u),
+            );
+            let (k3q, k3v) = (
+                v + 0.5 * h * k2v,
+                acc(q + 0.5 * h * k2q, v + 0.5 * h * k2v, u),
+            );
+            let (k4q, k4v) = (v + h * k3v, acc(q + h * k3q, v + h * k3v, u));
+            q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+            v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        }
+        if !q.is_finite() {
+            return None;
+        }
+        out.push(q);
+    }
+    Some(out)
+}
+
 /// Second-order low-pass ω²/(s² + 2ζωs + ω²) of a *continuous* signal given by its samples
 /// (Tustin with prewarping, DC gain 1, started at steady state): used only to shape
 /// excitations, where the signal being filtered is not a held command.
@@ -315,6 +365,38 @@ mod tests {
             assert!((p - q).abs() < 1e-12);
         }
         assert!((a[2999] - 1.0).abs() < 1e-6);
+    }
+
+    /// Without forces the RK4 mode is the exact one to integration error (1e-9 of the step).
+    #[test]
+    fn nonlinear_mode_without_forces_is_the_linear_mode() {
+        let x: Vec<f64> = (0..3000).map(|n| if n < 5 { 0.0 } else { 1e-3 }).collect();
+        let m = Mode {
+            freq_hz: 3.8,
+            zeta: 0.035,
+        };
+        let a = nonlinear_mode(&x, m, ModeForces::default(), 1e-3).unwrap();
+        let b = line_response(&x, Some(m), &[], 1e-3).unwrap();
+        for (p, q) in a.iter().zip(&b) {
+            assert!((p - q).abs() < 1e-9 * 1e-3, "{p} vs {q}");
+        }
+        // On a ramp at speed v the mass lags by the viscous 2ζv/ω plus the friction F.
+        let ramp: Vec<f64> = (0..20000).map(|n| 1e-3 * (n as f64 / 20000.0)).collect();
+        let f = ModeForces {
+            friction: Some((2e-6, 1e-6)),
+            cubic_per_m2: 0.0,
+        };
+        let m = Mode {
+            freq_hz: 3.8,
+            zeta: 0.7,
+        };
+        let y = nonlinear_mode(&ramp, m, f, 1e-3).unwrap();
+        let viscous = 2.0 * 0.7 / (2.0 * PI * 3.8) * (1e-3 / 20.0);
+        let lag = ramp[19000] - y[19000];
+        assert!(
+            ((lag - viscous) / 2e-6 - 1.0).abs() < 0.02,
+            "lag {lag}, viscous {viscous}"
+        );
     }
 
     #[test]

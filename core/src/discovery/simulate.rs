@@ -10,7 +10,8 @@ use nalgebra::DMatrix;
 
 use super::effect::{Effect, Form};
 use super::filters::{
-    first_order_lag, fractional_delay, held, line_response, play, preisach, AddedMode, Mode,
+    first_order_lag, fractional_delay, held, line_response, nonlinear_mode, play, preisach,
+    AddedMode, Mode, ModeForces,
 };
 use super::model::ReplayModel;
 
@@ -180,7 +181,26 @@ impl<'a> Compiled<'a> {
                     }
                 }
             }
+            // A line with a mode in the record's band carries friction and stiffening as
+            // forces on its moving part (inside the mode), a quasi-static line on the
+            // displacement itself.
+            let in_mode = spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / dt;
+            let mut forces = ModeForces::default();
             for e in &mine {
+                if !in_mode {
+                    break;
+                }
+                match &e.form {
+                    Form::Friction { v_s_m_per_s } => {
+                        forces.friction = Some((e.params[0], *v_s_m_per_s))
+                    }
+                    Form::CubicStiffness { x_ref_m } | Form::TruthStiffening { x_ref_m } => {
+                        forces.cubic_per_m2 += e.params[0] / (x_ref_m * x_ref_m)
+                    }
+                    _ => {}
+                }
+            }
+            for e in mine.iter().filter(|_| !in_mode) {
                 match &e.form {
                     Form::Friction { v_s_m_per_s } => {
                         let base = x.clone();
@@ -265,7 +285,15 @@ impl<'a> Compiled<'a> {
                     }),
                 }
             }
-            x = line_response(&x, line, &added, dt)?;
+            x = match line {
+                Some(m) if forces != ModeForces::default() => {
+                    // The added modes then see the mode's response as held per sample: an
+                    // approximation only when both are present.
+                    let q = nonlinear_mode(&x, m, forces, dt)?;
+                    line_response(&q, None, &added, dt)?
+                }
+                _ => line_response(&x, line, &added, dt)?,
+            };
             lines.push(x);
         }
         let base = lines.clone();
