@@ -211,7 +211,8 @@ fn bad_qos_override_file_is_a_clear_error() {
     assert!(!dir.join("bag").exists(), "no bag for a bad configuration");
 }
 
-/// Snapshot-mode recording of /sn/data with `extra` bounds; (peer's report, mcap rows
+/// Snapshot-mode recording of /dfm_1dof/data (a stage namespace: `record` refuses an unknown
+/// stage; no node set runs in the test's domain) with `extra` bounds; (peer's report, mcap rows
 /// [index, log time ns, bytes], rosbags indices).
 fn snapshot_run(name: &str, offset: u32, extra: &[&str]) -> (Value, Vec<[u64; 3]>, Vec<u64>) {
     let dom = (30 + (std::process::id() + offset) % 150).to_string();
@@ -221,7 +222,7 @@ fn snapshot_run(name: &str, offset: u32, extra: &[&str]) -> (Value, Vec<[u64; 3]
         .args([
             "record",
             "--stage",
-            "sn",
+            "dfm_1dof",
             "--topics",
             "data",
             "--snapshot-mode",
@@ -237,7 +238,7 @@ fn snapshot_run(name: &str, offset: u32, extra: &[&str]) -> (Value, Vec<[u64; 3]
         .unwrap();
     let out = Command::new(python())
         .arg(workspace().join("tests/peer/record_snapshot_peer.py"))
-        .args(["publish", "/sn", "2.5"])
+        .args(["publish", "/dfm_1dof", "2.5"])
         .env("ROS_DOMAIN_ID", &dom)
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         .output()
