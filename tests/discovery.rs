@@ -6,48 +6,21 @@
 //!
 //! Release only (`cargo test --release --test discovery`).
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
 use flexstage_core::discovery::csv;
 use flexstage_core::discovery::effect::EFFECT_IDS;
-use flexstage_core::discovery::eval::{generate, pair_cases, run_case, CaseResult};
+use flexstage_core::discovery::eval::{generate, pair_cases, Truth};
 use flexstage_core::discovery::generator::physical_models;
-use flexstage_core::discovery::nominal::StageFiles;
 use flexstage_core::discovery::report::DiscoveryReport;
 
-fn files() -> StageFiles<'static> {
-    StageFiles {
-        planar_urdf: include_str!("../urdf/planar_3dof.urdf"),
-        planar_params: include_str!("../params/planar_3dof.yaml"),
-        tripod_urdf: include_str!("../urdf/tripod_3axis.urdf"),
-        dfm_urdf: include_str!("../urdf/dfm_1dof.urdf"),
-        dfm_params: include_str!("../params/dfm_1dof.yaml"),
-    }
-}
+use common::{rate, run_cases, stage_files as files};
 
-/// Run the cases on two threads (the machine's cores), in order.
-fn run_all(cases: Vec<(String, Vec<&'static str>, u64)>) -> Vec<CaseResult> {
-    let half = cases.len().div_ceil(2);
-    let (a, b) = cases.split_at(half);
-    let run = |part: &[(String, Vec<&'static str>, u64)]| -> Vec<CaseResult> {
-        part.iter()
-            .map(|(m, ids, seed)| {
-                run_case(&files(), m, ids, *seed)
-                    .unwrap_or_else(|e| panic!("{m} {ids:?} seed {seed}: {e}"))
-            })
-            .collect()
-    };
-    std::thread::scope(|s| {
-        let h = s.spawn(|| run(b));
-        let mut out = run(a);
-        out.extend(h.join().expect("worker"));
-        out
-    })
-}
-
-fn rate(ok: usize, n: usize) -> f64 {
-    ok as f64 / n.max(1) as f64
+fn run_all(cases: Vec<common::Case>) -> Vec<flexstage_core::discovery::eval::CaseResult> {
+    run_cases(Truth::Replay, cases)
 }
 
 #[test]

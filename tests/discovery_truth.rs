@@ -6,45 +6,16 @@
 //!
 //! Release only (`cargo test --release --test discovery_truth`).
 
-use flexstage_core::discovery::eval::{run_case_with, truth_pair, CaseResult, Truth};
-use flexstage_core::discovery::nominal::StageFiles;
+mod common;
+
+use flexstage_core::discovery::eval::{truth_pair, CaseResult, Truth};
 use flexstage_core::discovery::truth::draw::physical;
 use flexstage_core::discovery::truth::plant::TRUTH_MODELS;
 
-fn files() -> StageFiles<'static> {
-    StageFiles {
-        planar_urdf: include_str!("../urdf/planar_3dof.urdf"),
-        planar_params: include_str!("../params/planar_3dof.yaml"),
-        tripod_urdf: include_str!("../urdf/tripod_3axis.urdf"),
-        dfm_urdf: include_str!("../urdf/dfm_1dof.urdf"),
-        dfm_params: include_str!("../params/dfm_1dof.yaml"),
-    }
-}
+use common::{rate, run_cases, Case};
 
-type Case = (String, Vec<&'static str>, u64);
-
-/// Run the cases on two threads (the machine's cores), in order.
 fn run_all(cases: Vec<Case>) -> Vec<CaseResult> {
-    let half = cases.len().div_ceil(2);
-    let (a, b) = cases.split_at(half);
-    let run = |part: &[Case]| -> Vec<CaseResult> {
-        part.iter()
-            .map(|(m, ids, seed)| {
-                run_case_with(Truth::Independent, &files(), m, ids, *seed)
-                    .unwrap_or_else(|e| panic!("{m} {ids:?} seed {seed}: {e}"))
-            })
-            .collect()
-    };
-    std::thread::scope(|s| {
-        let h = s.spawn(|| run(b));
-        let mut out = run(a);
-        out.extend(h.join().expect("worker"));
-        out
-    })
-}
-
-fn rate(ok: usize, n: usize) -> f64 {
-    ok as f64 / n.max(1) as f64
+    run_cases(Truth::Independent, cases)
 }
 
 fn z_before(r: &CaseResult) -> f64 {

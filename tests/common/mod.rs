@@ -22,3 +22,46 @@ pub fn check_urdf(path: &str) -> String {
     assert!(text.contains("Successfully Parsed XML"), "{text}");
     text
 }
+
+/// The stage files the discovery models are built from (the repository's URDFs and params).
+pub fn stage_files() -> flexstage_core::discovery::nominal::StageFiles<'static> {
+    flexstage_core::discovery::nominal::StageFiles {
+        planar_urdf: include_str!("../../urdf/planar_3dof.urdf"),
+        planar_params: include_str!("../../params/planar_3dof.yaml"),
+        tripod_urdf: include_str!("../../urdf/tripod_3axis.urdf"),
+        dfm_urdf: include_str!("../../urdf/dfm_1dof.urdf"),
+        dfm_params: include_str!("../../params/dfm_1dof.yaml"),
+    }
+}
+
+/// One discovery case: model id, hidden effect ids, seed.
+pub type Case = (String, Vec<&'static str>, u64);
+
+/// Run discovery cases with records from `truth` on two threads (the machine's cores), in
+/// order.
+pub fn run_cases(
+    truth: flexstage_core::discovery::eval::Truth,
+    cases: Vec<Case>,
+) -> Vec<flexstage_core::discovery::eval::CaseResult> {
+    let half = cases.len().div_ceil(2);
+    let (a, b) = cases.split_at(half);
+    let run = |part: &[Case]| -> Vec<flexstage_core::discovery::eval::CaseResult> {
+        part.iter()
+            .map(|(m, ids, seed)| {
+                flexstage_core::discovery::eval::run_case_with(truth, &stage_files(), m, ids, *seed)
+                    .unwrap_or_else(|e| panic!("{m} {ids:?} seed {seed}: {e}"))
+            })
+            .collect()
+    };
+    std::thread::scope(|s| {
+        let h = s.spawn(|| run(b));
+        let mut out = run(a);
+        out.extend(h.join().expect("worker"));
+        out
+    })
+}
+
+/// ok / n as a fraction (0 for n = 0).
+pub fn rate(ok: usize, n: usize) -> f64 {
+    ok as f64 / n.max(1) as f64
+}
