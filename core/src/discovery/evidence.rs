@@ -25,6 +25,12 @@ fn held<'a>(data: &'a Prepared, x: &'a [f64]) -> impl Iterator<Item = f64> + 'a 
     x[..a].iter().chain(&x[b..]).copied()
 }
 
+/// The descriptive diagnostics (correlations, lags, loop areas, Ljung–Box) of a long record
+/// are taken over at most this many samples from its start, as the spectrum is (2¹⁸): they
+/// name the residual's shape, which that many samples already fix; the held-out RMS and the
+/// noise ratios use every sample.
+const DIAG_SAMPLES: usize = 1 << 18;
+
 /// Summary of a residual: held-out RMS (SI, all sensors stacked), noise floor, Ljung–Box of
 /// the noise-normalised held-out residual, and named diagnostics per sensor/actuator.
 pub fn summarise(
@@ -33,6 +39,7 @@ pub fn summarise(
     res: &[Vec<f64>],
     sim: &[Vec<f64>],
 ) -> ResidualSummary {
+    let w = data.sig.time.len().min(DIAG_SAMPLES);
     let mut stacked = Vec::new();
     let mut norm = Vec::new();
     for (s, r) in res.iter().enumerate() {
@@ -45,24 +52,27 @@ pub fn summarise(
     let mut diag = BTreeMap::new();
     diag.insert("heldout_rms_over_noise".to_string(), rms(&norm));
     let dt = data.sig.dt_s;
-    let t: Vec<f64> = data.sig.time.clone();
+    let t = &data.sig.time[..w];
     for (s, sensor) in model.sensors.iter().enumerate() {
-        let r = &res[s];
         let sn = &sensor.name;
-        let hr: Vec<f64> = held(data, r).map(|v| v / data.sigma[s]).collect();
+        let hr: Vec<f64> = held(data, &res[s]).map(|v| v / data.sigma[s]).collect();
         diag.insert(format!("rms_over_noise:{sn}"), rms(&hr));
-        diag.insert(format!("ljung_box_p:{sn}"), ljung_box(&hr, 20).1);
+        diag.insert(
+            format!("ljung_box_p:{sn}"),
+            ljung_box(&hr[..hr.len().min(DIAG_SAMPLES)], 20).1,
+        );
+        let r = &res[s][..w];
         if let Some(p) = spectral_peaks(r, dt, 1).first() {
             diag.insert(format!("spectral_peak_hz:{sn}"), p.0);
             diag.insert(format!("spectral_peak_ratio:{sn}"), p.1);
         }
         diag.insert(
             format!("lag_samples:{sn}"),
-            best_lag(&data.meas[s], &sim[s], 20) as f64,
+            best_lag(&data.meas[s][..w], &sim[s][..w], 20) as f64,
         );
-        diag.insert(format!("xcorr_time:{sn}"), correlation(r, &t));
+        diag.insert(format!("xcorr_time:{sn}"), correlation(r, t));
         for (a, act) in model.actuators.iter().enumerate() {
-            let u = &data.sig.cmd[a];
+            let u = &data.sig.cmd[a][..w];
             let an = &act.name;
             let v = rate(u, dt);
             let sg: Vec<f64> = v.iter().map(|x| x.signum()).collect();
@@ -79,7 +89,7 @@ pub fn summarise(
     ResidualSummary {
         heldout_rms: rms(&stacked),
         noise_floor_rms: noise,
-        ljung_box_p: ljung_box(&norm, 20).1,
+        ljung_box_p: ljung_box(&norm[..norm.len().min(DIAG_SAMPLES)], 20).1,
         diagnostics: diag,
     }
 }

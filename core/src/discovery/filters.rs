@@ -129,20 +129,31 @@ pub struct ModeForces {
     pub friction: Option<(f64, f64)>,
     /// Cubic coefficient β/x_ref² [1/m²].
     pub cubic_per_m2: f64,
+    /// A current drive's output limit L [m] (displacement units) and the back-EMF part ζ_e of
+    /// the mode's damping [-], which acts inside the limit: the drive's force is
+    /// ω²·clamp(x − (2ζ_e/ω)·q̇, ±L).
+    pub drive_limit: Option<(f64, f64)>,
 }
 
-/// The line's mode q̈ + 2ζωq̇ + ω²(q − c·q³) = ω²(x − F·tanh(q̇/v_s)) driven by the held input
-/// `x` (RK4, four substeps per sample: the friction term is the stiffest, ω²F/v_s), started
-/// at rest at the first sample. Used instead of [`line_response`]'s exact linear update when
+/// The line's mode q̈ + 2ζ_mωq̇ + ω²(q − c·q³) = ω²(sat(x − (2ζ_e/ω)q̇) − F·tanh(q̇/v_s))
+/// driven by the held input `x`, with ζ = ζ_m + ζ_e and sat the drive's limit (the identity
+/// without one, which makes it the linear mode), RK4 with four substeps per sample (the
+/// friction term is the stiffest, ω²F/v_s), started at rest at the first sample. Used instead of [`line_response`]'s exact linear update when
 /// the line carries a force inside its mode (the DFM head's guide friction or flexure
 /// stiffening act on the moving mass, not on the commanded displacement). `None` for a
 /// non-finite result.
 pub fn nonlinear_mode(x: &[f64], mode: Mode, forces: ModeForces, dt_s: f64) -> Option<Vec<f64>> {
     let w = 2.0 * PI * mode.freq_hz;
-    let (w2, c) = (w * w, 2.0 * mode.zeta * w);
     let (f, vs) = forces.friction.unwrap_or((0.0, 1.0));
     let k3 = forces.cubic_per_m2;
-    let acc = |q: f64, v: f64, u: f64| w2 * (u - f * (v / vs).tanh() - q + k3 * q * q * q) - c * v;
+    let (lim, ze) = forces.drive_limit.unwrap_or((f64::INFINITY, 0.0));
+    // A fitted damping below the back-EMF part leaves no mechanical part (not a negative one).
+    let ze = ze.min(mode.zeta);
+    let (w2, c, de) = (w * w, 2.0 * (mode.zeta - ze) * w, 2.0 * ze / w);
+    let acc = |q: f64, v: f64, u: f64| {
+        let drive = (u - de * v).clamp(-lim, lim);
+        w2 * (drive - f * (v / vs).tanh() - q + k3 * q * q * q) - c * v
+    };
     let n_sub = 4;
     let h = dt_s / n_sub as f64;
     let (mut q, mut v) = (x.first().copied().unwrap_or(0.0), 0.0);
@@ -385,6 +396,7 @@ mod tests {
         let f = ModeForces {
             friction: Some((2e-6, 1e-6)),
             cubic_per_m2: 0.0,
+            drive_limit: None,
         };
         let m = Mode {
             freq_hz: 3.8,
@@ -397,6 +409,38 @@ mod tests {
             ((lag - viscous) / 2e-6 - 1.0).abs() < 0.02,
             "lag {lag}, viscous {viscous}"
         );
+    }
+
+    /// A drive held at its limit loses the back-EMF damping: a step far beyond the limit is
+    /// the step of the limit through the mode with the mechanical damping alone; within the
+    /// limit the mode is the linear one with the whole damping.
+    #[test]
+    fn a_saturated_current_drive_loses_its_back_emf_damping() {
+        let (zeta, ze, lim) = (0.05, 0.03, 1e-4);
+        let m = Mode { freq_hz: 3.8, zeta };
+        let f = ModeForces {
+            drive_limit: Some((lim, ze)),
+            ..ModeForces::default()
+        };
+        let big: Vec<f64> = (0..400)
+            .map(|n| if n < 1 { 0.0 } else { 100.0 * lim })
+            .collect();
+        let y = nonlinear_mode(&big, m, f, 1e-3).unwrap();
+        let step: Vec<f64> = big.iter().map(|v| v.min(lim)).collect();
+        let mech = Mode {
+            freq_hz: 3.8,
+            zeta: zeta - ze,
+        };
+        let exact = line_response(&step, Some(mech), &[], 1e-3).unwrap();
+        for (p, q) in y.iter().zip(&exact) {
+            assert!((p - q).abs() < 1e-9 * lim, "{p} vs {q}");
+        }
+        let small: Vec<f64> = big.iter().map(|v| v * 1e-3).collect();
+        let y = nonlinear_mode(&small, m, f, 1e-3).unwrap();
+        let lin = line_response(&small, Some(m), &[], 1e-3).unwrap();
+        for (p, q) in y.iter().zip(&lin) {
+            assert!((p - q).abs() < 1e-9 * lim, "{p} vs {q}");
+        }
     }
 
     #[test]

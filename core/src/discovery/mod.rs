@@ -21,6 +21,7 @@ pub mod model;
 pub mod noise;
 pub mod nominal;
 pub mod paper_cases;
+mod parallel;
 pub mod report;
 pub mod resample;
 mod round;

@@ -41,6 +41,23 @@ pub struct ActuatorSpec {
     /// continuous.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub quantum: f64,
+    /// A current drive's output stage (a VCM amplifier), whose limit acts after its back-EMF
+    /// term, inside the line's mode; `None` = a command-path drive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<CurrentDrive>,
+}
+
+/// The output stage of a current amplifier driving a line with a mode: its demand less the
+/// back-EMF current K_b·ẋ/R_out, clamped at ± its limit. While the limit holds, the back-EMF
+/// damping is gone; a clamp of the command would keep it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentDrive {
+    /// Symmetric output limit in command units (the current limit over the command's
+    /// transconductance) [cmd unit].
+    pub limit: f64,
+    /// The part of `mode_zeta` that the back-EMF current gives (c_e/(2√(k·m))) [-].
+    pub back_emf_zeta: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -207,6 +224,16 @@ impl ReplayModel {
                     "actuator {}: alt_cmd {}: gain must be finite and non-zero",
                     a.name, u.unit
                 )));
+            }
+            if let Some(d) = &a.drive {
+                if !(d.limit > 0.0 && d.limit.is_finite())
+                    || !(d.back_emf_zeta >= 0.0 && d.back_emf_zeta <= a.mode_zeta)
+                {
+                    return Err(bad(format!(
+                        "actuator {}: drive: limit must be finite and > 0 [{}], back_emf_zeta in [0, mode_zeta = {}] [-]",
+                        a.name, a.cmd_unit, a.mode_zeta
+                    )));
+                }
             }
         }
         for s in &self.sensors {

@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, Vector3};
 
-use super::model::{ActuatorSpec, AltCommand, ReplayModel, SensorSpec};
+use super::model::{ActuatorSpec, AltCommand, CurrentDrive, ReplayModel, SensorSpec};
 use super::DiscoveryError;
 use crate::actuator::apa::ApaParams;
 use crate::actuator::hydraulic_leg::HydraulicLegParams;
@@ -78,6 +78,7 @@ fn act(name: &str, unit: &str, gain: f64, mode_hz: f64, zeta: f64) -> ActuatorSp
         alt_cmd: vec![],
         limits: None,
         quantum: 0.0,
+        drive: None,
     }
 }
 
@@ -321,24 +322,28 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
     let w2 = a.symmetric_eigen().eigenvalues.min();
     let w = w2.sqrt();
     let m_eff = k / w2;
-    let zeta = params.stage_sim.mechanical_damping_ratio
-        + chain.electrical_damping() / (2.0 * (k * m_eff).sqrt());
+    let back_emf_zeta = chain.electrical_damping() / (2.0 * (k * m_eff).sqrt());
+    let zeta = params.stage_sim.mechanical_damping_ratio + back_emf_zeta;
     let f = w / (2.0 * std::f64::consts::PI);
-    let gui_limit = (chain.dac_range / chain.dac_gain)
-        .min(chain.current_limit / (chain.amplifier_gain * chain.dac_gain));
+    let dac_limit = chain.dac_range / chain.dac_gain;
+    let current_limit = chain.current_limit / (chain.amplifier_gain * chain.dac_gain);
     Ok(ReplayModel {
         id: id.into(),
-        description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping; the DAC's code step and the drive's range (DAC range, amplifier current limit) on the command; encoder quantisation as noise".into(),
+        description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping; the DAC's code step and range on the command, the amplifier's current limit after its back-EMF term; encoder quantisation as noise".into(),
         actuators: vec![ActuatorSpec {
             // The node suite's actuator_command is the coil current: force_constant per A.
             alt_cmd: vec![AltCommand {
                 unit: "A".into(),
                 gain: chain.force_constant / k,
             }],
-            // The DAC's code step and the tighter of its range and the amplifier's current
-            // limit, in GUI volts: known parts of the drive, not discoveries.
-            limits: Some([-gui_limit, gui_limit]),
+            // The DAC's code step and range, and the amplifier's current limit after its
+            // back-EMF term, in GUI volts: known parts of the drive, not discoveries.
+            limits: Some([-dac_limit, dac_limit]),
             quantum: chain.dac_lsb() / chain.dac_gain,
+            drive: Some(CurrentDrive {
+                limit: current_limit,
+                back_emf_zeta,
+            }),
             ..act("vcm", "V", chain.force_per_gui_volt() / k, f, zeta)
         }],
         sensors: vec![sensor("encoder", "m", 0.5e-6 / 12f64.sqrt())],

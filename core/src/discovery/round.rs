@@ -11,46 +11,79 @@ use super::evidence::residual;
 use super::fit::{levenberg_marquardt, n_eff};
 use super::library::{candidates, Candidate, DataStats};
 use super::model::ReplayModel;
+use super::parallel::map_ordered;
 use super::simulate::{simulate, Signals, Sim};
 
 /// At most this many training samples enter the candidate fits.
 pub const FIT_SAMPLES: usize = 100_000;
 
+/// At most this many training samples enter the screen (two LM iterations from each start
+/// of every candidate, only to rank them for the shortlist): a long record's candidates are
+/// ranked on its first part, the shortlist is then fitted on [`FIT_SAMPLES`].
+pub const SCREEN_SAMPLES: usize = 20_000;
+
+/// A contiguous head of the training part the fits replay, with the sample indices (a
+/// stride, to bound the fit's row count) whose residuals they use.
+struct Part {
+    /// Signals cut at the end of the part (training fits never need later samples).
+    sig: Signals,
+    /// Training sample indices (subsampled to bound the fit's row count).
+    idx: Vec<usize>,
+}
+
+impl Part {
+    /// The first `limit` samples of the training part (contiguous, so the stateful effects
+    /// replay correctly).
+    fn new(model: &ReplayModel, data: &Prepared, limit: usize) -> Self {
+        let (a, b) = data.train;
+        let b = b.min(a + limit);
+        let stride = ((b - a) * model.sensors.len() / 60_000).max(1);
+        Part {
+            sig: Signals {
+                time: data.sig.time[..b].to_vec(),
+                dt_s: data.sig.dt_s,
+                cmd: data.sig.cmd.iter().map(|c| c[..b].to_vec()).collect(),
+            },
+            idx: (a..b).step_by(stride).collect(),
+        }
+    }
+}
+
 pub(super) struct Ctx<'a> {
     pub(super) model: &'a ReplayModel,
     pub(super) data: &'a Prepared,
-    /// Signals cut at the end of the training part (training fits never need later samples).
-    sig_train: Signals,
-    /// Training sample indices (subsampled to bound the fit's row count).
-    train_idx: Vec<usize>,
+    train: Part,
+    screen: Part,
 }
 
 impl<'a> Ctx<'a> {
     pub(super) fn new(model: &'a ReplayModel, data: &'a Prepared) -> Self {
-        let (a, b) = data.train;
-        // Long records: the fits use the first FIT_SAMPLES of the training part (contiguous,
-        // so the stateful effects replay correctly); held-out scoring uses all of it.
-        let b = b.min(a + FIT_SAMPLES);
-        let stride = ((b - a) * model.sensors.len() / 60_000).max(1);
-        let sig_train = Signals {
-            time: data.sig.time[..b].to_vec(),
-            dt_s: data.sig.dt_s,
-            cmd: data.sig.cmd.iter().map(|c| c[..b].to_vec()).collect(),
-        };
+        // Long records: the fits use the first FIT_SAMPLES of the training part; held-out
+        // scoring uses all of it.
         Ctx {
             model,
             data,
-            sig_train,
-            train_idx: (a..b).step_by(stride).collect(),
+            train: Part::new(model, data, FIT_SAMPLES),
+            screen: Part::new(model, data, SCREEN_SAMPLES),
         }
     }
 
+    /// Noise-normalised residual of `effects` on the fits' part of the training data.
     pub(super) fn train_residual(&self, effects: &[Effect]) -> Option<Vec<f64>> {
-        let sim = simulate(self.model, effects, &self.sig_train)?;
-        let mut r = Vec::with_capacity(self.train_idx.len() * sim.meas.len());
+        self.part_residual(&self.train, effects)
+    }
+
+    /// The same on the screen's (shorter) part.
+    fn screen_residual(&self, effects: &[Effect]) -> Option<Vec<f64>> {
+        self.part_residual(&self.screen, effects)
+    }
+
+    fn part_residual(&self, part: &Part, effects: &[Effect]) -> Option<Vec<f64>> {
+        let sim = simulate(self.model, effects, &part.sig)?;
+        let mut r = Vec::with_capacity(part.idx.len() * sim.meas.len());
         for (s, y) in sim.meas.iter().enumerate() {
             let (m, sg) = (&self.data.meas[s], self.data.sigma[s]);
-            r.extend(self.train_idx.iter().map(|&i| (m[i] - y[i]) / sg));
+            r.extend(part.idx.iter().map(|&i| (m[i] - y[i]) / sg));
         }
         r.iter().all(|v| v.is_finite()).then_some(r)
     }
@@ -119,9 +152,9 @@ pub(super) fn score_round(
     };
     let cands = candidates(ctx.model, &stats, base);
     let total = cands.len() + shortlist;
-    let mut screened: Vec<(f64, Candidate)> = Vec::new();
-    for (k, c) in cands.into_iter().enumerate() {
-        let f = |p: &[f64]| ctx.train_residual(&with(base, &c.effect, p));
+    let n_cands = cands.len();
+    let screen = |c: Candidate| -> Option<(f64, Candidate)> {
+        let f = |p: &[f64]| ctx.screen_residual(&with(base, &c.effect, p));
         let mut best: Option<(f64, Vec<f64>)> = None;
         // Many starts (a grid): one simulation each, LM from the best two only.
         let starts: Vec<&Vec<f64>> = if c.starts.len() > 3 {
@@ -142,37 +175,33 @@ pub(super) fn score_round(
                 }
             }
         }
-        if let Some((s, p)) = best {
-            let mut c = c;
-            c.effect.params = p;
-            screened.push((s, c));
-        }
-        progress(k + 1, total);
-    }
+        let (s, p) = best?;
+        let mut c = c;
+        c.effect.params = p;
+        Some((s, c))
+    };
+    let mut screened: Vec<(f64, Candidate)> =
+        map_ordered(cands, screen, &mut |d| progress(d, total))
+            .into_iter()
+            .flatten()
+            .collect();
     screened.sort_by(|x, y| x.0.total_cmp(&y.0));
     screened.truncate(shortlist);
-    let mut scored: Vec<Scored> = Vec::new();
-    let done = total - shortlist;
-    for (k, (_, c)) in screened.into_iter().enumerate() {
+    let fit_one = |(_, c): (f64, Candidate)| -> Option<Scored> {
         let f = |p: &[f64]| ctx.train_residual(&with(base, &c.effect, p));
-        progress(done + k + 1, total);
-        let Some(fit) = levenberg_marquardt(&f, &c.effect.params, &c.scale, &c.bounds, 30) else {
-            continue;
-        };
+        let fit = levenberg_marquardt(&f, &c.effect.params, &c.scale, &c.bounds, 30)?;
         // A closed-loop axis scores each candidate with the accepted terms refit with it.
         let (set, fit) = super::closed_loop::stepwise::joint(ctx, base, &c, &fit.params)
             .unwrap_or_else(|| (with(base, &c.effect, &fit.params), fit));
         let mut c = c;
         c.effect.params = fit.params.clone();
-        let Some(s1sim) = ctx.full(&set) else {
-            continue;
-        };
+        let s1sim = ctx.full(&set)?;
         let held = ctx.held_residual(&s1sim);
         let ne = n_eff(&held);
         let p = fit.params.len() as f64;
         let ratio = sse(&held) / s0;
         let dbic = ne * ratio.ln() + p * ne.ln();
-        scored.push(Scored {
+        Some(Scored {
             cand: c,
             ci_half: fit.ci_half,
             cov: fit.cov,
@@ -180,8 +209,13 @@ pub(super) fn score_round(
             dbic,
             ne,
             ratio,
-        });
-    }
+        })
+    };
+    let mut scored: Vec<Scored> =
+        map_ordered(screened, fit_one, &mut |d| progress(n_cands + d, total))
+            .into_iter()
+            .flatten()
+            .collect();
     // Rank on one sample size for all (the median n_eff): each candidate's own n_eff rewards
     // a whiter leftover, not a better fit; the acceptance test keeps the candidate's own.
     let mut nes: Vec<f64> = scored.iter().map(|s| s.ne).collect();

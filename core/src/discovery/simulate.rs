@@ -121,10 +121,18 @@ impl<'a> Compiled<'a> {
                 let q = spec.quantum;
                 u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
             }
+            // A current drive on a line with a mode in the record's band limits its output
+            // after the back-EMF term, inside the mode; else at the command.
+            let in_mode = spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / dt;
+            let drive = spec.drive.filter(|_| in_mode);
+            let mut drive_limit = drive.map(|d| d.limit);
             for e in &mine {
                 match &e.form {
                     Form::Delay => u = fractional_delay(&u, e.params[0], dt),
                     Form::Saturation => u.iter_mut().for_each(|v| *v = v.min(e.params[0])),
+                    Form::SymmetricSaturation if drive.is_some() => {
+                        drive_limit = drive_limit.map(|l| l.min(e.params[0].abs()));
+                    }
                     Form::SymmetricSaturation => {
                         let l = e.params[0].abs();
                         u.iter_mut().for_each(|v| *v = v.clamp(-l, l));
@@ -184,8 +192,12 @@ impl<'a> Compiled<'a> {
             // A line with a mode in the record's band carries friction and stiffening as
             // forces on its moving part (inside the mode), a quasi-static line on the
             // displacement itself.
-            let in_mode = spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / dt;
-            let mut forces = ModeForces::default();
+            let mut forces = ModeForces {
+                drive_limit: drive
+                    .zip(drive_limit)
+                    .map(|(d, l)| (l * spec.gain.abs(), d.back_emf_zeta)),
+                ..ModeForces::default()
+            };
             for e in &mine {
                 if !in_mode {
                     break;
