@@ -16,6 +16,10 @@ stage_sim:
     rate_hz: 2000.0
     publish_clock: false
     real_time_factor: 1.0
+    # Node set only, an injected effect for discover's tests (0 = the paper's stage): Coulomb
+    # friction of a guide or cable drag on the motion head F*tanh(v/v_s) [N], v_s [m/s].
+    guide_friction_n: 0.0
+    guide_friction_velocity: 1.0e-4
 
 vcm_driver:
   ros__parameters:

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use flexstage_core::discovery::markdown::render;
 use flexstage_core::discovery::model::ReplayModel;
+use flexstage_core::discovery::node_bag::to_model_channels;
 use flexstage_core::discovery::nominal::{build, StageFiles, MODEL_IDS};
 use flexstage_core::discovery::select::{discover, Options};
 use flexstage_core::discovery::{csv, report::DiscoveryReport};
@@ -97,8 +98,9 @@ pub fn load_model(stage: &str) -> Result<ReplayModel, String> {
 
 /// The series of `--data`: a CSV (docs/discovery.md format), or a bag (rosbag2 directory or `.mcap`)
 /// converted by `flexstage_analyse::bag_to_series` (actuator_command → `cmd:<actuator>`,
-/// sensors → `meas:<sensor>`, …), its warnings on stderr.
-pub fn load_data(path: &Path) -> Result<TimeSeries, String> {
+/// sensors → `meas:<sensor>`, …) and put onto `model`'s channels where the node suite names
+/// them differently (`discovery::node_bag`), its warnings and notes on stderr.
+pub fn load_data(path: &Path, model: &ReplayModel) -> Result<TimeSeries, String> {
     let is_csv = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
@@ -110,7 +112,11 @@ pub fn load_data(path: &Path) -> Result<TimeSeries, String> {
         for w in bag.warnings.iter().chain(&bs.warnings) {
             eprintln!("discover: warning: {}: {w}", path.display());
         }
-        return Ok(bs.series);
+        let (series, notes) = to_model_channels(&bs.series, model);
+        for n in &notes {
+            eprintln!("discover: note: {}: {n}", path.display());
+        }
+        return Ok(series);
     }
     let text = read_text(path, "--data")?;
     csv::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())
@@ -193,7 +199,7 @@ pub fn print_summary(r: &DiscoveryReport) {
 /// Run `discover`.
 pub fn run(a: DiscoverArgs) -> Result<(), String> {
     let model = load_model(&a.stage)?;
-    let ts = load_data(&a.data)?;
+    let ts = load_data(&a.data, &model)?;
     let opts = Options {
         train: parse_range(&a.train)?,
         ..Options::default()

@@ -38,7 +38,7 @@ pub fn lines(before: &ReplayScore, after: &ReplayScore) -> Vec<String> {
 
 /// Replay both models on the record at `path` and print the comparison.
 pub fn run(nominal: &ReplayModel, extended: &ReplayModel, path: &Path) -> Result<(), String> {
-    let ts = crate::cli_discover::load_data(path)?;
+    let ts = crate::cli_discover::load_data(path, nominal)?;
     let at = |m: &ReplayModel| {
         replay_score(m, &ts).map_err(|e| format!("--validate {}: {e}", path.display()))
     };

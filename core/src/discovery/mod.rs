@@ -18,6 +18,7 @@ pub mod generator;
 pub mod library;
 pub mod markdown;
 pub mod model;
+pub mod node_bag;
 pub mod noise;
 pub mod nominal;
 pub mod paper_cases;

@@ -1,7 +1,9 @@
 //! `stage_sim`: the DFM's two-mass mechanics driven by the VCM force from `actuator_state`,
 //! the back-EMF damping of the driven coil, and the optical encoder on `sensors`; the motion
 //! head's position on `joint_states` (URDF joint `motion_head`). The physics substeps at the
-//! in-process sample time (100 µs) inside each node period.
+//! in-process sample time (100 µs) inside each node period. `guide_friction_n` injects a
+//! Coulomb friction on the head (a guide or cable drag the paper's stage does not have), so a
+//! node-suite bag carries an effect `discover` should name (docs/discovery.md).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -59,9 +61,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         for _ in 0..substeps {
             // Back-EMF through the amplifier's output resistance: −K_f·K_b·v/R_out.
-            let emf = -chain.force_constant * chain.back_emf_constant * plant.velocity()
-                / chain.output_resistance;
-            plant.step_force(force + emf);
+            let v = plant.velocity();
+            let emf = -chain.force_constant * chain.back_emf_constant * v / chain.output_resistance;
+            let friction = -p.guide_friction_n * (v / p.guide_friction_velocity).tanh();
+            plant.step_force(force + emf + friction);
         }
         let t = plant.time();
         if let Some(c) = &clock_pub {

@@ -33,6 +33,11 @@ pub struct StageSimParams {
     pub publish_clock: bool,
     /// Node set only: simulated seconds per wall second [-].
     pub real_time_factor: f64,
+    /// Node set only, an injected effect (0 = none, the paper's stage): Coulomb friction of
+    /// a guide or cable drag on the motion head, F·tanh(v/v_s) against its velocity [N].
+    pub guide_friction_n: f64,
+    /// Node set only: velocity scale v_s of the friction's smooth sign [m/s].
+    pub guide_friction_velocity: f64,
 }
 
 impl Default for StageSimParams {
@@ -44,6 +49,8 @@ impl Default for StageSimParams {
             rate_hz: NODE_RATE_HZ,
             publish_clock: false,
             real_time_factor: 1.0,
+            guide_friction_n: 0.0,
+            guide_friction_velocity: 1.0e-4,
         }
     }
 }
@@ -309,6 +316,12 @@ impl DfmParams {
             }
         };
         rate("stage_sim", s.rate_hz)?;
+        nonneg("stage_sim", "guide_friction_n", s.guide_friction_n)?;
+        pos(
+            "stage_sim",
+            "guide_friction_velocity",
+            s.guide_friction_velocity,
+        )?;
         if !(s.real_time_factor > 0.0 && s.real_time_factor <= 100.0) {
             return Err(bad(
                 "stage_sim",

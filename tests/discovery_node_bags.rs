@@ -1,0 +1,339 @@
+//! Every stage's node-suite bag goes into `discover` (issue 13 part 6): `flexstage launch
+//! <stage> --embedded` under simulated time (stage_sim owns /clock; the planar and DFM sets in
+//! lockstep, the tripod and hexapod sets polling /clock) with a random program, recorded over
+//! DDS by `flexstage record` (loopback, a private domain per case), then `flexstage discover
+//! --stage <stage> --data <bag>`. A few seconds of simulated time per stage; the recordings
+//! run one at a time (the lockstep's pace and the polling sets' jitter depend on the load).
+//!
+//! What each asserts (measured levels in docs/discovery.md, "Node-suite bags"):
+//! - DFM, clean: the only cause is the two-mass chain's secondary mode that the reduced replay
+//!   lacks, named `resonance` within 10 % of the URDF chain's second natural frequency, and the
+//!   extended replay is quiet (≤ 1.1 × the noise floor).
+//! - DFM, `stage_sim -p guide_friction_n:=…` (an injected Coulomb friction): `friction` named
+//!   at the VCM line.
+//! - tripod: the fused pose replaces the platform coordinates, jittered stamps are resampled
+//!   with a warning, and the plate's z mode is named (`resonance` within 5 % of Table 1's
+//!   1227 rad/s).
+//! - hexapod: the probes and the measured leg pressures are taken as the model's channels and
+//!   the replay runs; the record is far from quiet (the replay is Eq. 1 on the nominal R_d).
+//!
+//! Release only (`cargo test --release -p flexstage --test discovery_node_bags`).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Mutex;
+
+use flexstage_core::discovery::node_bag::to_model_channels;
+use flexstage_core::discovery::nominal::{build, StageFiles};
+use flexstage_core::discovery::report::DiscoveryReport;
+use flexstage_core::timeseries::{Channel, ChannelKind, TimeSeries};
+
+/// One recording at a time.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_flexstage")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("flexstage-nodebag-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Node-section overrides: stage_sim owns /clock (`stage_sim` lines go into its section), the
+/// trajectory runs a band-limited random program of RMS `amplitude` [m] on the first axis.
+fn overrides(dir: &Path, stage_sim: &str, amplitude: f64) -> PathBuf {
+    let f = dir.join("overrides.yaml");
+    std::fs::write(
+        &f,
+        format!(
+            "stage_sim:\n  ros__parameters:\n    publish_clock: true\n{stage_sim}\
+             trajectory:\n  ros__parameters:\n    enabled: true\n    program:\n      kind: random\n\
+             \x20     amplitude: {amplitude:e}\n      band_hz: [1.0, 20.0]\n      duration_s: 30.0\n\
+             \x20     approach_s: 0.2\n      dwell_s: 0.2\n"
+        ),
+    )
+    .unwrap();
+    f
+}
+
+/// Record `stage` for `wall_s` seconds of wall time into `dir/bag`; returns the bag.
+fn record(stage: &str, dir: &Path, over: &Path, wall_s: u32, domain: u32, regex: &str) -> PathBuf {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let bag = dir.join("bag");
+    let dom = (domain + std::process::id() % 50).to_string();
+    let rec = Command::new(exe())
+        .args(["record", "--stage", stage, "--regex", regex, "-o"])
+        .arg(&bag)
+        .env("ROS_DOMAIN_ID", &dom)
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let launch = Command::new(exe())
+        .current_dir(workspace())
+        .args([
+            "launch",
+            stage,
+            "--embedded",
+            "--duration",
+            &wall_s.to_string(),
+        ])
+        .args([
+            "--",
+            "--ros-args",
+            "-p",
+            "use_sim_time:=true",
+            "--params-file",
+        ])
+        .arg(over)
+        .env("ROS_DOMAIN_ID", &dom)
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .output()
+        .unwrap();
+    let _ = Command::new("kill")
+        .args(["-INT", &rec.id().to_string()])
+        .status();
+    let rec = rec.wait_with_output().unwrap();
+    assert!(
+        launch.status.success(),
+        "launch {stage}: {}",
+        String::from_utf8_lossy(&launch.stderr)
+    );
+    assert!(
+        rec.status.success(),
+        "record {stage}: {}",
+        String::from_utf8_lossy(&rec.stderr)
+    );
+    bag
+}
+
+/// `discover` on `bag`: (report, stderr).
+fn discover(stage: &str, bag: &Path) -> (DiscoveryReport, String) {
+    let json = bag.with_extension("json");
+    let out = Command::new(exe())
+        .args(["discover", "--stage", stage, "--data"])
+        .arg(bag)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "discover {stage}: {err}");
+    eprintln!("{stage}: {stdout}{err}");
+    let r = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (r, err)
+}
+
+fn over_noise(r: &DiscoveryReport) -> (f64, f64) {
+    let f = r.residual_before.noise_floor_rms;
+    (
+        r.residual_before.heldout_rms / f,
+        r.residual_after.heldout_rms / f,
+    )
+}
+
+const DFM_REGEX: &str = "/(actuator_command|sensors)$";
+
+fn dfm_setup() -> flexstage_core::stages::dfm_1dof::DfmSetup {
+    flexstage_core::stages::dfm_1dof::DfmSetup::load(
+        include_str!("../urdf/dfm_1dof.urdf"),
+        "dfm_1dof.urdf",
+        include_str!("../params/dfm_1dof.yaml"),
+        "dfm_1dof.yaml",
+    )
+    .unwrap()
+}
+
+/// The second natural frequency of the URDF's two-mass chain [Hz].
+fn dfm_secondary_hz() -> f64 {
+    dfm_setup().model.modes().unwrap().omega[1] / (2.0 * std::f64::consts::PI)
+}
+
+#[test]
+fn dfm_clean_bag_names_only_the_secondary_mode_the_replay_lacks() {
+    let dir = scratch("dfm");
+    let over = overrides(&dir, "", 50e-6);
+    let bag = record("dfm_1dof", &dir, &over, 12, 101, DFM_REGEX);
+    let (r, _) = discover("dfm_1dof", &bag);
+    let (before, after) = over_noise(&r);
+    let f2 = dfm_secondary_hz();
+    assert_eq!(r.causes.len(), 1, "{:?}", r.causes);
+    let c = &r.causes[0];
+    let f = c.parameters["freq_hz"].value;
+    assert!(
+        c.id == "resonance" && (f / f2 - 1.0).abs() < 0.10,
+        "{} at {f} Hz; the chain's second mode is {f2:.2} Hz",
+        c.id
+    );
+    assert!(
+        after <= 1.1,
+        "DFM bag: held-out {before:.2} → {after:.2} × the noise floor"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn dfm_bag_with_injected_guide_friction_names_friction() {
+    let dir = scratch("dfm_friction");
+    // 0.5 mN: F/k ≈ 0.77 µm of the 50 µm RMS motion, ~5 encoder counts.
+    let force_n = 5.0e-4;
+    let over = overrides(&dir, &format!("    guide_friction_n: {force_n:e}\n"), 50e-6);
+    let bag = record("dfm_1dof", &dir, &over, 12, 111, DFM_REGEX);
+    let (r, _) = discover("dfm_1dof", &bag);
+    let ids: Vec<(&str, &str)> = r
+        .causes
+        .iter()
+        .map(|c| (c.id.as_str(), c.component.as_str()))
+        .collect();
+    let c = r
+        .causes
+        .iter()
+        .find(|c| c.id == "friction" && c.component == "vcm")
+        .unwrap_or_else(|| panic!("injected friction, found {ids:?}"));
+    let truth_m = force_n / dfm_setup().model.static_stiffness();
+    let got = c.parameters["friction_m"].value;
+    assert!(
+        (got / truth_m - 1.0).abs() <= 0.10,
+        "friction_m {got:.3e} vs F/k {truth_m:.3e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tripod_bag_replays_from_the_fused_pose_and_names_the_plate_mode() {
+    let dir = scratch("tripod");
+    let over = overrides(&dir, "", 5e-6);
+    let bag = record(
+        "tripod_3axis",
+        &dir,
+        &over,
+        12,
+        121,
+        "/(actuator_command|sensors|pose)$",
+    );
+    let (r, err) = discover("tripod_3axis", &bag);
+    assert!(
+        err.contains("meas:platform_z [m] taken from meas:z"),
+        "{err}"
+    );
+    assert!(err.contains("resampled onto a uniform grid"), "{err}");
+    let z_mode_hz = 1227.0 / (2.0 * std::f64::consts::PI);
+    let found = r.causes.iter().any(|c| {
+        c.id == "resonance"
+            && c.parameters
+                .get("freq_hz")
+                .is_some_and(|f| (f.value / z_mode_hz - 1.0).abs() < 0.05)
+    });
+    assert!(found, "no resonance near {z_mode_hz:.1} Hz: {:?}", r.causes);
+    let (before, after) = over_noise(&r);
+    assert!(after < before, "{before:.1} → {after:.1}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn hexapod_bag_replays_from_the_probes_and_the_leg_pressures() {
+    let dir = scratch("hexapod");
+    let over = overrides(&dir, "", 5e-6);
+    let bag = record(
+        "hexapod_6dof",
+        &dir,
+        &over,
+        12,
+        131,
+        "/(actuator_command|sensors)$",
+    );
+    let (r, err) = discover("hexapod_6dof", &bag);
+    for i in 1..=6 {
+        assert!(
+            err.contains(&format!(
+                "cmd:leg{i}_actuator [Pa] taken from meas:gauge_{i}"
+            )) && err.contains(&format!("meas:probe{i} [m] taken from meas:probe_{i}")),
+            "{err}"
+        );
+    }
+    let (before, _) = over_noise(&r);
+    assert!(before.is_finite() && r.discrepancy_detected, "{before}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn ch(kind: ChannelKind, name: &str, unit: &str, v: f64) -> Channel {
+    Channel {
+        kind,
+        name: name.into(),
+        unit: unit.into(),
+        values: vec![v, v + 1.0],
+    }
+}
+
+fn files() -> StageFiles<'static> {
+    StageFiles {
+        planar_urdf: include_str!("../urdf/planar_3dof.urdf"),
+        planar_params: include_str!("../params/planar_3dof.yaml"),
+        tripod_urdf: include_str!("../urdf/tripod_3axis.urdf"),
+        dfm_urdf: include_str!("../urdf/dfm_1dof.urdf"),
+        dfm_params: include_str!("../params/dfm_1dof.yaml"),
+    }
+}
+
+/// The hexapod's legs are driven by the gauges' pressures; the elongation reference the
+/// bag carries under the model's name (in m) is kept aside, not read as a pressure.
+#[test]
+fn hexapod_bag_channels_map_onto_the_replay() {
+    use ChannelKind::*;
+    let m = build("hexapod_6dof", &files()).unwrap();
+    let mut channels = Vec::new();
+    for i in 1..=6 {
+        channels.push(ch(Command, &format!("leg{i}_actuator"), "m", 1e-5));
+        channels.push(ch(Measurement, &format!("probe_{i}"), "m", i as f64));
+        channels.push(ch(Measurement, &format!("gauge_{i}"), "Pa", 1e7 * i as f64));
+    }
+    let ts = TimeSeries {
+        time: vec![0.0, 0.001],
+        channels,
+    };
+    let (out, notes) = to_model_channels(&ts, &m);
+    assert_eq!(notes.len(), 12, "{notes:?}");
+    let leg3 = out.get(Command, "leg3_actuator").unwrap();
+    assert_eq!((leg3.unit.as_str(), leg3.values[0]), ("Pa", 3e7));
+    assert_eq!(
+        out.get(Aux, "leg3_actuator.recorded").unwrap().values[0],
+        1e-5
+    );
+    assert_eq!(out.get(Measurement, "probe5").unwrap().values[1], 6.0);
+    // A record already on the model's channels is left as it is.
+    let (again, notes) = to_model_channels(&out, &m);
+    assert!(notes.is_empty(), "{notes:?}");
+    assert_eq!(again.channels.len(), out.channels.len());
+}
+
+/// The tripod's fused pose is the replay's platform coordinates; a pose axis the bag does
+/// not carry stays missing (the replay then names it).
+#[test]
+fn tripod_pose_becomes_the_platform_coordinates() {
+    use ChannelKind::*;
+    let m = build("tripod_3axis", &files()).unwrap();
+    let ts = TimeSeries {
+        time: vec![0.0, 0.001],
+        channels: vec![
+            ch(Command, "apa_a", "V", 1.0),
+            ch(Measurement, "z", "m", 2e-6),
+            ch(Measurement, "theta_x", "rad", 3e-6),
+        ],
+    };
+    let (out, notes) = to_model_channels(&ts, &m);
+    assert_eq!(notes.len(), 2, "{notes:?}");
+    assert_eq!(out.get(Measurement, "platform_z").unwrap().values[0], 2e-6);
+    assert!(out.get(Measurement, "platform_theta_y").is_none());
+    let planar = build("planar_3dof", &files()).unwrap();
+    assert!(to_model_channels(&ts, &planar).1.is_empty());
+}
