@@ -10,6 +10,8 @@ mod cli_discover_validate;
 mod cli_docs;
 mod cli_eval_discovery;
 mod cli_record;
+mod cli_soak;
+mod soak_report;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use flexstage_core::reproduce::{to_json, to_markdown, to_text, Row};
@@ -109,6 +111,9 @@ enum Verb {
         #[arg(long)]
         no_circles: bool,
     },
+    /// Long run of the embedded planar node set cycling circles with the recorder on: memory
+    /// growth, lost messages, watchdog trips, metrics per revolution (docs/soak.md).
+    Soak(cli_soak::SoakArgs),
     /// Write the generated reference pages: docs/nodes.md and docs/reproduction/<stage>.md.
     Docs(cli_docs::DocsArgs),
 }
@@ -382,6 +387,7 @@ fn main() -> ExitCode {
             }
         }),
         Verb::Docs(a) => cli_docs::run(&a),
+        Verb::Soak(a) => cli_soak::run(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -82,21 +82,26 @@ fn nearest(time: &[f64], t: f64) -> usize {
     }
 }
 
-/// The longest stretch of moving set-points, pauses of ≤ MAX_PAUSE_S bridged.
-fn longest_motion(time: &[f64], cx: &[f64], cy: &[f64]) -> Option<Range<usize>> {
-    let mut best: Option<Range<usize>> = None;
-    let mut cur: Option<Range<usize>> = None;
+/// Every stretch of moving set-points, pauses of ≤ MAX_PAUSE_S bridged, in time order.
+pub(crate) fn motion_stretches(time: &[f64], cx: &[f64], cy: &[f64]) -> Vec<Range<usize>> {
+    let mut out: Vec<Range<usize>> = Vec::new();
     for k in 1..cx.len() {
         if cx[k] != cx[k - 1] || cy[k] != cy[k - 1] {
-            cur = match cur {
-                Some(r) if time[k] - time[r.end - 1] <= MAX_PAUSE_S => Some(r.start..k + 1),
-                _ => Some(k..k + 1),
-            };
-            if let Some(r) = &cur {
-                if best.as_ref().is_none_or(|b| r.len() > b.len()) {
-                    best = Some(r.clone());
-                }
+            match out.last_mut() {
+                Some(r) if time[k] - time[r.end - 1] <= MAX_PAUSE_S => r.end = k + 1,
+                _ => out.push(k..k + 1),
             }
+        }
+    }
+    out
+}
+
+/// The longest stretch of moving set-points (the first of equal ones).
+fn longest_motion(time: &[f64], cx: &[f64], cy: &[f64]) -> Option<Range<usize>> {
+    let mut best: Option<Range<usize>> = None;
+    for r in motion_stretches(time, cx, cy) {
+        if best.as_ref().is_none_or(|b| r.len() > b.len()) {
+            best = Some(r);
         }
     }
     best

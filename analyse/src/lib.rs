@@ -4,6 +4,7 @@
 //!
 //! - [`series`]: bag → [`flexstage_core::timeseries::TimeSeries`] (naming table there);
 //! - [`circle`]: paper 000's circle metrics with the live run's windows;
+//! - [`revolutions`]: the same, revolution by revolution, for repeated circles (soak runs);
 //! - [`steps`]: overshoot, settling to a window, on-target time;
 //! - [`scan`]: the DFM's scan error max |r − y| over the steady periodic part;
 //! - [`plot`]: a small generic plot module (line chart, polar chart, Bode) and the figures.
@@ -12,6 +13,7 @@ pub mod circle;
 pub mod figures;
 pub mod plot;
 pub mod report;
+pub mod revolutions;
 pub mod scan;
 pub mod series;
 pub mod steps;

@@ -119,11 +119,20 @@ pub fn embedded(
     extra_args: &[String],
     stop: Arc<AtomicBool>,
 ) -> Result<(), NodeError> {
+    embedded_with(stage, |_| extra_args.to_vec(), stop)
+}
+
+/// [`embedded`] with arguments per role (`args_of(role)`, e.g. `publish_clock` for stage_sim
+/// and `use_sim_time` for the others).
+pub fn embedded_with(
+    stage: &str,
+    args_of: impl Fn(&str) -> Vec<String>,
+    stop: Arc<AtomicBool>,
+) -> Result<(), NodeError> {
     let mut handles = Vec::new();
-    let extra_args = [stage_params_file(stage), extra_args.to_vec()].concat();
     for (name, run) in stage_nodes(stage)? {
         let s = stop.clone();
-        let args = [managed_flag(name), extra_args.clone()].concat();
+        let args = [managed_flag(name), stage_params_file(stage), args_of(name)].concat();
         let h = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || run(&args, s).map_err(|e| format!("{name}: {e}")))

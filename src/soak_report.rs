@@ -1,0 +1,353 @@
+//! The figures of a soak run (`flexstage soak`, docs/soak.md) and its targets: resident
+//! memory growth after the warm-up ≤ 1 %, no lost message (DDS sequence gaps at the recorder,
+//! writer drops, bag counts = recorder counts), no watchdog trip and no stale-input hold on
+//! /diagnostics, and the same circle metrics revolution after revolution.
+
+use std::path::Path;
+
+use flexstage_analyse::revolutions::analyse_revolutions;
+use flexstage_analyse::{bag_to_series, CircleOptions};
+use flexstage_msgs::DiagnosticStatus;
+use flexstage_nodes::recorder::RecordSummary;
+use flexstage_rosbag::{read_bag, Decoded};
+use serde_json::json;
+
+/// Largest resident memory growth from the warm-up to the end [%].
+pub const MAX_RSS_GROWTH_PERCENT: f64 = 1.0;
+/// Largest spread of one metric over the revolutions after the warm-up, (max − min) as a
+/// fraction of the median [-]: the run is stationary when the revolutions differ by noise only.
+pub const MAX_METRIC_SPREAD: f64 = 0.5;
+/// Spread floor [m]: below a nanometre the metrics are the probes' noise, not the stage.
+pub const METRIC_SPREAD_FLOOR_M: f64 = 1e-9;
+
+/// One resident-memory sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample {
+    /// Time since the start [s].
+    pub t_s: f64,
+    /// Resident set [kB].
+    pub rss_kb: u64,
+}
+
+/// One revolution's paper metrics [m] and start [s, bag series time].
+#[derive(Debug, Clone, Copy)]
+pub struct Revolution {
+    /// Start of the revolution [s].
+    pub start_s: f64,
+    /// |mean radial error| [m].
+    pub accuracy_m: f64,
+    /// RMS radial error [m].
+    pub precision_m: f64,
+    /// Homing accuracy [m].
+    pub homing_m: f64,
+}
+
+/// Everything a soak measured.
+#[derive(Debug, Clone)]
+pub struct SoakFigures {
+    /// Recorded span [s].
+    pub duration_s: f64,
+    /// Messages per topic as the recorder wrote them.
+    pub counts: Vec<(String, u64)>,
+    /// Topics whose count read back differs from the recorder's: (topic, written, read).
+    pub count_mismatches: Vec<(String, u64, u64)>,
+    /// Samples lost before the bag (the recorder's count: sequence gaps, writer drops).
+    pub lost: u64,
+    /// Pose samples missing after the warm-up: gaps in the pose stamps, which under lockstep
+    /// advance by exactly one period per step (None on the wall clock, where they need not).
+    pub pose_gaps_after_warmup: Option<u64>,
+    /// Reader warnings (skipped or cut data).
+    pub bag_warnings: Vec<String>,
+    /// Watchdog trips reported on /diagnostics.
+    pub watchdog_trips: u64,
+    /// Stale-input holds reported on /diagnostics.
+    pub stale_holds: u64,
+    /// Other WARN/ERROR statuses: (message, count).
+    pub other_warnings: Vec<(String, u64)>,
+    /// Resident set at the end of the warm-up [kB].
+    pub rss_baseline_kb: u64,
+    /// Resident set at the end [kB].
+    pub rss_end_kb: u64,
+    /// Largest resident set after the warm-up [kB].
+    pub rss_max_kb: u64,
+    /// Warm-up [s] (memory baseline, and revolutions starting earlier are not compared).
+    pub warmup_s: f64,
+    /// Every revolution found.
+    pub revolutions: Vec<Revolution>,
+}
+
+/// (min, median, max) of `v` (non-empty).
+fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[0], v[v.len() / 2], v[v.len() - 1])
+}
+
+impl SoakFigures {
+    /// Resident memory growth from the warm-up to the end [%].
+    pub fn rss_growth_percent(&self) -> f64 {
+        (self.rss_end_kb as f64 - self.rss_baseline_kb as f64) / self.rss_baseline_kb as f64 * 100.0
+    }
+
+    /// The revolutions compared: those starting after the warm-up (series time starts at the
+    /// first recorded sample, after the process start, so this errs on the late side).
+    pub fn compared(&self) -> Vec<Revolution> {
+        self.revolutions
+            .iter()
+            .copied()
+            .filter(|r| r.start_s >= self.warmup_s)
+            .collect()
+    }
+
+    /// (name, min, median, max) of each metric over the compared revolutions [m].
+    pub fn metric_spreads(&self) -> Vec<(&'static str, f64, f64, f64)> {
+        let c = self.compared();
+        if c.is_empty() {
+            return Vec::new();
+        }
+        let of = |f: fn(&Revolution) -> f64| spread(c.iter().map(f).collect());
+        let mut out = Vec::new();
+        for (name, f) in [
+            (
+                "tracking accuracy",
+                (|r: &Revolution| r.accuracy_m) as fn(&Revolution) -> f64,
+            ),
+            ("tracking precision", |r| r.precision_m),
+            ("homing accuracy", |r| r.homing_m),
+        ] {
+            let (lo, med, hi) = of(f);
+            out.push((name, lo, med, hi));
+        }
+        out
+    }
+
+    /// The targets missed, each said with its figure.
+    pub fn missed_targets(&self) -> Vec<String> {
+        let mut m = Vec::new();
+        let g = self.rss_growth_percent();
+        if g > MAX_RSS_GROWTH_PERCENT {
+            m.push(format!(
+                "resident memory grew {g:.2} % (target ≤ {MAX_RSS_GROWTH_PERCENT} %)"
+            ));
+        }
+        if self.pose_gaps_after_warmup.unwrap_or(self.lost) > 0 || !self.count_mismatches.is_empty()
+        {
+            m.push(format!(
+                "{} lost ({:?} pose samples after the warm-up), {} topics read back with other counts",
+                self.lost,
+                self.pose_gaps_after_warmup,
+                self.count_mismatches.len()
+            ));
+        }
+        if !self.bag_warnings.is_empty() {
+            m.push(format!("bag read with warnings: {:?}", self.bag_warnings));
+        }
+        if self.watchdog_trips > 0 || self.stale_holds > 0 {
+            m.push(format!(
+                "{} watchdog trips, {} stale holds (target 0)",
+                self.watchdog_trips, self.stale_holds
+            ));
+        }
+        if self.compared().len() < 2 {
+            m.push(format!(
+                "{} revolutions after the warm-up (need ≥ 2 to compare)",
+                self.compared().len()
+            ));
+        }
+        for (name, lo, med, hi) in self.metric_spreads() {
+            let allowed = (MAX_METRIC_SPREAD * med).max(METRIC_SPREAD_FLOOR_M);
+            if hi - lo > allowed {
+                m.push(format!(
+                    "{name} spread {:.2} nm over the revolutions (median {:.2} nm, allowed {:.2} nm)",
+                    (hi - lo) * 1e9,
+                    med * 1e9,
+                    allowed * 1e9
+                ));
+            }
+        }
+        m
+    }
+
+    /// The figures as JSON (soak.json).
+    pub fn to_json(&self) -> String {
+        let revs: Vec<_> = self
+            .revolutions
+            .iter()
+            .map(|r| {
+                json!({"start_s": r.start_s, "tracking_accuracy_m": r.accuracy_m,
+                       "tracking_precision_m": r.precision_m, "homing_accuracy_m": r.homing_m})
+            })
+            .collect();
+        let v = json!({
+            "duration_s": self.duration_s,
+            "counts": self.counts.iter().map(|(t, n)| json!({"topic": t, "messages": n})).collect::<Vec<_>>(),
+            "count_mismatches": self.count_mismatches.len(),
+            "lost": self.lost,
+            "pose_gaps_after_warmup": self.pose_gaps_after_warmup,
+            "bag_warnings": self.bag_warnings,
+            "watchdog_trips": self.watchdog_trips,
+            "stale_holds": self.stale_holds,
+            "other_warnings": self.other_warnings.iter().map(|(w, n)| json!({"message": w, "count": n})).collect::<Vec<_>>(),
+            "warmup_s": self.warmup_s,
+            "rss_baseline_kb": self.rss_baseline_kb,
+            "rss_end_kb": self.rss_end_kb,
+            "rss_max_kb": self.rss_max_kb,
+            "rss_growth_percent": self.rss_growth_percent(),
+            "revolutions": revs,
+            "revolutions_compared": self.compared().len(),
+            "missed_targets": self.missed_targets(),
+        });
+        serde_json::to_string_pretty(&v).unwrap_or_default()
+    }
+
+    /// The figures for a person.
+    pub fn to_text(&self) -> String {
+        let mut s = format!(
+            "soak: {:.0} s recorded, {} messages, {} lost ({:?} pose samples after the warm-up), {} watchdog trips, {} stale holds\n",
+            self.duration_s,
+            self.counts.iter().map(|c| c.1).sum::<u64>(),
+            self.lost,
+            self.pose_gaps_after_warmup,
+            self.watchdog_trips,
+            self.stale_holds
+        );
+        s += &format!(
+            "resident memory: {} kB after the {:.0} s warm-up, {} kB at the end ({:+.2} %), max {} kB\n",
+            self.rss_baseline_kb,
+            self.warmup_s,
+            self.rss_end_kb,
+            self.rss_growth_percent(),
+            self.rss_max_kb
+        );
+        s += &format!(
+            "revolutions: {} found, {} compared\n",
+            self.revolutions.len(),
+            self.compared().len()
+        );
+        for (name, lo, med, hi) in self.metric_spreads() {
+            s += &format!(
+                "  {name}: min {:.2} nm, median {:.2} nm, max {:.2} nm\n",
+                lo * 1e9,
+                med * 1e9,
+                hi * 1e9
+            );
+        }
+        for (w, n) in &self.other_warnings {
+            s += &format!("  other warning ×{n}: {w}\n");
+        }
+        for m in self.missed_targets() {
+            s += &format!("MISSED: {m}\n");
+        }
+        s
+    }
+}
+
+/// Classify the /diagnostics statuses of `bag`: (watchdog trips, stale holds, other warnings).
+fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
+    let (mut trips, mut stale) = (0, 0);
+    let mut other: Vec<(String, u64)> = Vec::new();
+    for m in &bag.messages {
+        let Decoded::Diagnostics(d) = &m.msg else {
+            continue;
+        };
+        for st in d
+            .status
+            .iter()
+            .filter(|s| s.level >= DiagnosticStatus::WARN)
+        {
+            if st.message.starts_with("watchdog:") {
+                trips += 1;
+            } else if st.message.contains("stale") {
+                stale += 1;
+            } else {
+                let key = format!("{}: {}", st.name, st.message);
+                match other.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, n)) => *n += 1,
+                    None => other.push((key, 1)),
+                }
+            }
+        }
+    }
+    (trips, stale, other)
+}
+
+/// Pose samples missing after `warmup_s` of stamp time: Σ (round(Δt / period) − 1) over the
+/// stamp steps, the period the median step.
+fn pose_gaps(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> u64 {
+    let Some(topic) = bag.topics.iter().position(|t| t.name.ends_with("/pose")) else {
+        return 0;
+    };
+    let stamps: Vec<f64> = bag
+        .messages
+        .iter()
+        .filter(|m| m.topic == topic)
+        .filter_map(|m| m.msg.stamp_s())
+        .collect();
+    let mut steps: Vec<f64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
+    if steps.is_empty() {
+        return 0;
+    }
+    steps.sort_by(f64::total_cmp);
+    let period = steps[steps.len() / 2];
+    let t0 = stamps[0];
+    stamps
+        .windows(2)
+        .filter(|w| w[0] - t0 >= warmup_s && period > 0.0)
+        .map(|w| (((w[1] - w[0]) / period).round() as u64).saturating_sub(1))
+        .sum()
+}
+
+/// Read the bag back and compute the figures (`lockstep`: the set ran on simulated time).
+pub fn evaluate(
+    bag_dir: &Path,
+    summary: &RecordSummary,
+    samples: &[Sample],
+    warmup_s: f64,
+    homing_window_s: f64,
+    lockstep: bool,
+) -> Result<SoakFigures, String> {
+    let bag = read_bag(bag_dir).map_err(|e| e.to_string())?;
+    let count_mismatches = summary
+        .counts
+        .iter()
+        .filter_map(|(t, n)| {
+            let read = bag.topic(t).map_or(0, |s| s.count);
+            (read != *n).then(|| (t.clone(), *n, read))
+        })
+        .collect();
+    let (watchdog_trips, stale_holds, other_warnings) = diagnostics(&bag);
+    let series = bag_to_series(&bag).map_err(|e| e.to_string())?;
+    let opts = CircleOptions {
+        homing_window_s,
+        preload_ratio: None,
+    };
+    let revolutions = analyse_revolutions(&series.series, &opts)
+        .map_err(|e| e.to_string())?
+        .into_iter()
+        .map(|a| Revolution {
+            start_s: a.start_s,
+            accuracy_m: a.metrics.tracking_accuracy_m,
+            precision_m: a.metrics.tracking_precision_m,
+            homing_m: a.metrics.homing_accuracy_m,
+        })
+        .collect();
+    let after: Vec<&Sample> = samples.iter().filter(|s| s.t_s >= warmup_s).collect();
+    let (Some(first), Some(last)) = (after.first(), samples.last()) else {
+        return Err(format!("no memory sample after the {warmup_s} s warm-up"));
+    };
+    Ok(SoakFigures {
+        duration_s: bag.duration_s(),
+        counts: summary.counts.clone(),
+        count_mismatches,
+        lost: summary.lost,
+        pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warmup_s)),
+        bag_warnings: bag.warnings.clone(),
+        watchdog_trips,
+        stale_holds,
+        other_warnings,
+        rss_baseline_kb: first.rss_kb,
+        rss_end_kb: last.rss_kb,
+        rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
+        warmup_s,
+        revolutions,
+    })
+}
