@@ -1,5 +1,7 @@
 //! DDS plumbing of the node shells: QoS profiles, the domain from `ROS_DOMAIN_ID`, and a
-//! loopback-only participant per node (`FLEXSTAGE_DDS_ALL_NETWORKS=1` lifts the restriction).
+//! loopback-only participant per node. `FLEXSTAGE_DDS_ADDRESS=<IPv4 address>` puts the
+//! participant on that one interface instead (a node set split across hosts or network
+//! namespaces, tests/link_faults.rs); `FLEXSTAGE_DDS_ALL_NETWORKS=1` opens every interface.
 
 use std::net::{IpAddr, Ipv4Addr};
 
@@ -37,11 +39,25 @@ pub fn domain_id() -> Result<u16, NodeError> {
     }
 }
 
-/// A DDS context for one node: loopback only unless FLEXSTAGE_DDS_ALL_NETWORKS=1.
+/// The one interface address DDS uses: `FLEXSTAGE_DDS_ADDRESS` if set, else loopback.
+pub fn address() -> Result<IpAddr, NodeError> {
+    match std::env::var("FLEXSTAGE_DDS_ADDRESS") {
+        Err(_) => Ok(IpAddr::V4(Ipv4Addr::LOCALHOST)),
+        Ok(s) if s.trim().is_empty() => Ok(IpAddr::V4(Ipv4Addr::LOCALHOST)),
+        Ok(s) => s.trim().parse::<Ipv4Addr>().map(IpAddr::V4).map_err(|e| {
+            NodeError::Ros(format!(
+                "FLEXSTAGE_DDS_ADDRESS={s:?} is not an IPv4 address: {e}"
+            ))
+        }),
+    }
+}
+
+/// A DDS context for one node: on [`address`] only (loopback by default) unless
+/// FLEXSTAGE_DDS_ALL_NETWORKS=1.
 pub fn context() -> Result<Context, NodeError> {
     let mut b = rustdds::DomainParticipantBuilder::new(domain_id()?);
     if std::env::var("FLEXSTAGE_DDS_ALL_NETWORKS").as_deref() != Ok("1") {
-        b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+        b = b.with_only_networks([address()?]);
     }
     let dp = b
         .build()
