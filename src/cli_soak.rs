@@ -43,6 +43,10 @@ pub struct SoakArgs {
     /// Homing averaging window of the circle metrics [s].
     #[arg(long, default_value_t = 5.0)]
     pub homing_window: f64,
+    /// Target: largest resident memory growth after the warm-up [%]. 1 % for the hour; a
+    /// minute-long run still sees the ±1–2 % wander of the allocator's working set.
+    #[arg(long, default_value_t = 1.0)]
+    pub max_rss_growth: f64,
     /// Run the nodes on the wall clock instead of simulated time. On simulated time (the
     /// default) stage_sim owns /clock and the set runs in lockstep, so a loaded machine slows
     /// the run instead of starving its loops; on the wall clock a machine too busy for the
@@ -135,6 +139,7 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
         ("--diameter", a.diameter),
         ("--speed", a.speed),
         ("--homing-window", a.homing_window),
+        ("--max-rss-growth", a.max_rss_growth),
     ] {
         positive(n, v)?;
     }
@@ -208,6 +213,7 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
         a.warmup,
         a.homing_window,
         !a.wall_clock,
+        a.max_rss_growth,
     )?;
     let json = a.output.join("soak.json");
     std::fs::write(&json, figures.to_json()).map_err(|e| format!("{}: {e}", json.display()))?;

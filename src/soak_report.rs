@@ -1,5 +1,5 @@
 //! The figures of a soak run (`flexstage soak`, docs/soak.md) and its targets: resident
-//! memory growth after the warm-up ≤ 1 %, no lost message (DDS sequence gaps at the recorder,
+//! memory growth after the warm-up ≤ 1 % (the hour's target; settable for short runs), no lost message (DDS sequence gaps at the recorder,
 //! writer drops, bag counts = recorder counts), no watchdog trip and no stale-input hold on
 //! /diagnostics, and the same circle metrics revolution after revolution.
 
@@ -12,8 +12,6 @@ use flexstage_nodes::recorder::RecordSummary;
 use flexstage_rosbag::{read_bag, Decoded};
 use serde_json::json;
 
-/// Largest resident memory growth from the warm-up to the end [%].
-pub const MAX_RSS_GROWTH_PERCENT: f64 = 1.0;
 /// Largest spread of one metric over the revolutions after the warm-up, (max − min) as a
 /// fraction of the median [-]: the run is stationary when the revolutions differ by noise only.
 pub const MAX_METRIC_SPREAD: f64 = 0.5;
@@ -64,9 +62,9 @@ pub struct SoakFigures {
     pub stale_holds: u64,
     /// Other WARN/ERROR statuses: (message, count).
     pub other_warnings: Vec<(String, u64)>,
-    /// Resident set at the end of the warm-up [kB].
+    /// Resident set after the warm-up: median of the first tenth of the rest of the run [kB].
     pub rss_baseline_kb: u64,
-    /// Resident set at the end [kB].
+    /// Resident set at the end: median of the last tenth of the run [kB].
     pub rss_end_kb: u64,
     /// Largest resident set after the warm-up [kB].
     pub rss_max_kb: u64,
@@ -74,6 +72,8 @@ pub struct SoakFigures {
     pub warmup_s: f64,
     /// Every revolution found.
     pub revolutions: Vec<Revolution>,
+    /// Target: largest resident memory growth [%].
+    pub max_rss_growth_percent: f64,
 }
 
 /// (min, median, max) of `v` (non-empty).
@@ -124,9 +124,10 @@ impl SoakFigures {
     pub fn missed_targets(&self) -> Vec<String> {
         let mut m = Vec::new();
         let g = self.rss_growth_percent();
-        if g > MAX_RSS_GROWTH_PERCENT {
+        if g > self.max_rss_growth_percent {
             m.push(format!(
-                "resident memory grew {g:.2} % (target ≤ {MAX_RSS_GROWTH_PERCENT} %)"
+                "resident memory grew {g:.2} % (target ≤ {} %)",
+                self.max_rss_growth_percent
             ));
         }
         if self.pose_gaps_after_warmup.unwrap_or(self.lost) > 0 || !self.count_mismatches.is_empty()
@@ -211,9 +212,9 @@ impl SoakFigures {
             self.stale_holds
         );
         s += &format!(
-            "resident memory: {} kB after the {:.0} s warm-up, {} kB at the end ({:+.2} %), max {} kB\n",
-            self.rss_baseline_kb,
+            "resident memory (medians of the first and last tenth after the {:.0} s warm-up): {} kB, {} kB ({:+.2} %), max {} kB\n",
             self.warmup_s,
+            self.rss_baseline_kb,
             self.rss_end_kb,
             self.rss_growth_percent(),
             self.rss_max_kb
@@ -304,6 +305,7 @@ pub fn evaluate(
     warmup_s: f64,
     homing_window_s: f64,
     lockstep: bool,
+    max_rss_growth_percent: f64,
 ) -> Result<SoakFigures, String> {
     let bag = read_bag(bag_dir).map_err(|e| e.to_string())?;
     let count_mismatches = summary
@@ -331,9 +333,27 @@ pub fn evaluate(
         })
         .collect();
     let after: Vec<&Sample> = samples.iter().filter(|s| s.t_s >= warmup_s).collect();
-    let (Some(first), Some(last)) = (after.first(), samples.last()) else {
+    let (Some(first), Some(last)) = (after.first(), after.last()) else {
         return Err(format!("no memory sample after the {warmup_s} s warm-up"));
     };
+    // The allocator's working set wanders by ±1–2 % from one sample to the next: compare the
+    // medians of the first and the last tenth of the run after the warm-up, not two samples.
+    let w = 0.1 * (last.t_s - first.t_s);
+    let median = |sel: Vec<u64>| -> u64 {
+        let mut v = sel;
+        v.sort_unstable();
+        v[v.len() / 2]
+    };
+    let head: Vec<u64> = after
+        .iter()
+        .filter(|s| s.t_s <= first.t_s + w)
+        .map(|s| s.rss_kb)
+        .collect();
+    let tail: Vec<u64> = after
+        .iter()
+        .filter(|s| s.t_s >= last.t_s - w)
+        .map(|s| s.rss_kb)
+        .collect();
     Ok(SoakFigures {
         duration_s: bag.duration_s(),
         counts: summary.counts.clone(),
@@ -344,10 +364,11 @@ pub fn evaluate(
         watchdog_trips,
         stale_holds,
         other_warnings,
-        rss_baseline_kb: first.rss_kb,
-        rss_end_kb: last.rss_kb,
+        rss_baseline_kb: median(head),
+        rss_end_kb: median(tail),
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
         warmup_s,
         revolutions,
+        max_rss_growth_percent,
     })
 }

@@ -41,10 +41,14 @@ pub fn domain_id() -> Result<u16, NodeError> {
 
 /// The one interface address DDS uses: `FLEXSTAGE_DDS_ADDRESS` if set, else loopback.
 pub fn address() -> Result<IpAddr, NodeError> {
-    match std::env::var("FLEXSTAGE_DDS_ADDRESS") {
-        Err(_) => Ok(IpAddr::V4(Ipv4Addr::LOCALHOST)),
-        Ok(s) if s.trim().is_empty() => Ok(IpAddr::V4(Ipv4Addr::LOCALHOST)),
-        Ok(s) => s.trim().parse::<Ipv4Addr>().map(IpAddr::V4).map_err(|e| {
+    address_from(std::env::var("FLEXSTAGE_DDS_ADDRESS").ok().as_deref())
+}
+
+/// [`address`] from the variable's value (None: unset).
+fn address_from(var: Option<&str>) -> Result<IpAddr, NodeError> {
+    match var.map(str::trim) {
+        None | Some("") => Ok(IpAddr::V4(Ipv4Addr::LOCALHOST)),
+        Some(s) => s.parse::<Ipv4Addr>().map(IpAddr::V4).map_err(|e| {
             NodeError::Ros(format!(
                 "FLEXSTAGE_DDS_ADDRESS={s:?} is not an IPv4 address: {e}"
             ))
@@ -63,4 +67,25 @@ pub fn context() -> Result<Context, NodeError> {
         .build()
         .map_err(|e| NodeError::Ros(format!("DDS participant: {e:?}")))?;
     Context::from_domain_participant(dp).map_err(|e| NodeError::Ros(format!("ROS context: {e:?}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dds_stays_on_loopback_unless_an_address_is_named() {
+        let lo = IpAddr::V4(Ipv4Addr::LOCALHOST);
+        assert_eq!(address_from(None).unwrap(), lo);
+        assert_eq!(address_from(Some("  ")).unwrap(), lo);
+        assert_eq!(
+            address_from(Some("10.216.0.1")).unwrap(),
+            IpAddr::V4(Ipv4Addr::new(10, 216, 0, 1))
+        );
+        let e = address_from(Some("eth0")).unwrap_err().to_string();
+        assert!(
+            e.contains("FLEXSTAGE_DDS_ADDRESS") && e.contains("eth0"),
+            "{e}"
+        );
+    }
 }

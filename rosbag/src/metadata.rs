@@ -20,6 +20,32 @@ fn yaml_scalar(v: &str, indent: &str) -> String {
         .replace('\n', &format!("\n{indent}"))
 }
 
+/// `v` as a one-line YAML scalar: plain where serde_yaml writes it on one line, else
+/// double-quoted with escapes. Names come from DDS discovery (any participant), so a newline in
+/// one must not start a key of its own in metadata.yaml.
+fn yaml_inline(v: &str) -> String {
+    let plain = serde_yaml::to_string(v).unwrap_or_default();
+    let plain = plain.trim_end();
+    if !plain.contains('\n') && !plain.is_empty() {
+        return plain.to_string();
+    }
+    let mut q = String::with_capacity(v.len() + 2);
+    q.push('"');
+    for c in v.chars() {
+        match c {
+            '"' => q.push_str("\\\""),
+            '\\' => q.push_str("\\\\"),
+            '\n' => q.push_str("\\n"),
+            '\r' => q.push_str("\\r"),
+            '\t' => q.push_str("\\t"),
+            c if c.is_control() => q.push_str(&format!("\\u{:04x}", c as u32)),
+            c => q.push(c),
+        }
+    }
+    q.push('"');
+    q
+}
+
 fn time_block(indent: &str, first: Option<u64>, last: u64) -> String {
     let start = first.unwrap_or(0);
     let duration = last.saturating_sub(start);
@@ -44,8 +70,8 @@ pub(crate) fn metadata_yaml(
     for t in topics {
         y += &format!(
             "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: cdr\n        offered_qos_profiles: {}\n      message_count: {}\n",
-            t.name,
-            t.type_name,
+            yaml_inline(t.name),
+            yaml_inline(t.type_name),
             yaml_scalar(t.qos, "        "),
             t.count
         );
@@ -62,7 +88,7 @@ pub(crate) fn metadata_yaml(
     }
     y += "  custom_data:\n";
     for (k, v) in custom {
-        y += &format!("    {k}: {}\n", yaml_scalar(v, "      "));
+        y += &format!("    {}: {}\n", yaml_inline(k), yaml_scalar(v, "      "));
     }
     y
 }
