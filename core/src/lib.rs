@@ -17,6 +17,7 @@ pub mod fe;
 pub mod fft;
 pub mod flexure;
 pub mod hysteresis;
+pub mod limits;
 pub mod linear_dynamics;
 pub mod material;
 pub mod metrics;

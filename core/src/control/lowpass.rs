@@ -35,6 +35,11 @@ impl Lowpass2 {
         })
     }
 
+    /// Coefficients (b₀, b₁, b₂) and (a₁, a₂) of b(q)/(1 + a₁q + a₂q²), q = z⁻¹ (for loop models).
+    pub fn coefficients(&self) -> ([f64; 3], [f64; 2]) {
+        (self.b, self.a)
+    }
+
     /// Set the state so that a constant input `x` passes unchanged (no start transient).
     pub fn preset(&mut self, x: &DVector<f64>) {
         // Steady state of DF2T: z2 = (b2 − a2)·x, z1 = (b1 − a1)·x + z2 → y = x.

@@ -1,0 +1,12 @@
+//! Limits a stage cannot leave, whatever its input: set-points checked for reachability against
+//! the actuator strokes, gains checked against the loop's stability margin, per-axis soft
+//! limits and slew-rate limits, a divergence guard and the on-target status. Pure functions and
+//! small state machines; the node shells call them on every set-point, parameter and period.
+
+pub mod divergence;
+pub mod on_target;
+pub mod planar_loop;
+pub mod reach;
+pub mod slew;
+pub mod soft;
+pub mod stability;
