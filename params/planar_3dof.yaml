@@ -45,3 +45,15 @@ controller:
     stale_periods: 25                # no new pose for 25 periods (20 ms) → hold
     max_offset_m: 90.0e-6            # set-points farther from home are rejected
     max_rotation_rad: 3.0e-3
+    # Limits (issue 16, 17; docs/limits.md). Hard limits above may be lowered live, never raised.
+    slew_rate: [1.0e-3, 1.0e-3, 0.05]        # reference slew-rate limit x, y [m/s], theta_z [rad/s]
+    soft_min: [-90.0e-6, -90.0e-6, -3.0e-3]  # soft limits per axis x, y [m], theta_z [rad]
+    soft_max: [90.0e-6, 90.0e-6, 3.0e-3]
+    on_target_window: [0.2e-6, 0.2e-6, 10.0e-6]  # on target: |error| within x, y [m], theta_z [rad] ...
+    settle_time_s: 0.02                      # ... for this long [s]
+    divergence_error: [30.0e-6, 30.0e-6, 1.0e-3] # guard: tracking error x, y [m], theta_z [rad] ...
+    divergence_periods: 25                   # ... for this many periods in a row -> safe state (home)
+    min_gain_margin: 1.2                     # live gains need this gain margin in the loop model [-]
+    model_delay_periods: 2                   # node-chain delay of the loop model [periods]
+    stroke_margin_m: 0.5e-6                  # set-points must leave this much of every PPCA stroke [m]
+    command_margin_m: 5.0e-6                 # task command clamped to |xy| <= max_offset_m - this [m]

@@ -21,6 +21,12 @@ pub fn reliable_qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
+/// Set-points: reliable, keep last 10 000, so that a burst (10 000 set-points in a second, a
+/// flood of bad ones) is taken and checked one by one, none overwritten before it is counted.
+pub fn setpoint_qos() -> QosProfile {
+    reliable_qos().history(History::KeepLast { depth: 10_000 })
+}
+
 /// DDS domain from `ROS_DOMAIN_ID` (0 if unset).
 pub fn domain_id() -> Result<u16, NodeError> {
     match std::env::var("ROS_DOMAIN_ID") {

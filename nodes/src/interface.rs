@@ -11,7 +11,7 @@ use flexstage_msgs::{
 use ros2_client::qos::{History, Reliability};
 use ros2_client::QosProfile;
 
-use crate::dds::{reliable_qos, sensor_qos};
+use crate::dds::{reliable_qos, sensor_qos, setpoint_qos};
 
 /// The two QoS profiles the node sets use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,6 +20,8 @@ pub enum Qos {
     Sensor,
     /// Commands, set-points, diagnostics, /clock: [`reliable_qos`].
     Reliable,
+    /// Set-points of a controller that checks and counts every one: [`setpoint_qos`].
+    Setpoint,
 }
 
 impl Qos {
@@ -28,6 +30,7 @@ impl Qos {
         match self {
             Qos::Sensor => sensor_qos(),
             Qos::Reliable => reliable_qos(),
+            Qos::Setpoint => setpoint_qos(),
         }
     }
 
@@ -49,6 +52,7 @@ impl Qos {
         match self {
             Qos::Sensor => "sensor_qos",
             Qos::Reliable => "reliable_qos",
+            Qos::Setpoint => "setpoint_qos",
         }
     }
 }
@@ -169,7 +173,10 @@ pub const PLANAR: StageInterface = StageInterface {
         "trajectory",
     ],
     topics: &[
-        setpoint("x, y [m], yaw = θz [rad], relative to home"),
+        Topic {
+            qos: Qos::Setpoint,
+            ..setpoint("x, y [m], yaw = θz [rad], relative to home; each one checked and counted")
+        },
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -186,6 +193,15 @@ pub const PLANAR: StageInterface = StageInterface {
             publishers: &["controller"],
             subscribers: &["kinematics"],
             rate: "1.24 kHz",
+            qos: Qos::Reliable,
+        },
+        Topic {
+            name: "on_target",
+            ty: ty::<DiagnosticArray>(),
+            content: "per axis x, y, θz: on_target, error, target, inside_s (window + settle time)",
+            publishers: &["controller"],
+            subscribers: &[USER],
+            rate: "124 Hz",
             qos: Qos::Reliable,
         },
         Topic {

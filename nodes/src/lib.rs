@@ -19,6 +19,7 @@ pub mod planar;
 pub mod pose_axes;
 pub mod rate;
 pub mod recorder;
+pub mod refusals;
 pub mod ros_args;
 pub mod setpoint_guard;
 pub mod shell;

@@ -16,11 +16,17 @@ use crate::NodeError;
 /// A validation rule beyond the types: the message says which value and why.
 pub type Validate<T> = fn(&T) -> Result<(), String>;
 
+/// A rule a node adds at run time (it needs what the node built at start: the hardware
+/// values of the params file, a loop model): checked on every live set after `Validate`.
+pub type LiveRule<T> = Box<dyn Fn(&T) -> Result<(), String> + Send>;
+
 /// Live parameters shared between the parameter services and the node loop.
 pub struct LiveParams<T> {
     mapping: Arc<Mutex<Mapping>>,
     current: Arc<Mutex<(T, u64)>>,
     validate: Validate<T>,
+    rule: Arc<Mutex<Option<LiveRule<T>>>>,
+    refused: Arc<Mutex<(u64, String)>>,
     node: String,
 }
 
@@ -30,6 +36,8 @@ impl<T> Clone for LiveParams<T> {
             mapping: self.mapping.clone(),
             current: self.current.clone(),
             validate: self.validate,
+            rule: self.rule.clone(),
+            refused: self.refused.clone(),
             node: self.node.clone(),
         }
     }
@@ -151,6 +159,8 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
             mapping: Arc::new(Mutex::new(full)),
             current: Arc::new(Mutex::new((t, 0))),
             validate,
+            rule: Arc::new(Mutex::new(None)),
+            refused: Arc::new(Mutex::new((0, String::new()))),
             node: node.into(),
         })
     }
@@ -173,17 +183,40 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
 
     /// Check a set request; Err names the parameter and the reason.
     pub fn check(&self, name: &str, value: &ParameterValue) -> Result<T, String> {
+        let r = self.check_uncounted(name, value);
+        if let Err(e) = &r {
+            let mut c = self.refused.lock().expect("params lock");
+            c.0 += 1;
+            c.1 = e.clone();
+        }
+        r
+    }
+
+    fn check_uncounted(&self, name: &str, value: &ParameterValue) -> Result<T, String> {
         let mut m = self.mapping.lock().expect("params lock").clone();
         set_dotted(&mut m, name, to_yaml(value));
         let t: T = flexstage_core::params::from_mapping(m, "parameter service", &self.node)
             .map_err(|e| e.to_string())?;
         (self.validate)(&t).map_err(|e| format!("{name}: {e}"))?;
+        if let Some(rule) = self.rule.lock().expect("params lock").as_ref() {
+            rule(&t).map_err(|e| format!("{name}: {e}"))?;
+        }
         Ok(t)
+    }
+
+    /// Add the node's run-time rule (replacing any earlier one).
+    pub fn set_rule(&self, rule: LiveRule<T>) {
+        *self.rule.lock().expect("params lock") = Some(rule);
+    }
+
+    /// Live sets refused so far and the last reason.
+    pub fn refused(&self) -> (u64, String) {
+        self.refused.lock().expect("params lock").clone()
     }
 
     /// Apply a set request (after `check`).
     pub fn apply(&self, name: &str, value: &ParameterValue) -> Result<(), String> {
-        let t = self.check(name, value)?;
+        let t = self.check_uncounted(name, value)?;
         set_dotted(
             &mut self.mapping.lock().expect("params lock"),
             name,

@@ -14,7 +14,7 @@ use ros2_client::{
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-pub use crate::dds::{context, domain_id, reliable_qos, sensor_qos};
+pub use crate::dds::{context, domain_id, reliable_qos, sensor_qos, setpoint_qos};
 use crate::lifecycle::{Lifecycle, Servers};
 pub use crate::messages::{header, take_last};
 use crate::params::LiveParams;

@@ -1,18 +1,27 @@
 //! `controller`: paper 000's closed-loop PID on the fused pose (or, in `semi_closed` mode, the
-//! set-point passed through), from `setpoint` and `pose` to `task_command`. Rejects NaN/Inf
-//! and out-of-workspace set-points (the stage holds), holds on stale pose data, applies gain
-//! changes from the parameter services live. Loop period and overruns on `/diagnostics`.
+//! set-point passed through), from `setpoint` and `pose` to `task_command`. Every set-point is
+//! checked (finite, workspace, soft limits, reachable by the PPCAs: `super::limits`); the
+//! accepted target is approached at the slew-rate limit; the command is clamped to the hard
+//! workspace; live gains are accepted only with the loop model's stability margin; a
+//! divergence guard trips to the safe state (home, PID reset). Holds on stale pose data.
+//! Per-axis on-target status on `on_target` and /diagnostics; refusals counted on /diagnostics.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::control::pid::PidGains;
+use flexstage_core::limits::divergence::DivergenceGuard;
+use flexstage_core::limits::on_target::OnTarget;
+use flexstage_core::limits::slew::Slew;
 use flexstage_core::stages::planar_3dof::controller::TaskController;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
-use flexstage_msgs::{DiagnosticStatus, PoseStamped, TaskCommand};
+use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue, PoseStamped, TaskCommand};
+use ros2_client::{Publisher, Subscription};
 
+use super::limits::{PlanarLimits, AXES};
 use crate::lockstep::next_input;
-use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::refusals::Refusals;
+use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, Rate, Shell};
 use crate::NodeError;
 
 fn gains(p: &ControllerParams) -> PidGains {
@@ -24,30 +33,107 @@ fn gains(p: &ControllerParams) -> PidGains {
     }
 }
 
-/// Why a set-point is refused, or None.
-fn refuse(p: &ControllerParams, sp: [f64; 3], raw: &PoseStamped) -> Option<String> {
-    let q = &raw.pose.orientation;
-    let all = [
-        raw.pose.position.x,
-        raw.pose.position.y,
-        raw.pose.position.z,
-        q.x,
-        q.y,
-        q.z,
-        q.w,
-    ];
-    if all.iter().any(|v| !v.is_finite()) {
-        return Some(format!(
-            "set-point rejected: non-finite value in {all:?}; holding"
-        ));
+fn core_err(e: String) -> NodeError {
+    NodeError::Core(e)
+}
+
+/// The loop's state beyond the PID.
+struct Motion {
+    target: [f64; 3],
+    slew: Slew,
+    on_target: OnTarget,
+    guard: DivergenceGuard,
+    flags: Vec<bool>,
+    error: [f64; 3],
+}
+
+impl Motion {
+    fn new(p: &ControllerParams) -> Result<Self, NodeError> {
+        Ok(Motion {
+            target: [0.0; 3],
+            slew: Slew::new(&p.slew_rate, &[0.0; 3]).map_err(core_err)?,
+            on_target: OnTarget::new(&p.on_target_window, p.settle_time_s).map_err(core_err)?,
+            guard: DivergenceGuard::new(&p.divergence_error, p.divergence_periods)
+                .map_err(core_err)?,
+            flags: vec![false; 3],
+            error: [0.0; 3],
+        })
     }
-    if sp[0].hypot(sp[1]) > p.max_offset_m || sp[2].abs() > p.max_rotation_rad {
-        return Some(format!(
-            "set-point rejected: ({:.3e} m, {:.3e} m, {:.3e} rad) is outside the workspace (|xy| ≤ {:.1e} m, |θ| ≤ {:.1e} rad from home); holding",
-            sp[0], sp[1], sp[2], p.max_offset_m, p.max_rotation_rad
-        ));
+
+    /// Take the new parameters (the reference and the trip state are kept).
+    fn retune(&mut self, p: &ControllerParams) -> Result<(), NodeError> {
+        let (reference, tripped) = (
+            self.slew.reference().to_vec(),
+            self.guard.tripped().is_some(),
+        );
+        self.slew = Slew::new(&p.slew_rate, &reference).map_err(core_err)?;
+        self.on_target = OnTarget::new(&p.on_target_window, p.settle_time_s).map_err(core_err)?;
+        let mut g =
+            DivergenceGuard::new(&p.divergence_error, p.divergence_periods).map_err(core_err)?;
+        if tripped {
+            // Keep the trip until the next accepted set-point re-arms it.
+            let _ = g.update(&[0.0; 3], Some("kept over a parameter change".into()));
+        }
+        self.guard = g;
+        Ok(())
     }
-    None
+}
+
+/// Check every waiting set-point (none overwritten, every refusal counted); the last accepted
+/// one becomes the target. Returns whether one was accepted.
+fn take_setpoints(
+    sub: &Subscription<PoseStamped>,
+    limits: &PlanarLimits,
+    p: &ControllerParams,
+    refusals: &mut Refusals,
+    m: &mut Motion,
+) -> bool {
+    let mut accepted = false;
+    while let Ok(Some((raw, _))) = sub.take() {
+        match limits.setpoint(p, &raw) {
+            Ok(sp) => {
+                m.target = sp;
+                accepted = true;
+            }
+            Err((kind, why)) => refusals.note(kind, &why),
+        }
+    }
+    if accepted {
+        m.on_target.restart();
+    }
+    accepted
+}
+
+/// Per-axis on-target status: one DiagnosticStatus per axis (name `<ns>/<axis>`, values
+/// on_target, error, target, inside_s).
+fn axis_status(sh: &Shell, m: &Motion) -> Vec<DiagnosticStatus> {
+    let ns = sh.namespace.trim_end_matches('/');
+    (0..3)
+        .map(|i| {
+            let kv = |k: &str, v: String| KeyValue {
+                key: k.into(),
+                value: v,
+            };
+            DiagnosticStatus {
+                level: DiagnosticStatus::OK,
+                name: format!("{ns}/{}", AXES[i]),
+                message: if m.flags[i] { "on target" } else { "moving" }.into(),
+                hardware_id: "flexstage-sim".into(),
+                values: vec![
+                    kv("on_target", m.flags[i].to_string()),
+                    kv("error", format!("{:.6e}", m.error[i])),
+                    kv("target", format!("{:.6e}", m.target[i])),
+                    kv("inside_s", format!("{:.4}", m.on_target.inside_s()[i])),
+                ],
+            }
+        })
+        .collect()
+}
+
+/// What the run loop publishes with.
+struct Outputs {
+    cmd: Publisher<TaskCommand>,
+    status: Publisher<DiagnosticArray>,
 }
 
 /// Run until `stop`.
@@ -61,14 +147,20 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     )?;
     sh.manage()?;
     let (mut p, mut version) = params.get();
+    let limits = PlanarLimits::new(&p)?;
+    params.set_rule(limits.rule(&p));
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
         .map_err(|e| NodeError::Core(e.to_string()))?;
-    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &reliable_qos())?;
+    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
-    let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
-    let axes = vec!["x".to_string(), "y".into(), "theta_z".into()];
-    let mut setpoint = [0.0; 3];
+    let out = Outputs {
+        cmd: sh.publisher::<TaskCommand>("task_command", &reliable_qos())?,
+        status: sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?,
+    };
+    let mut m = Motion::new(&p)?;
+    let mut refusals = Refusals::default();
+    let axes: Vec<String> = AXES.iter().map(|s| s.to_string()).collect();
     let mut pose: Option<[f64; 3]> = None;
     let mut since_pose = 0u32;
     let mut last_cmd = [0.0; 3];
@@ -88,33 +180,66 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             ctrl.set_gains(gains(&np));
+            m.retune(&np)?;
+            let gm = limits.margin(&np);
             sh.diagnose(
                 t,
                 DiagnosticStatus::OK,
-                &format!("gains now kp {} ki {} kd {}", np.kp, np.ki, np.kd),
+                &format!(
+                    "gains now kp {} ki {} kd {} (gain margin {gm:.3})",
+                    np.kp, np.ki, np.kd
+                ),
                 &[],
             );
             (p, version) = (np, nv);
         }
-        if let Some(m) = take_last(&sp_sub) {
-            let sp = super::from_pose(&m);
-            match refuse(&p, sp, &m) {
-                Some(why) => sh.diagnose(t, DiagnosticStatus::WARN, &why, &[]),
-                None => setpoint = sp,
-            }
+        if take_setpoints(&sp_sub, &limits, &p, &mut refusals, &mut m)
+            && m.guard.tripped().is_some()
+        {
+            // A new accepted set-point re-arms a tripped loop, from home.
+            m.guard.rearm();
+            ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
+                .map_err(|e| NodeError::Core(e.to_string()))?;
+            m.slew.reset(&[0.0; 3]);
+            sh.diagnose(
+                t,
+                DiagnosticStatus::OK,
+                "divergence guard re-armed by a new set-point",
+                &[],
+            );
         }
+        refusals.note_params(params.refused());
+        refusals.report(&sh, t);
         match pose_msg {
-            Some(m) => {
-                pose = Some(super::from_pose(&m));
+            Some(msg) => {
+                pose = Some(super::from_pose(&msg));
                 since_pose = 0;
                 stale_reported = false;
             }
             None => since_pose += 1,
         }
-        let cmd = if p.mode == "semi_closed" {
-            Some(setpoint)
-        } else if let (Some(y), true) = (pose, since_pose < p.stale_periods) {
-            Some(ctrl.update(setpoint, y))
+        let reference: [f64; 3] = {
+            let r = m.slew.step(&m.target, dt);
+            [r[0], r[1], r[2]]
+        };
+        let fresh = pose.filter(|_| since_pose < p.stale_periods);
+        let cmd = if m.guard.tripped().is_some() {
+            Some([0.0; 3])
+        } else if p.mode == "semi_closed" {
+            Some(reference)
+        } else if let Some(y) = fresh {
+            for i in 0..3 {
+                m.error[i] = m.target[i] - y[i];
+            }
+            let track: Vec<f64> = (0..3).map(|i| reference[i] - y[i]).collect();
+            if let Some(why) = m.guard.update(&track, PlanarLimits::outside(&p, y)) {
+                sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: home, PID reset; a new set-point re-arms"), &[]);
+                ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
+                    .map_err(|e| NodeError::Core(e.to_string()))?;
+                Some([0.0; 3])
+            } else {
+                Some(PlanarLimits::clamp_command(&p, ctrl.update(reference, y)))
+            }
         } else {
             if !stale_reported && pose.is_some() {
                 sh.diagnose(
@@ -127,21 +252,34 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
             None
         };
+        m.flags = match fresh {
+            Some(_) if m.guard.tripped().is_none() => {
+                m.on_target.update(&m.error, m.slew.arrived(&m.target), dt)
+            }
+            _ => m.on_target.update(&[f64::NAN; 3], false, dt),
+        };
         if let Some(c) = cmd {
             last_cmd = c;
         }
         if active && (pose.is_some() || p.mode == "semi_closed") {
-            let _ = cmd_pub.publish(TaskCommand {
+            let _ = out.cmd.publish(TaskCommand {
                 header: header(t, "planar_3dof_home"),
                 axis: axes.clone(),
                 value: last_cmd.to_vec(),
+            });
+        }
+        if k % 10 == 0 {
+            let _ = out.status.publish(DiagnosticArray {
+                header: header(t, "planar_3dof_home"),
+                status: axis_status(&sh, &m),
             });
         }
         worst_late = worst_late.max(late);
         if late > 0.5 * dt {
             overruns += 1;
         }
-        if k % (p.rate_hz as u64 / 2) == 0 {
+        if k % (p.rate_hz as u64 / 2).max(1) == 0 {
+            let on: Vec<String> = m.flags.iter().map(|f| f.to_string()).collect();
             sh.diagnose(
                 t,
                 DiagnosticStatus::OK,
@@ -150,6 +288,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     ("period_s", format!("{dt:.6}")),
                     ("overruns", overruns.to_string()),
                     ("worst_late_s", format!("{worst_late:.6}")),
+                    ("on_target", on.join(",")),
+                    ("refused_total", refusals.count().to_string()),
+                    ("tripped", m.guard.tripped().is_some().to_string()),
                 ],
             );
         }

@@ -17,6 +17,7 @@
 
 pub mod controller;
 pub mod kinematics;
+pub mod limits;
 pub mod ppca_driver;
 pub mod sensor_fusion;
 pub mod stage_sim;

@@ -49,9 +49,22 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose_pub = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(params.get().0.rate_hz);
+    // Flagged (non-finite) readings: reported when they start and when they end, not per sample.
+    let mut bad = 0u64;
     while !sh.stopping() {
         if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
             if m.value.len() == 3 && m.value.iter().all(|v| v.is_finite()) {
+                if bad > 0 {
+                    sh.diagnose(
+                        m.header.stamp.as_secs(),
+                        DiagnosticStatus::OK,
+                        &format!(
+                            "probe readings valid again after {bad} flagged samples; pose resumed"
+                        ),
+                        &[],
+                    );
+                    bad = 0;
+                }
                 let r = [m.value[0], m.value[1], m.value[2]];
                 let p = if params.get().0.small_angle {
                     layout.fuse(r)
@@ -63,12 +76,15 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 out.header.stamp = m.header.stamp;
                 let _ = pose_pub.publish(out);
             } else {
-                sh.diagnose(
-                    m.header.stamp.as_secs(),
-                    DiagnosticStatus::WARN,
-                    "probe readings malformed (need 3 finite values); pose not updated",
-                    &[],
-                );
+                if bad == 0 {
+                    sh.diagnose(
+                        m.header.stamp.as_secs(),
+                        DiagnosticStatus::WARN,
+                        &format!("probe readings flagged or malformed ({:?}; need 3 finite values); pose not updated, the controller holds", m.value),
+                        &[],
+                    );
+                }
+                bad += 1;
             }
         }
     }

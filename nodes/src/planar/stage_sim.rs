@@ -1,6 +1,7 @@
 //! `stage_sim`: flexure mechanics + probe models. Integrates the condensed FE model at its
 //! fine step (`substeps` per period), takes the PPCAs' nominal displacements from
-//! `actuator_state`, publishes the probes on `sensors` and the joints on `joint_states`.
+//! `actuator_state`, publishes the probes on `sensors` (a probe out of its range reads ±∞, the
+//! message is still sent) and the joints on `joint_states`.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -66,6 +67,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     // answering step k; real_time_factor is then a cap.
     let lockstep = s.sim.publish_clock;
     let (mut k, mut overruns, mut misses) = (0u64, 0u64, 0u64);
+    let (mut out_of_range, mut flagged_samples) = (false, 0u64);
     while !sh.stopping() {
         let state = if lockstep && k > 0 {
             // 1 µs tolerance: stamps pass through Time (ns) and back.
@@ -95,17 +97,26 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 clock: Time::from_secs(t),
             });
         }
-        match plant.sample_probes(1.0 / rate_hz) {
-            Ok(r) => {
-                let value = (0..3).map(|i| r[i] + zero[i]).collect();
-                let _ = sensors_pub.publish(SensorReadings {
-                    header: header(t, "base"),
-                    name: names.clone(),
-                    value,
-                });
-            }
-            Err(e) => sh.diagnose(t, DiagnosticStatus::ERROR, &e.to_string(), &[]),
+        // Out of range: the probe's reading is flagged ±∞ and still published (the others
+        // are valid); the event and the return into range are reported once each.
+        let r = plant.sample_probes_flagged(1.0 / rate_hz);
+        let flagged = r.iter().any(|v| !v.is_finite());
+        if flagged != out_of_range {
+            let (level, what) = if flagged {
+                (DiagnosticStatus::WARN, format!("probe out of range (readings {r:?}: ±inf flags the probe); fusion holds the pose"))
+            } else {
+                (DiagnosticStatus::OK, "probes back in range".to_string())
+            };
+            sh.diagnose(t, level, &what, &[]);
+            out_of_range = flagged;
         }
+        flagged_samples += u64::from(flagged);
+        let value = (0..3).map(|i| r[i] + zero[i]).collect();
+        let _ = sensors_pub.publish(SensorReadings {
+            header: header(t, "base"),
+            name: names.clone(),
+            value,
+        });
         if k % 10 == 0 {
             let (hn, ha) = plant.hinge_angles();
             let ports = plant.ports();
@@ -132,6 +143,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 &[
                     ("overruns", overruns.to_string()),
                     ("lockstep_misses", misses.to_string()),
+                    ("probe_out_of_range_samples", flagged_samples.to_string()),
                     ("sim_time_s", format!("{t:.3}")),
                 ],
             );

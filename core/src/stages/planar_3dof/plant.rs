@@ -234,6 +234,25 @@ impl PlanarPlant {
         Ok(out)
     }
 
+    /// Sample every probe as `sample_probes`, but a probe whose displacement is outside its
+    /// measuring range reads +∞ (beyond its far end) or −∞ (below its near end), as REP 117
+    /// flags a range reading, instead of failing the whole sample [m].
+    pub fn sample_probes_flagged(&mut self, dt: f64) -> [f64; 3] {
+        let s = self.layout.readings(self.pose());
+        let mut out = [0.0; 3];
+        for i in 0..3 {
+            let d = s[i] - self.probe_zero[i];
+            let (lo, hi) = self.probes[i].limits_m();
+            out[i] = match self.probes[i].sample(dt, d) {
+                Ok(v) => v,
+                Err(_) if d > hi => f64::INFINITY,
+                Err(_) if d < lo => f64::NEG_INFINITY,
+                Err(_) => f64::NAN,
+            };
+        }
+        out
+    }
+
     /// The probe layout (for fusion).
     pub fn layout(&self) -> &ProbeLayout {
         &self.layout

@@ -83,6 +83,29 @@ pub struct ControllerParams {
     pub max_offset_m: f64,
     /// Largest accepted set-point rotation from home [rad].
     pub max_rotation_rad: f64,
+    /// Slew-rate limit of the reference per axis: x, y [m/s], θ [rad/s].
+    pub slew_rate: Vec<f64>,
+    /// Soft limits per axis, lower: x, y [m], θ [rad] (inside ±max_offset_m, ±max_rotation_rad).
+    pub soft_min: Vec<f64>,
+    /// Soft limits per axis, upper: x, y [m], θ [rad].
+    pub soft_max: Vec<f64>,
+    /// On-target window per axis: x, y [m], θ [rad].
+    pub on_target_window: Vec<f64>,
+    /// Time inside the window before an axis is on target [s].
+    pub settle_time_s: f64,
+    /// Divergence guard: tracking error per axis that counts as diverging: x, y [m], θ [rad].
+    pub divergence_error: Vec<f64>,
+    /// Divergence guard: consecutive periods over the bound that trip [-].
+    pub divergence_periods: u32,
+    /// Smallest gain margin a live gain set must leave in the loop model [-].
+    pub min_gain_margin: f64,
+    /// Transport delay of the node chain in the loop model [periods].
+    pub model_delay_periods: u32,
+    /// Stroke kept free at each end of every PPCA for the loop to correct with [m].
+    pub stroke_margin_m: f64,
+    /// The task command is clamped to |xy| ≤ max_offset_m − command_margin_m: room for the
+    /// gain error of the task command → pose map and transient overshoot [m].
+    pub command_margin_m: f64,
 }
 
 impl Default for ControllerParams {
@@ -98,6 +121,17 @@ impl Default for ControllerParams {
             stale_periods: 25,
             max_offset_m: 90e-6,
             max_rotation_rad: 3.0e-3,
+            slew_rate: vec![1.0e-3, 1.0e-3, 0.05],
+            soft_min: vec![-90e-6, -90e-6, -3.0e-3],
+            soft_max: vec![90e-6, 90e-6, 3.0e-3],
+            on_target_window: vec![0.2e-6, 0.2e-6, 10e-6],
+            settle_time_s: 0.02,
+            divergence_error: vec![30e-6, 30e-6, 1.0e-3],
+            divergence_periods: 25,
+            min_gain_margin: 1.2,
+            model_delay_periods: 2,
+            stroke_margin_m: 0.5e-6,
+            command_margin_m: 5.0e-6,
         }
     }
 }
@@ -134,6 +168,48 @@ impl ControllerParams {
         }
         if !(self.max_offset_m > 0.0 && self.max_rotation_rad > 0.0 && self.stale_periods > 0) {
             return Err("controller parameters max_offset_m, max_rotation_rad, stale_periods must be positive".into());
+        }
+        self.validate_limits()
+    }
+
+    /// The per-axis limits: three values each, slew rates and windows positive, soft limits
+    /// inside the hard ones, guard and model values in range.
+    fn validate_limits(&self) -> Result<(), String> {
+        let hard = [self.max_offset_m, self.max_offset_m, self.max_rotation_rad];
+        crate::limits::soft::SoftLimits::new(
+            &["x", "y", "theta_z"],
+            &self.soft_min,
+            &self.soft_max,
+            &hard,
+        )
+        .map_err(|e| format!("controller parameters soft_min/soft_max: {e}"))?;
+        let three = |n: &str, v: &[f64]| {
+            if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x > 0.0) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "controller parameter {n} = {v:?} needs 3 positive values (x, y, theta_z)"
+                ))
+            }
+        };
+        three("slew_rate", &self.slew_rate)?;
+        three("on_target_window", &self.on_target_window)?;
+        three("divergence_error", &self.divergence_error)?;
+        let ok = self.settle_time_s.is_finite()
+            && (0.0..=10.0).contains(&self.settle_time_s)
+            && (1..=100_000).contains(&self.divergence_periods)
+            && self.min_gain_margin.is_finite()
+            && self.min_gain_margin >= 1.0
+            && self.model_delay_periods <= 100
+            && self.stroke_margin_m.is_finite()
+            && self.stroke_margin_m >= 0.0
+            && self.command_margin_m.is_finite()
+            && (0.0..self.max_offset_m).contains(&self.command_margin_m);
+        if !ok {
+            return Err(format!(
+                "controller parameters settle_time_s {} (0..=10 s), divergence_periods {} (1..=100000), min_gain_margin {} (≥ 1), model_delay_periods {} (≤ 100), stroke_margin_m {} (≥ 0), command_margin_m {} (< max_offset_m) out of range",
+                self.settle_time_s, self.divergence_periods, self.min_gain_margin, self.model_delay_periods, self.stroke_margin_m, self.command_margin_m
+            ));
         }
         Ok(())
     }

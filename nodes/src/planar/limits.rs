@@ -1,0 +1,223 @@
+//! The planar controller's limits: what a set-point must pass (finite, inside the hard
+//! workspace and the soft limits, reachable by every PPCA through the DLM compensator with a
+//! stroke margin), the live rule on parameters (hard limits never above the params file's
+//! values, gains only with the loop model's stability margin), and the clamp of the task
+//! command to the hard workspace.
+
+use flexstage_core::limits::planar_loop::PlanarLoop;
+use flexstage_core::limits::reach::within_strokes;
+use flexstage_core::limits::soft::SoftLimits;
+use flexstage_core::stages::planar_3dof::compensator::DlmCompensator;
+use flexstage_core::stages::planar_3dof::setup::ControllerParams;
+use flexstage_msgs::PoseStamped;
+
+use crate::params::LiveRule;
+use crate::NodeError;
+
+/// Axis names of the task space.
+pub const AXES: [&str; 3] = ["x", "y", "theta_z"];
+
+/// Why a set-point was refused: the kind (counted on /diagnostics) and the reason.
+pub type Refusal = (&'static str, String);
+
+/// Built once at start from the stage model and the params file.
+#[derive(Debug, Clone)]
+pub struct PlanarLimits {
+    comp: DlmCompensator,
+    /// The params file's hard limits: max_offset_m [m], max_rotation_rad [rad].
+    hardware: (f64, f64),
+    servo_bandwidth_hz: f64,
+}
+
+impl PlanarLimits {
+    /// Limits of the embedded stage with the start-up parameters `file` (its hardware values).
+    pub fn new(file: &ControllerParams) -> Result<Self, NodeError> {
+        let s = super::setup()?;
+        let cal = super::calibration(&s)?;
+        let comp = DlmCompensator::new(s.kin.clone(), s.sim.ppca.closed_loop_stroke_m, Some(&cal))
+            .map_err(|e| NodeError::Core(e.to_string()))?;
+        let l = PlanarLimits {
+            comp,
+            hardware: (file.max_offset_m, file.max_rotation_rad),
+            servo_bandwidth_hz: s.sim.ppca.servo_bandwidth_hz,
+        };
+        l.gains_ok(file)
+            .map_err(|e| NodeError::Params(format!("controller: {e}")))?;
+        Ok(l)
+    }
+
+    /// The loop model of `p`'s gains.
+    pub fn loop_model(&self, p: &ControllerParams) -> PlanarLoop {
+        PlanarLoop {
+            kp: p.kp,
+            ki: p.ki,
+            kd: p.kd,
+            derivative_filter_hz: p.derivative_filter_hz,
+            output_lowpass_hz: p.output_lowpass_hz,
+            rate_hz: p.rate_hz,
+            servo_bandwidth_hz: self.servo_bandwidth_hz,
+            delay_periods: p.model_delay_periods as usize,
+        }
+    }
+
+    fn gains_ok(&self, p: &ControllerParams) -> Result<f64, String> {
+        self.loop_model(p).check(p.min_gain_margin)
+    }
+
+    /// The live rule: hard limits not above the file's, gains with margin, the margin and
+    /// the model's delay not weakened below the file's either.
+    pub fn rule(&self, file: &ControllerParams) -> LiveRule<ControllerParams> {
+        let me = self.clone();
+        let (gm0, d0, sm0) = (
+            file.min_gain_margin,
+            file.model_delay_periods,
+            file.stroke_margin_m,
+        );
+        let cm0 = file.command_margin_m;
+        Box::new(move |p: &ControllerParams| {
+            let (o, r) = me.hardware;
+            if p.max_offset_m > o || p.max_rotation_rad > r {
+                return Err(format!(
+                    "hard limits max_offset_m {:.3e} m / max_rotation_rad {:.3e} rad may not exceed the params file's {o:.3e} m / {r:.3e} rad",
+                    p.max_offset_m, p.max_rotation_rad
+                ));
+            }
+            if p.min_gain_margin < gm0
+                || p.model_delay_periods < d0
+                || p.stroke_margin_m < sm0
+                || p.command_margin_m < cm0
+            {
+                return Err(format!(
+                    "min_gain_margin, model_delay_periods, stroke_margin_m and command_margin_m may not be lowered below the params file's {gm0}, {d0}, {sm0:e}, {cm0:e}"
+                ));
+            }
+            me.gains_ok(p).map(|_| ())
+        })
+    }
+
+    /// The gain margin of `p`'s gains in the loop model (0 = unstable).
+    pub fn margin(&self, p: &ControllerParams) -> f64 {
+        self.loop_model(p).gain_margin().unwrap_or(0.0)
+    }
+
+    /// Hard workspace: None inside, else the reason.
+    pub fn outside(p: &ControllerParams, v: [f64; 3]) -> Option<String> {
+        if v[0].hypot(v[1]) > p.max_offset_m || v[2].abs() > p.max_rotation_rad {
+            return Some(format!(
+                "({:.3e} m, {:.3e} m, {:.3e} rad) is outside the workspace (|xy| ≤ {:.1e} m, |θ| ≤ {:.1e} rad from home)",
+                v[0], v[1], v[2], p.max_offset_m, p.max_rotation_rad
+            ));
+        }
+        None
+    }
+
+    /// A set-point from `raw`, or why it is refused.
+    pub fn setpoint(&self, p: &ControllerParams, raw: &PoseStamped) -> Result<[f64; 3], Refusal> {
+        let (q, o) = (&raw.pose.orientation, &raw.pose.position);
+        let all = [o.x, o.y, o.z, q.x, q.y, q.z, q.w];
+        if all.iter().any(|v| !v.is_finite()) {
+            return Err((
+                "non_finite",
+                format!("set-point rejected: non-finite value in {all:?}; holding"),
+            ));
+        }
+        let sp = super::from_pose(raw);
+        if let Some(why) = Self::outside(p, sp) {
+            return Err(("workspace", format!("set-point rejected: {why}; holding")));
+        }
+        let soft = SoftLimits::new(
+            &AXES,
+            &p.soft_min,
+            &p.soft_max,
+            &[p.max_offset_m, p.max_offset_m, p.max_rotation_rad],
+        )
+        .and_then(|s| s.check(&sp));
+        if let Err(why) = soft {
+            return Err(("soft_limit", format!("set-point rejected: {why}; holding")));
+        }
+        let home = self.comp.working_pose();
+        let target = [home[0] + sp[0], home[1] + sp[1], home[2] + sp[2]];
+        let q = self
+            .comp
+            .exact(target)
+            .map_err(|e| ("unreachable", format!("set-point rejected: {e}; holding")))?;
+        let stroke = self.comp.stroke();
+        within_strokes(
+            &q.ppca,
+            &[0.0; 3],
+            &[stroke; 3],
+            p.stroke_margin_m,
+            &["ppca_1", "ppca_2", "ppca_3"],
+        )
+        .map_err(|e| {
+            (
+                "unreachable",
+                format!(
+                    "set-point rejected: ({:.3e} m, {:.3e} m, {:.3e} rad) {e}; holding",
+                    sp[0], sp[1], sp[2]
+                ),
+            )
+        })?;
+        Ok(sp)
+    }
+
+    /// The task command limited to the hard workspace (radially in x, y; θ clamped).
+    pub fn clamp_command(p: &ControllerParams, c: [f64; 3]) -> [f64; 3] {
+        let r = c[0].hypot(c[1]);
+        let s = if r > p.max_offset_m {
+            p.max_offset_m / r
+        } else {
+            1.0
+        };
+        [
+            c[0] * s,
+            c[1] * s,
+            c[2].clamp(-p.max_rotation_rad, p.max_rotation_rad),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_issue_s_unreachable_setpoint_is_refused_and_a_near_one_passes() {
+        let p = ControllerParams::default();
+        let l = PlanarLimits::new(&p).unwrap();
+        let r = l.setpoint(&p, &super::super::to_pose(0.0, [63e-6, 63e-6, 2.9e-3]));
+        let (kind, why) = r.unwrap_err();
+        assert!(
+            kind == "unreachable" && why.contains("ppca"),
+            "{kind}: {why}"
+        );
+        assert!(l
+            .setpoint(&p, &super::super::to_pose(0.0, [10e-6, -5e-6, 0.0]))
+            .is_ok());
+        // Hard limits: not above the file's; gains: the issue's 1e9 refused.
+        let rule = l.rule(&p);
+        assert!(rule(&ControllerParams {
+            max_offset_m: 1.0,
+            ..p.clone()
+        })
+        .is_err());
+        assert!(rule(&ControllerParams {
+            max_offset_m: 50e-6,
+            ..p.clone()
+        })
+        .is_ok());
+        assert!(rule(&ControllerParams {
+            kp: 1e9,
+            ..p.clone()
+        })
+        .unwrap_err()
+        .contains("unstable"));
+        assert!(rule(&ControllerParams {
+            ki: 1e9,
+            ..p.clone()
+        })
+        .is_err());
+        let c = PlanarLimits::clamp_command(&p, [90e-6, 90e-6, -1.0]);
+        assert!((c[0].hypot(c[1]) - 85e-6).abs() < 1e-15 && c[2] == -3e-3);
+    }
+}
