@@ -5,13 +5,12 @@
 
 use nalgebra::DVector;
 
+use super::biquad::{Biquad, Prototype};
+
 /// A biquad low-pass over n channels (direct form II transposed).
 #[derive(Debug, Clone)]
 pub struct Lowpass2 {
-    b: [f64; 3],
-    a: [f64; 2],
-    z1: DVector<f64>,
-    z2: DVector<f64>,
+    channels: Vec<Biquad>,
 }
 
 impl Lowpass2 {
@@ -23,31 +22,34 @@ impl Lowpass2 {
                 0.5 / dt
             ));
         }
-        let k = (std::f64::consts::PI * fc * dt).tan();
-        let q = std::f64::consts::FRAC_1_SQRT_2;
-        let norm = 1.0 / (1.0 + k / q + k * k);
-        let b0 = k * k * norm;
+        let omega = 2.0 * std::f64::consts::PI * fc;
+        let one = Biquad::from_prototype(
+            &Prototype::lowpass(omega, std::f64::consts::FRAC_1_SQRT_2),
+            omega,
+            dt,
+        )?;
         Ok(Lowpass2 {
-            b: [b0, 2.0 * b0, b0],
-            a: [2.0 * (k * k - 1.0) * norm, (1.0 - k / q + k * k) * norm],
-            z1: DVector::zeros(channels),
-            z2: DVector::zeros(channels),
+            channels: vec![one; channels],
         })
     }
 
     /// Set the state so that a constant input `x` passes unchanged (no start transient).
     pub fn preset(&mut self, x: &DVector<f64>) {
-        // Steady state of DF2T: z2 = (b2 − a2)·x, z1 = (b1 − a1)·x + z2 → y = x.
-        self.z2 = x * (self.b[2] - self.a[1]);
-        self.z1 = x * (self.b[1] - self.a[0]) + &self.z2;
+        self.channels
+            .iter_mut()
+            .zip(x.iter())
+            .for_each(|(c, v)| c.preset(*v));
     }
 
     /// Filter one sample.
     pub fn update(&mut self, x: &DVector<f64>) -> DVector<f64> {
-        let y = x * self.b[0] + &self.z1;
-        self.z1 = x * self.b[1] - &y * self.a[0] + &self.z2;
-        self.z2 = x * self.b[2] - &y * self.a[1];
-        y
+        DVector::from_iterator(
+            x.len(),
+            self.channels
+                .iter_mut()
+                .zip(x.iter())
+                .map(|(c, v)| c.update(*v)),
+        )
     }
 }
 

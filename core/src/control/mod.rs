@@ -1,4 +1,7 @@
-//! Controllers: discrete PID with anti-windup (generic over the number of channels).
+//! Controllers: discrete PID with anti-windup (generic over the number of channels), the
+//! biquads they use (output low-pass, servo notches, sensor low-pass).
 
+pub mod biquad;
 pub mod lowpass;
 pub mod pid;
+pub mod servo_filter;
