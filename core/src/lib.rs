@@ -28,3 +28,4 @@ pub mod stages;
 pub mod timeseries;
 pub mod trajectory;
 pub mod urdf;
+pub mod wave;
