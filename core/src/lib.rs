@@ -12,6 +12,7 @@
 pub mod actuator;
 pub mod control;
 pub mod creep;
+pub mod data_recorder;
 pub mod discovery;
 pub mod fe;
 pub mod fft;
