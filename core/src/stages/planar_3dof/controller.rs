@@ -1,12 +1,14 @@
 //! The closed-loop task-space controller (the `controller` node's block): PID on the fused
 //! pose with paper 000's gains, a filtered derivative and a second-order output low-pass (see
-//! `circle_run` for why the low-pass is needed), producing the task-space command.
+//! `circle_run` for why the low-pass is needed), producing the task-space command; optional
+//! servo filters per axis (notches on the output, a low-pass on the measured pose).
 
 use nalgebra::DVector;
 
 use super::model::PlanarError;
 use crate::control::lowpass::Lowpass2;
 use crate::control::pid::{Pid, PidGains};
+use crate::control::servo_filter::ServoFilters;
 
 /// Output limit of the task-space command around zero: ±1 mm / ±1 rad, far outside the
 /// stage's workspace, so that only the PPCA clamp in the compensator is ever active.
@@ -17,6 +19,7 @@ const TASK_LIMIT: f64 = 1e-3;
 pub struct TaskController {
     pid: Pid,
     lowpass: Lowpass2,
+    filters: Option<ServoFilters>,
     dt: f64,
 }
 
@@ -30,6 +33,7 @@ impl TaskController {
                 DVector::from_element(3, TASK_LIMIT),
             ),
             lowpass: Lowpass2::new(3, lowpass_hz, dt).map_err(PlanarError::Invalid)?,
+            filters: None,
             dt,
         })
     }
@@ -39,6 +43,20 @@ impl TaskController {
         self.pid.gains = gains;
     }
 
+    /// Put servo filters on (x, y, θ) (None = off); they start without a bump.
+    pub fn set_filters(&mut self, filters: Option<ServoFilters>) -> Result<(), PlanarError> {
+        if let Some(f) = &filters {
+            if f.axes() != 3 {
+                return Err(PlanarError::Invalid(format!(
+                    "servo filters for {} axes on a 3-axis controller",
+                    f.axes()
+                )));
+            }
+        }
+        self.filters = filters;
+        Ok(())
+    }
+
     /// Current gains.
     pub fn gains(&self) -> PidGains {
         self.pid.gains
@@ -46,10 +64,17 @@ impl TaskController {
 
     /// One period: reference and measured pose → task-space command.
     pub fn update(&mut self, reference: [f64; 3], measured: [f64; 3]) -> [f64; 3] {
-        let e = DVector::from_fn(3, |i, _| reference[i] - measured[i]);
+        let mut y = measured;
+        if let Some(f) = &mut self.filters {
+            y = std::array::from_fn(|i| f.sensor(i, measured[i]));
+        }
+        let e = DVector::from_fn(3, |i, _| reference[i] - y[i]);
         let u = self
             .lowpass
             .update(&self.pid.update(self.dt, &e, &DVector::zeros(3)));
-        [u[0], u[1], u[2]]
+        match &mut self.filters {
+            Some(f) => std::array::from_fn(|i| f.output(i, u[i])),
+            None => [u[0], u[1], u[2]],
+        }
     }
 }

@@ -19,5 +19,6 @@ pub mod plant;
 pub mod reproduce;
 pub mod setup;
 pub mod static_calibration;
+pub mod step_run;
 
 pub use model::{PlanarError, PlanarModel, CHAINS};

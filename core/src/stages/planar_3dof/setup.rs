@@ -14,6 +14,7 @@ use super::plant::{PlanarPlant, PlantConfig};
 use super::static_calibration::{measure_gain, StaticCalibration};
 use crate::actuator::ppca::PpcaParams;
 use crate::control::pid::PidGains;
+use crate::control::servo_filter::{ServoFilterParams, ServoFilters};
 use crate::params::{node_params, ParamsError};
 use crate::sensor::capacitive::CapacitiveParams;
 
@@ -83,6 +84,8 @@ pub struct ControllerParams {
     pub max_offset_m: f64,
     /// Largest accepted set-point rotation from home [rad].
     pub max_rotation_rad: f64,
+    /// Servo filters on x, y, θ (notches on the output, low-pass on the pose); off by default.
+    pub servo: ServoFilterParams,
 }
 
 impl Default for ControllerParams {
@@ -98,11 +101,19 @@ impl Default for ControllerParams {
             stale_periods: 25,
             max_offset_m: 90e-6,
             max_rotation_rad: 3.0e-3,
+            servo: ServoFilterParams::default(),
         }
     }
 }
 
 impl ControllerParams {
+    /// The servo filters these parameters ask for (None when all are off).
+    pub fn servo_filters(&self) -> Result<Option<ServoFilters>, String> {
+        let f = ServoFilters::new(&self.servo, 3, self.rate_hz)
+            .map_err(|e| format!("controller parameter servo: {e}"))?;
+        Ok(f.is_active().then_some(f))
+    }
+
     /// Check ranges; the message names the parameter.
     pub fn validate(&self) -> Result<(), String> {
         let checks = [
@@ -135,7 +146,7 @@ impl ControllerParams {
         if !(self.max_offset_m > 0.0 && self.max_rotation_rad > 0.0 && self.stale_periods > 0) {
             return Err("controller parameters max_offset_m, max_rotation_rad, stale_periods must be positive".into());
         }
-        Ok(())
+        self.servo_filters().map(|_| ())
     }
 }
 
