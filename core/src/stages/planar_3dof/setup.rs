@@ -14,6 +14,7 @@ use super::plant::{PlanarPlant, PlantConfig};
 use super::static_calibration::{measure_gain, StaticCalibration};
 use crate::actuator::ppca::PpcaParams;
 use crate::control::pid::PidGains;
+use crate::control::servo_filter::{ServoFilterParams, ServoFilters};
 use crate::params::{node_params, ParamsError};
 use crate::sensor::capacitive::CapacitiveParams;
 
@@ -106,6 +107,8 @@ pub struct ControllerParams {
     /// The task command is clamped to |xy| ≤ max_offset_m − command_margin_m: room for the
     /// gain error of the task command → pose map and transient overshoot [m].
     pub command_margin_m: f64,
+    /// Servo filters on x, y, θ (notches on the output, low-pass on the pose); off by default.
+    pub servo: ServoFilterParams,
 }
 
 impl Default for ControllerParams {
@@ -132,11 +135,19 @@ impl Default for ControllerParams {
             model_delay_periods: 2,
             stroke_margin_m: 0.5e-6,
             command_margin_m: 5.0e-6,
+            servo: ServoFilterParams::default(),
         }
     }
 }
 
 impl ControllerParams {
+    /// The servo filters these parameters ask for (None when all are off).
+    pub fn servo_filters(&self) -> Result<Option<ServoFilters>, String> {
+        let f = ServoFilters::new(&self.servo, 3, self.rate_hz)
+            .map_err(|e| format!("controller parameter servo: {e}"))?;
+        Ok(f.is_active().then_some(f))
+    }
+
     /// Check ranges; the message names the parameter.
     pub fn validate(&self) -> Result<(), String> {
         let checks = [
@@ -169,7 +180,8 @@ impl ControllerParams {
         if !(self.max_offset_m > 0.0 && self.max_rotation_rad > 0.0 && self.stale_periods > 0) {
             return Err("controller parameters max_offset_m, max_rotation_rad, stale_periods must be positive".into());
         }
-        self.validate_limits()
+        self.validate_limits()?;
+        self.servo_filters().map(|_| ())
     }
 
     /// The per-axis limits: three values each, slew rates and windows positive, soft limits
