@@ -126,6 +126,50 @@ pub struct CircleResult {
     pub samples: Vec<Sample>,
     /// Index range of the revolution in `samples`.
     pub revolution: std::ops::Range<usize>,
+    /// Homing averaging window [samples].
+    pub window: usize,
+}
+
+impl CircleResult {
+    /// The paper metrics of `poses` (one per sample of this run, e.g. the true pose or an
+    /// average over repeated runs) over the same windows as `metrics`.
+    pub fn metrics_of(&self, poses: &[[f64; 3]]) -> Result<CircleMetrics, PlanarError> {
+        if poses.len() != self.samples.len() {
+            return Err(PlanarError::Invalid(format!(
+                "circle metrics of {} poses for a run of {} samples",
+                poses.len(),
+                self.samples.len()
+            )));
+        }
+        revolution_metrics(
+            poses,
+            &self.revolution,
+            self.window,
+            self.centre,
+            self.radius,
+        )
+    }
+}
+
+/// Metrics over the last `w` samples before `rev`, `rev` itself and `w` samples after it.
+fn revolution_metrics(
+    poses: &[[f64; 3]],
+    rev: &std::ops::Range<usize>,
+    w: usize,
+    centre: [f64; 2],
+    radius: f64,
+) -> Result<CircleMetrics, PlanarError> {
+    let lo = rev.start.checked_sub(w).ok_or_else(|| {
+        PlanarError::Invalid(format!(
+            "homing window {w} longer than the lead-in {}",
+            rev.start
+        ))
+    })?;
+    let sel: Vec<[f64; 2]> = poses[lo..(rev.end + w).min(poses.len())]
+        .iter()
+        .map(|p| [p[0], p[1]])
+        .collect();
+    circle_metrics(&sel, centre, radius, w).map_err(|e| PlanarError::Invalid(e.to_string()))
 }
 
 /// Run the circle experiment on `plant` with the controller's kinematic model `kin`.
@@ -133,6 +177,18 @@ pub fn run_circle(
     plant: &mut PlanarPlant,
     kin: &Kinematics,
     cfg: &CircleConfig,
+) -> Result<CircleResult, PlanarError> {
+    run_circle_with(plant, kin, cfg, &[])
+}
+
+/// `run_circle` with a feedforward table added to the reference: `feedforward[k]` (x, y [m],
+/// θ [rad]) at control period k of the run, empty for none (learning control plays its table
+/// this way).
+pub fn run_circle_with(
+    plant: &mut PlanarPlant,
+    kin: &Kinematics,
+    cfg: &CircleConfig,
+    feedforward: &[[f64; 3]],
 ) -> Result<CircleResult, PlanarError> {
     if !(cfg.speed.is_finite() && cfg.speed > 0.0) {
         return Err(PlanarError::Invalid(format!(
@@ -167,6 +223,12 @@ pub fn run_circle(
     plant.zero_probes_at(mid);
     let zero_off = plant.probe_zero();
     let steps = (t_total / dt).round() as usize;
+    if !feedforward.is_empty() && feedforward.len() != steps {
+        return Err(PlanarError::Invalid(format!(
+            "feedforward table of {} samples for a run of {steps}",
+            feedforward.len()
+        )));
+    }
     let mut samples = Vec::with_capacity(steps);
     let mut cmd = [0.0; CHAINS];
     let mut saturated = false;
@@ -174,14 +236,17 @@ pub fn run_circle(
         let t = k as f64 * dt;
         let s = plant.sample_probes(dt)?;
         let measured = layout.fuse_exact(std::array::from_fn(|i| s[i] + zero_off[i]));
-        let r = reference(t);
+        let mut r = reference(t);
+        if let Some(f) = feedforward.get(k) {
+            r = std::array::from_fn(|i| r[i] + f[i]);
+        }
         let next = match cfg.mode {
             LoopMode::SemiClosed => comp.exact(r)?,
             LoopMode::Closed => comp.linear(ctrl.update(r, measured))?,
         };
         samples.push(Sample {
             t,
-            reference: r,
+            reference: reference(t),
             measured,
             truth: plant.pose(),
             command: cmd,
@@ -200,12 +265,8 @@ pub fn run_circle(
     let i1 = ((t_end_circle / dt).round() as usize).min(samples.len());
     let w = (cfg.homing_window_s / dt).round() as usize;
     // Windows: the last `w` samples of each dwell, and the revolution between them.
-    let sel: Vec<[f64; 2]> = samples[i0 - w..(i1 + w).min(samples.len())]
-        .iter()
-        .map(|s| [s.measured[0], s.measured[1]])
-        .collect();
-    let metrics =
-        circle_metrics(&sel, centre, radius, w).map_err(|e| PlanarError::Invalid(e.to_string()))?;
+    let measured: Vec<[f64; 3]> = samples.iter().map(|s| s.measured).collect();
+    let metrics = revolution_metrics(&measured, &(i0..i1), w, centre, radius)?;
     let dpr: Vec<Vec<f64>> = (0..CHAINS)
         .map(|c| samples[i0..i1].iter().map(|s| s.delta_pr[c]).collect())
         .collect();
@@ -218,5 +279,6 @@ pub fn run_circle(
         saturated,
         samples,
         revolution: i0..i1,
+        window: w,
     })
 }

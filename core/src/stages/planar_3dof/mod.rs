@@ -5,6 +5,7 @@
 //! Only this module knows that the stage has x, y, θz; the blocks it uses are generic.
 
 pub mod calibration;
+pub mod circle_ilc;
 pub mod circle_run;
 pub mod compensator;
 pub mod controller;
