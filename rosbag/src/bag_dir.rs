@@ -12,7 +12,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Component, Path, PathBuf};
 
-use crate::reader::ReadError;
+use crate::error::ReadError;
 
 /// Highest metadata.yaml version this reader knows (rosbag2 Jazzy writes 9).
 pub const MAX_METADATA_VERSION: u64 = 9;

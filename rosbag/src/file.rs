@@ -9,7 +9,30 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use crate::durable::Durable;
-use crate::writer::{BagError, Compression};
+use crate::error::BagError;
+
+/// Chunk compression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compression {
+    /// zstd (rosbag2's default for MCAP).
+    Zstd,
+    /// lz4 (faster, larger).
+    Lz4,
+    /// Uncompressed chunks.
+    None,
+}
+
+impl std::str::FromStr for Compression {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "zstd" => Ok(Compression::Zstd),
+            "lz4" => Ok(Compression::Lz4),
+            "none" => Ok(Compression::None),
+            o => Err(format!("compression {o:?}: expected zstd, lz4 or none")),
+        }
+    }
+}
 
 /// The MCAP writer's output: the shared [`Durable`] file (in memory until a commit).
 struct Out {

@@ -9,6 +9,7 @@
 mod bag_dir;
 pub mod decode;
 mod durable;
+mod error;
 mod file;
 mod metadata;
 mod parse;

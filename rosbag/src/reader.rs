@@ -14,40 +14,10 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
-use thiserror::Error;
-
 use crate::bag_dir::{every_mcap, read_metadata, BagMeta};
 use crate::decode::{decode, is_known, Decoded};
+pub use crate::error::ReadError;
 use crate::scan::{scan, Sink};
-
-/// A bag that cannot be read at all, naming the path.
-#[derive(Debug, Error)]
-pub enum ReadError {
-    /// File-system failure or no bag at the path.
-    #[error("bag {path}: {message}")]
-    Io {
-        /// Path.
-        path: String,
-        /// What failed.
-        message: String,
-    },
-    /// metadata.yaml is unreadable.
-    #[error("bag {path}: metadata.yaml: {message}")]
-    Metadata {
-        /// Path of metadata.yaml.
-        path: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// Nothing readable in the bag (empty, or not MCAP).
-    #[error("bag {path}: no readable messages ({detail})")]
-    Empty {
-        /// Bag path.
-        path: String,
-        /// Why (warnings collected while reading).
-        detail: String,
-    },
-}
 
 /// One topic of the bag (merged over split files).
 #[derive(Debug, Clone, PartialEq)]

@@ -13,48 +13,12 @@ use std::path::{Path, PathBuf};
 
 use flexstage_msgs::RosMessage;
 use serde::Serialize;
-use thiserror::Error;
 
+pub use crate::error::BagError;
+pub use crate::file::Compression;
 use crate::file::{io_err, FileStats, McapFile};
 use crate::metadata::{metadata_yaml, TopicMeta};
 use crate::qos::{offered_qos_yaml, Reliability};
-
-/// Errors writing a bag; each names the path or topic.
-#[derive(Debug, Error)]
-pub enum BagError {
-    /// File-system failure (unwritable path, full disk, file size limit).
-    #[error("bag {path}: {message}")]
-    Io { path: String, message: String },
-    /// MCAP encoding failure.
-    #[error("bag {path}: MCAP: {message}")]
-    Mcap { path: String, message: String },
-    /// A message that cannot be serialised, or an unknown topic.
-    #[error("bag topic {topic}: {message}")]
-    Message { topic: String, message: String },
-}
-
-/// Chunk compression.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Compression {
-    /// zstd (rosbag2's default for MCAP).
-    Zstd,
-    /// lz4 (faster, larger).
-    Lz4,
-    /// Uncompressed chunks.
-    None,
-}
-
-impl std::str::FromStr for Compression {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "zstd" => Ok(Compression::Zstd),
-            "lz4" => Ok(Compression::Lz4),
-            "none" => Ok(Compression::None),
-            o => Err(format!("compression {o:?}: expected zstd, lz4 or none")),
-        }
-    }
-}
 
 /// When to start the next `.mcap` file (rosbag2's `max_bag_size` / `max_bag_duration`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

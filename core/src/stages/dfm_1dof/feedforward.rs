@@ -6,8 +6,8 @@
 //! PID leaves |S(j2π·5)| ≈ 0.03, i.e. ≈ 90 µm on a 3000 µm scan. With feedforward the
 //! feedback only has to correct the model error, e = S·(1 − P/P̂)·r.
 
-use super::controller::Reference;
 use super::identify::SecondOrderFit;
+use super::reference::Reference;
 
 /// Inverse-model feedforward with preview.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,7 +39,7 @@ impl InverseModelFeedforward {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stages::dfm_1dof::controller::Sine;
+    use crate::stages::dfm_1dof::reference::Sine;
 
     #[test]
     fn inverse_of_the_model_reproduces_the_reference_through_the_model() {
