@@ -15,12 +15,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let r = repro::run(&setup)?;
     std::fs::write(
         format!("{root}/docs/hexapod_6dof_roundness.svg"),
-        repro::polar_chart(&r).ok_or("no roundness profile to draw")?,
+        flexstage_analyse::roundness::polar_chart(&r).ok_or("no roundness profile to draw")?,
     )?;
-    println!("{}", repro::polar_table(&r, 15));
+    println!("{}", flexstage_analyse::roundness::polar_table(&r, 15));
     print!(
         "{}",
-        flexstage_core::reproduce::to_markdown(&repro::rows(&setup, &r))
+        flexstage_analyse::tables::to_markdown(&repro::rows(&setup, &r))
     );
     Ok(())
 }

@@ -13,20 +13,15 @@ use flexstage_core::discovery::select::{discover, Options};
 use flexstage_core::discovery::{csv, report::DiscoveryReport};
 use flexstage_core::timeseries::TimeSeries;
 
-const PLANAR_URDF: &str = include_str!("../urdf/planar_3dof.urdf");
-const PLANAR_PARAMS: &str = include_str!("../params/planar_3dof.yaml");
-const TRIPOD_URDF: &str = include_str!("../urdf/tripod_3axis.urdf");
-const DFM_URDF: &str = include_str!("../urdf/dfm_1dof.urdf");
-const DFM_PARAMS: &str = include_str!("../params/dfm_1dof.yaml");
-
-/// The URDF/params texts the nominal models are built from (embedded at compile time).
+/// The URDF/params texts the nominal models are built from (the stage descriptors').
 pub fn stage_files() -> StageFiles<'static> {
+    use flexstage_core::stages::{dfm_1dof, planar_3dof, tripod_3axis};
     StageFiles {
-        planar_urdf: PLANAR_URDF,
-        planar_params: PLANAR_PARAMS,
-        tripod_urdf: TRIPOD_URDF,
-        dfm_urdf: DFM_URDF,
-        dfm_params: DFM_PARAMS,
+        planar_urdf: planar_3dof::stage::URDF.text,
+        planar_params: planar_3dof::stage::PARAMS.text,
+        tripod_urdf: tripod_3axis::stage::URDF.text,
+        dfm_urdf: dfm_1dof::stage::URDF.text,
+        dfm_params: dfm_1dof::stage::PARAMS.text,
     }
 }
 

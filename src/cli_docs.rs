@@ -5,10 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::ValueEnum;
-use flexstage_core::reproduce::to_markdown;
-
-use crate::Stage;
+use flexstage_analyse::tables::to_markdown;
+use flexstage_core::stages::STAGES;
 
 #[derive(clap::Args)]
 pub struct DocsArgs {
@@ -41,12 +39,9 @@ pub fn run(a: &DocsArgs) -> Result<(), String> {
         )?;
     }
     if a.reproduction || all {
-        for stage in Stage::value_variants() {
-            let rows = crate::reproduce(*stage, true)?;
-            let file = a
-                .dir
-                .join("reproduction")
-                .join(format!("{}.md", stage.id()));
+        for stage in STAGES {
+            let rows = crate::reproduce(stage.id, true)?;
+            let file = a.dir.join("reproduction").join(format!("{}.md", stage.id));
             write(&file, &to_markdown(&rows))?;
         }
     }

@@ -11,11 +11,12 @@ mod cli_docs;
 mod cli_eval_discovery;
 mod cli_record;
 
-use clap::{Parser, Subcommand, ValueEnum};
-use flexstage_core::reproduce::{to_json, to_markdown, to_text, Row};
-use flexstage_core::stages::dfm_1dof;
+use clap::builder::PossibleValuesParser;
+use clap::{Parser, Subcommand};
+use flexstage_analyse::tables::{to_markdown, to_text};
+use flexstage_core::reproduce::{to_json, Row};
+use flexstage_core::stages;
 use flexstage_core::stages::planar_3dof::circle_run::{run_circle, LoopMode};
-use flexstage_core::stages::planar_3dof::reproduce as planar_reproduce;
 use flexstage_core::stages::planar_3dof::setup::PlanarSetup;
 
 #[derive(Parser)]
@@ -29,27 +30,9 @@ struct Cli {
     verb: Verb,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Stage {
-    #[value(name = "planar_3dof")]
-    Planar3dof,
-    #[value(name = "dfm_1dof")]
-    Dfm1dof,
-    #[value(name = "tripod_3axis")]
-    Tripod3axis,
-    #[value(name = "hexapod_6dof")]
-    Hexapod6dof,
-}
-
-impl Stage {
-    fn id(self) -> &'static str {
-        match self {
-            Stage::Planar3dof => "planar_3dof",
-            Stage::Dfm1dof => "dfm_1dof",
-            Stage::Tripod3axis => "tripod_3axis",
-            Stage::Hexapod6dof => "hexapod_6dof",
-        }
-    }
+/// `<stage>` arguments: one of the ids in the stage descriptors' list.
+fn stage_id() -> PossibleValuesParser {
+    PossibleValuesParser::new(stages::ids())
 }
 
 #[derive(Subcommand)]
@@ -74,7 +57,8 @@ enum Verb {
     /// process (--embedded). Arguments after `--` go to every node (e.g. `--ros-args -p …`).
     Launch {
         /// Stage id.
-        stage: Stage,
+        #[arg(value_parser = stage_id())]
+        stage: String,
         /// Run the nodes as threads of this process.
         #[arg(long)]
         embedded: bool,
@@ -98,7 +82,8 @@ enum Verb {
     /// The paper's tables side by side: paper calc | paper sim | paper test | ours.
     Reproduce {
         /// Stage id.
-        stage: Stage,
+        #[arg(value_parser = stage_id())]
+        stage: String,
         /// Write Markdown instead of a text table.
         #[arg(long)]
         markdown: bool,
@@ -113,41 +98,10 @@ enum Verb {
     Docs(cli_docs::DocsArgs),
 }
 
-const DFM_URDF: &str = include_str!("../urdf/dfm_1dof.urdf");
-const DFM_PARAMS: &str = include_str!("../params/dfm_1dof.yaml");
-const TRIPOD_URDF: &str = include_str!("../urdf/tripod_3axis.urdf");
-const TRIPOD_PARAMS: &str = include_str!("../params/tripod_3axis.yaml");
-const HEXAPOD_URDF: &str = include_str!("../urdf/hexapod_6dof.urdf");
-const HEXAPOD_PARAMS: &str = include_str!("../params/hexapod_6dof.yaml");
-
-fn reproduce(stage: Stage, circles: bool) -> Result<Vec<Row>, String> {
-    match stage {
-        Stage::Planar3dof => {
-            let s = PlanarSetup::embedded().map_err(|e| e.to_string())?;
-            planar_reproduce::reproduce(&s, circles).map_err(|e| e.to_string())
-        }
-        Stage::Dfm1dof => dfm_1dof::reproduce(
-            DFM_URDF,
-            "urdf/dfm_1dof.urdf",
-            DFM_PARAMS,
-            "params/dfm_1dof.yaml",
-        )
-        .map_err(|e| e.to_string()),
-        Stage::Tripod3axis => flexstage_core::stages::tripod_3axis::reproduce(
-            TRIPOD_URDF,
-            "urdf/tripod_3axis.urdf",
-            TRIPOD_PARAMS,
-            "params/tripod_3axis.yaml",
-        )
-        .map_err(|e| e.to_string()),
-        Stage::Hexapod6dof => flexstage_core::stages::hexapod_6dof::reproduce(
-            HEXAPOD_URDF,
-            "urdf/hexapod_6dof.urdf",
-            HEXAPOD_PARAMS,
-            "params/hexapod_6dof.yaml",
-        )
-        .map_err(|e| e.to_string()),
-    }
+/// `flexstage reproduce <stage>`: the stage's tables and its discovery paper cases.
+fn reproduce(stage: &str, circles: bool) -> Result<Vec<Row>, String> {
+    let d = stages::by_id(stage).ok_or_else(|| format!("unknown stage {stage:?}"))?;
+    flexstage_core::reproduction::reproduce(d, circles).map_err(|e| e.to_string())
 }
 
 /// Write an in-process circle run as a bag with the node suite's topic names and types.
@@ -166,11 +120,11 @@ fn write_bag(
     let provenance = BTreeMap::from([
         (
             "urdf".to_string(),
-            flexstage_core::stages::planar_3dof::setup::EMBEDDED_URDF.to_string(),
+            stages::planar_3dof::stage::URDF.text.to_string(),
         ),
         (
             "params".to_string(),
-            flexstage_core::stages::planar_3dof::setup::EMBEDDED_PARAMS.to_string(),
+            stages::planar_3dof::stage::PARAMS.text.to_string(),
         ),
         ("seed".to_string(), seed.to_string()),
         (
@@ -321,10 +275,9 @@ fn demo(
     Ok(())
 }
 
-fn launch(stage: Stage, embedded: bool, duration: f64, ros_args: &[String]) -> Result<(), String> {
+fn launch(id: &str, embedded: bool, duration: f64, ros_args: &[String]) -> Result<(), String> {
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
-    let id = stage.id();
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))
@@ -361,7 +314,7 @@ fn main() -> ExitCode {
             embedded,
             duration,
             ros_args,
-        } => launch(stage, embedded, duration, &ros_args),
+        } => launch(&stage, embedded, duration, &ros_args),
         Verb::Record(a) => cli_record::run(*a),
         Verb::Bag(a) => cli_bag::run(a),
         Verb::Analyse(a) => cli_analyse::run(a),
@@ -372,7 +325,7 @@ fn main() -> ExitCode {
             markdown,
             json,
             no_circles,
-        } => reproduce(stage, !no_circles).map(|rows| {
+        } => reproduce(&stage, !no_circles).map(|rows| {
             if json {
                 println!("{}", to_json(&rows));
             } else if markdown {

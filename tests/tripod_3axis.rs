@@ -327,7 +327,7 @@ fn tracking_error_grows_with_frequency_without_the_compensator_and_is_much_lower
         r.tracking_plain.summary.saturated_steps + r.tracking_comp.summary.saturated_steps,
         0
     );
-    let svg = repro::fig16_svg(r);
+    let svg = flexstage_analyse::tripod_fig16::fig16_svg(r);
     assert!(svg.starts_with("<svg") && svg.contains("polyline"));
 }
 
@@ -502,9 +502,9 @@ fn regenerate_docs_material() {
     let s = setup();
     let r = report();
     let rows = repro::rows(s, r).unwrap();
-    println!("{}", flexstage_core::reproduce::to_markdown(&rows));
-    println!("{}", repro::fig16_markdown(r));
-    let svg = repro::fig16_svg(r);
+    println!("{}", flexstage_analyse::tables::to_markdown(&rows));
+    println!("{}", flexstage_analyse::tripod_fig16::fig16_markdown(r));
+    let svg = flexstage_analyse::tripod_fig16::fig16_svg(r);
     std::fs::write(
         concat!(env!("CARGO_MANIFEST_DIR"), "/docs/tripod_3axis_fig16.svg"),
         svg,

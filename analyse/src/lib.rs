@@ -6,15 +6,19 @@
 //! - [`circle`]: paper 000's circle metrics with the live run's windows;
 //! - [`steps`]: overshoot, settling to a window, on-target time;
 //! - [`scan`]: the DFM's scan error max |r − y| over the steady periodic part;
-//! - [`plot`]: a small generic plot module (line chart, polar chart, Bode) and the figures.
+//! - [`plot`]: a small generic plot module (line chart, polar chart, Bode) and the figures;
+//! - [`tables`]: text and Markdown layout of the paper-reproduction rows.
 
 pub mod circle;
 pub mod figures;
 pub mod plot;
 pub mod report;
+pub mod roundness;
 pub mod scan;
 pub mod series;
 pub mod steps;
+pub mod tables;
+pub mod tripod_fig16;
 
 use flexstage_rosbag::{Bag, ReadError};
 use thiserror::Error;

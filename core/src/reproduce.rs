@@ -1,8 +1,9 @@
 //! Rows of a paper-reproduction table: paper calculation | paper simulation | paper test | ours.
 //!
-//! Every stage's `reproduce` produces a `Vec<Row>`; the CLI renders them as text, Markdown or
-//! JSON (`{table, quantity, unit, paper_calc, paper_sim, paper_test, ours}`, null where the
-//! paper has no value) so that other tools can check our numbers against the paper's.
+//! Every stage's tables are a `Vec<Row>` (data, no layout); `flexstage_analyse::tables` renders
+//! them as text or Markdown, and [`to_json`] writes them as JSON (`{table, quantity, unit,
+//! paper_calc, paper_sim, paper_test, ours}`, null where the paper has no value) so that other
+//! tools can check our numbers against the paper's.
 
 use serde::Serialize;
 
@@ -65,95 +66,34 @@ impl Row {
     }
 }
 
-fn cell(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.abs() >= 1e4 || (x != 0.0 && x.abs() < 1e-2) => format!("{x:.3e}"),
-        Some(x) => format!("{x:.3}"),
-        None => "—".into(),
-    }
-}
+/// Rows being collected, one paper table at a time (each table's function adds its rows).
+#[derive(Debug, Default)]
+pub struct Rows(Vec<Row>);
 
-fn dev_cell(r: &Row) -> String {
-    r.deviation()
-        .map(|d| format!("{:+.1} %", 100.0 * d))
-        .unwrap_or_else(|| "—".into())
-}
+impl Rows {
+    /// Add a row with our value `ours` (display unit `unit`).
+    pub fn row(
+        &mut self,
+        table: &str,
+        quantity: &str,
+        unit: &str,
+        paper: [Option<f64>; 3],
+        ours: f64,
+        note: &str,
+    ) {
+        self.0
+            .push(Row::new(table, quantity, unit, paper, Some(ours), note));
+    }
 
-/// Render rows as a GitHub-flavoured Markdown table.
-pub fn to_markdown(rows: &[Row]) -> String {
-    let mut s = String::from(
-        "| table | quantity | unit | paper calc | paper sim | paper test | ours | dev. | how |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
-    );
-    for r in rows {
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            r.table,
-            r.quantity,
-            r.unit,
-            cell(r.paper_calc),
-            cell(r.paper_sim),
-            cell(r.paper_test),
-            cell(r.ours),
-            dev_cell(r),
-            r.note
-        ));
+    /// Add a row as it is.
+    pub fn push(&mut self, row: Row) {
+        self.0.push(row);
     }
-    s
-}
 
-/// Render rows as an aligned plain-text table for a terminal.
-pub fn to_text(rows: &[Row]) -> String {
-    let head = [
-        "table",
-        "quantity",
-        "unit",
-        "paper calc",
-        "paper sim",
-        "paper test",
-        "ours",
-        "dev.",
-        "how",
-    ];
-    let body: Vec<[String; 9]> = rows
-        .iter()
-        .map(|r| {
-            [
-                r.table.clone(),
-                r.quantity.clone(),
-                r.unit.clone(),
-                cell(r.paper_calc),
-                cell(r.paper_sim),
-                cell(r.paper_test),
-                cell(r.ours),
-                dev_cell(r),
-                r.note.clone(),
-            ]
-        })
-        .collect();
-    let mut w = head.map(|h| h.chars().count());
-    for b in &body {
-        for (i, c) in b.iter().enumerate() {
-            w[i] = w[i].max(c.chars().count());
-        }
+    /// The rows collected so far, leaving none.
+    pub fn take(&mut self) -> Vec<Row> {
+        std::mem::take(&mut self.0)
     }
-    let line = |cells: &[String]| {
-        cells
-            .iter()
-            .enumerate()
-            .map(|(i, c)| format!("{c:<width$}", width = w[i]))
-            .collect::<Vec<_>>()
-            .join("  ")
-            .trim_end()
-            .to_string()
-    };
-    let mut s = line(&head.map(String::from));
-    s.push('\n');
-    for b in &body {
-        s.push_str(&line(b));
-        s.push('\n');
-    }
-    s
 }
 
 /// Render rows as a JSON array of objects (`null` where a column has no value).

@@ -14,8 +14,7 @@
 //!    removed, which re-references the filtered profile to its own (limaçon) LSC;
 //! 4. RONt = max − min of the profile.
 //!
-//! [`polar_svg`] renders profiles as a roundness polar chart (plain SVG text; the caller
-//! decides where it goes).
+//! The polar chart of these profiles is drawn by `flexstage_analyse::roundness`.
 
 use std::f64::consts::PI;
 
@@ -245,81 +244,6 @@ pub fn harmonic(profile: &PolarProfile, k: u32) -> (f64, f64) {
     (c.hypot(s), c.atan2(s))
 }
 
-/// A roundness polar chart as SVG text: each profile drawn as r = R_base + g·deviation around
-/// a common centre, g chosen so the largest deviation spans a third of R_base, with the
-/// reference circle, a scale note and a legend with each profile's RONt in µm.
-pub fn polar_svg(title: &str, curves: &[(&str, &Roundness, &str)]) -> String {
-    // The outer dashed circle reaches R_base·4/3 = 267 px: clear of the title and the legend.
-    let (w, h) = (640.0, 760.0);
-    let (cx, cy, rb) = (320.0, 330.0, 200.0);
-    let peak = curves
-        .iter()
-        .flat_map(|(_, r, _)| r.profile.deviations_m.iter().map(|d| d.abs()))
-        .fold(0.0_f64, f64::max)
-        .max(1e-12);
-    let gain = rb / 3.0 / peak; // px per metre
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\">\n\
-         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n\
-         <text x=\"{cx}\" y=\"28\" text-anchor=\"middle\" font-size=\"16\">{}</text>\n",
-        xml_escape(title)
-    );
-    for frac in [-1.0, 0.0, 1.0] {
-        let r = rb + frac * gain * peak;
-        let dash = if frac == 0.0 {
-            ""
-        } else {
-            " stroke-dasharray=\"4 4\""
-        };
-        s.push_str(&format!(
-            "<circle cx=\"{cx}\" cy=\"{cy}\" r=\"{r:.2}\" fill=\"none\" stroke=\"#999\"{dash}/>\n"
-        ));
-    }
-    for (_, r, colour) in curves {
-        let mut d = String::new();
-        for (k, (th, dev)) in r
-            .profile
-            .angles_rad
-            .iter()
-            .zip(&r.profile.deviations_m)
-            .enumerate()
-        {
-            let rr = rb + gain * dev;
-            let (x, y) = (cx + rr * th.cos(), cy - rr * th.sin());
-            d.push_str(&format!("{}{x:.2},{y:.2} ", if k == 0 { "M" } else { "L" }));
-        }
-        d.push('Z');
-        s.push_str(&format!(
-            "<path d=\"{d}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\"/>\n"
-        ));
-    }
-    let mut y = h - 20.0 * curves.len() as f64 - 30.0;
-    s.push_str(&format!(
-        "<text x=\"20\" y=\"{:.0}\" font-size=\"12\">dashed circles: ±{:.2} µm about the least-squares circle</text>\n",
-        y,
-        peak * 1e6
-    ));
-    for (label, r, colour) in curves {
-        y += 20.0;
-        let filt = r
-            .cutoff_upr
-            .map_or("unfiltered".to_string(), |c| format!("1–{c:.0} UPR"));
-        s.push_str(&format!(
-            "<text x=\"20\" y=\"{y:.0}\" font-size=\"13\" fill=\"{colour}\">{}: {:.2} µm ({filt})</text>\n",
-            xml_escape(label),
-            r.peak_to_valley_m * 1e6
-        ));
-    }
-    s.push_str("</svg>\n");
-    s
-}
-
-fn xml_escape(t: &str) -> String {
-    t.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -431,9 +355,5 @@ mod tests {
         assert!(roundness(&p, 360, Some(-1.0)).is_err());
         let line: Vec<[f64; 2]> = (0..10).map(|k| [k as f64, 2.0 * k as f64]).collect();
         assert!(least_squares_circle(&line).is_err());
-        let svg = polar_svg("t <1>", &[("cut", &r, "#c00")]);
-        assert!(
-            svg.starts_with("<svg") && svg.contains("cut: 2.00 µm") && svg.contains("t &lt;1&gt;")
-        );
     }
 }

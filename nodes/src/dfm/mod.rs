@@ -30,8 +30,8 @@ use crate::NodeError;
 
 /// Namespace of the stage.
 pub const NAMESPACE: &str = "/dfm_1dof";
-const URDF: &str = include_str!("../../../urdf/dfm_1dof.urdf");
-const PARAMS: &str = include_str!("../../../params/dfm_1dof.yaml");
+const URDF: &str = flexstage_core::stages::dfm_1dof::stage::URDF.text;
+const PARAMS: &str = flexstage_core::stages::dfm_1dof::stage::PARAMS.text;
 
 /// The embedded DFM model and parameters.
 pub fn setup() -> Result<DfmSetup, NodeError> {

@@ -51,8 +51,8 @@ pub const AXES: [Axis; 6] = [
 ];
 /// Names of the task axes on `task_command`.
 pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
-const URDF: &str = include_str!("../../../urdf/hexapod_6dof.urdf");
-const PARAMS: &str = include_str!("../../../params/hexapod_6dof.yaml");
+const URDF: &str = flexstage_core::stages::hexapod_6dof::stage::URDF.text;
+const PARAMS: &str = flexstage_core::stages::hexapod_6dof::stage::PARAMS.text;
 
 /// The embedded stage (URDF and params/hexapod_6dof.yaml as compiled in).
 pub fn setup() -> Result<HexapodSetup, NodeError> {

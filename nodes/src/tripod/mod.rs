@@ -44,8 +44,8 @@ pub const AXES: [Axis; 3] = [Axis::Z, Axis::Roll, Axis::Pitch];
 pub const PLATFORM_JOINTS: [&str; 3] = ["platform_z", "platform_theta_x", "platform_theta_y"];
 /// URDF joints (and actuator names) of the three APAs, lines a, b, c.
 pub const APA_JOINTS: [&str; 3] = ["apa_a", "apa_b", "apa_c"];
-const URDF: &str = include_str!("../../../urdf/tripod_3axis.urdf");
-const PARAMS: &str = include_str!("../../../params/tripod_3axis.yaml");
+const URDF: &str = flexstage_core::stages::tripod_3axis::stage::URDF.text;
+const PARAMS: &str = flexstage_core::stages::tripod_3axis::stage::PARAMS.text;
 
 /// The embedded stage (URDF and params/tripod_3axis.yaml as compiled in).
 pub fn setup() -> Result<TripodSetup, NodeError> {

@@ -18,6 +18,7 @@ pub mod planar;
 use super::report::{DiscoveryReport, ResidualSummary};
 use super::summary::{Measurement, SummaryResult};
 use crate::reproduce::Row;
+use crate::stages::{StageDescriptor, StageError};
 
 /// Display of an SI quantity: unit and factor (display = SI × factor).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -183,6 +184,33 @@ pub fn rows(case: &PaperCase, label: &str) -> Vec<Row> {
 
 /// [`rows`] of a case, or one row saying why the case could not run (for the `reproduce`
 /// tables, whose row functions cannot fail).
+/// The paper-case rows of a stage for `flexstage reproduce` (none for a stage without a
+/// paper case), each case run on the stage's embedded URDF and params.
+pub fn rows_for_stage(stage: &StageDescriptor) -> Result<Vec<Row>, StageError> {
+    use crate::stages::{dfm_1dof, hexapod_6dof, planar_3dof, Stage};
+    let (u, p) = (stage.urdf, stage.params);
+    Ok(match stage.id {
+        planar_3dof::STAGE_ID => {
+            let s = planar_3dof::Planar3dof::load(u.text, u.path, p.text, p.path)
+                .map_err(|e| StageError::new(planar_3dof::STAGE_ID, e))?;
+            let case = planar::run(&s)
+                .map_err(|e| StageError::new(stage.id, planar_3dof::PlanarError::Invalid(e)))?;
+            rows(&case, "Tables 5–6 test")
+        }
+        dfm_1dof::STAGE_ID => {
+            let s = dfm_1dof::Dfm1dof::load(u.text, u.path, p.text, p.path)
+                .map_err(|e| StageError::new(dfm_1dof::STAGE_ID, e))?;
+            rows_or_error(dfm::run(&s), "decay vs sweep")
+        }
+        hexapod_6dof::STAGE_ID => {
+            let mut v = rows_or_error(hexapod::run(), "matrix (30)");
+            v.extend(rows_or_error(hydraulic_leg::run(), "leg 1 lines"));
+            v
+        }
+        _ => Vec::new(),
+    })
+}
+
 pub fn rows_or_error(case: Result<PaperCase, String>, label: &str) -> Vec<Row> {
     match case {
         Ok(c) => rows(&c, label),

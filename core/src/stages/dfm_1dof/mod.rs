@@ -29,12 +29,16 @@ pub mod identify;
 pub mod model;
 pub mod params;
 pub mod plant;
+pub mod reference;
 pub mod reproduce;
 pub mod scan;
+pub mod stage;
 pub mod vcm;
 pub mod ziegler_nichols;
 
 use thiserror::Error;
+
+use crate::stages::contract::EmbeddedFile;
 
 use crate::linear_dynamics::DynamicsError;
 use crate::modal::ModalError;
@@ -48,6 +52,19 @@ pub use plant::DfmPlant;
 
 /// The stage id (ROS namespace `/dfm_1dof`).
 pub const STAGE_ID: &str = "dfm_1dof";
+
+/// The embedded URDF (the only copy of the file in the binary).
+pub const URDF: EmbeddedFile = EmbeddedFile {
+    path: "urdf/dfm_1dof.urdf",
+    text: include_str!("../../../../urdf/dfm_1dof.urdf"),
+};
+/// The embedded params.
+pub const PARAMS: EmbeddedFile = EmbeddedFile {
+    path: "params/dfm_1dof.yaml",
+    text: include_str!("../../../../params/dfm_1dof.yaml"),
+};
+
+pub use stage::Dfm1dof;
 
 /// Errors of the DFM stage; each names the place (file, element, parameter or experiment).
 #[derive(Debug, Error, PartialEq)]

@@ -478,11 +478,5 @@ pub fn rows(setup: &DfmSetup, r: &DfmReport) -> Vec<Row> {
             &format!("prediction: limit {} A", setup.chain().current_limit),
         ));
     }
-    // Issue 8: decay vs sweep damping against the nominal model (summary-data mode).
-    use crate::discovery::paper_cases;
-    v.extend(paper_cases::rows_or_error(
-        paper_cases::dfm::run(setup),
-        "decay vs sweep",
-    ));
     v
 }

@@ -47,9 +47,12 @@ pub mod probes;
 pub mod reproduce;
 pub mod rtr_real;
 pub mod setup;
+pub mod stage;
 pub mod valve;
 
 use thiserror::Error;
+
+use crate::stages::contract::EmbeddedFile;
 
 pub use setup::HexapodSetup;
 
@@ -65,6 +68,19 @@ use crate::urdf::UrdfError;
 
 /// The stage id (ROS namespace `/hexapod_6dof`).
 pub const STAGE_ID: &str = "hexapod_6dof";
+
+/// The embedded URDF (the only copy of the file in the binary).
+pub const URDF: EmbeddedFile = EmbeddedFile {
+    path: "urdf/hexapod_6dof.urdf",
+    text: include_str!("../../../../urdf/hexapod_6dof.urdf"),
+};
+/// The embedded params.
+pub const PARAMS: EmbeddedFile = EmbeddedFile {
+    path: "params/hexapod_6dof.yaml",
+    text: include_str!("../../../../params/hexapod_6dof.yaml"),
+};
+
+pub use stage::Hexapod6dof;
 
 /// Errors of the hexapod stage; each names the place (file, element, parameter, leg, probe).
 #[derive(Debug, Error, PartialEq)]

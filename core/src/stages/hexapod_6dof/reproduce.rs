@@ -29,7 +29,7 @@ use super::valve::{
 };
 use super::HexapodError;
 use crate::actuator::hydraulic_leg::PA_PER_BAR;
-use crate::metrics::roundness::{harmonic, polar_svg, roundness, Roundness};
+use crate::metrics::roundness::{harmonic, roundness, Roundness};
 use crate::reproduce::Row;
 use crate::trajectory::ellipse::{EllipticalDistortion, ProgrammedPath};
 use crate::trajectory::Trajectory;
@@ -851,60 +851,5 @@ pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
         pmax / PA_PER_BAR,
         "derived: the legs' range is 0–250 bar",
     );
-    // Issue 8: the paper's measured data against the nominal model (summary-data mode).
-    use crate::discovery::paper_cases;
-    v.extend(paper_cases::rows_or_error(
-        paper_cases::hexapod::run(),
-        "matrix (30)",
-    ));
-    v.extend(paper_cases::rows_or_error(
-        paper_cases::hydraulic_leg::run(),
-        "leg 1 lines",
-    ));
     v
-}
-
-/// A roundness polar chart of the uncorrected cut, the paper's correction and the best of ours.
-pub fn polar_chart(r: &HexapodReport) -> Option<String> {
-    let off = r.milling(RUNS[0])?;
-    let paper = r.milling(RUNS[1])?;
-    let best = r.milling(RUNS[4])?;
-    Some(polar_svg(
-        "hexapod_6dof: milled circle R0 = 25 mm, 1–50 UPR (simulated Talyrond)",
-        &[
-            ("no correction", &off.roundness, "#c0392b"),
-            ("paper's correction", &paper.roundness, "#2471a3"),
-            ("feedforward + 5× valve", &best.roundness, "#1e8449"),
-        ],
-    ))
-}
-
-/// The polar profiles every `step_deg` degrees as a Markdown table (µm).
-pub fn polar_table(r: &HexapodReport, step_deg: usize) -> String {
-    let mut s = String::from("| θ [deg] |");
-    for m in &r.milling {
-        s.push_str(&format!(" {} |", m.name));
-    }
-    s.push_str("\n|---|");
-    for _ in &r.milling {
-        s.push_str("---|");
-    }
-    s.push('\n');
-    let n = r
-        .milling
-        .first()
-        .map_or(0, |m| m.roundness.profile.angles_rad.len());
-    let every = (n * step_deg / 360).max(1);
-    for j in (0..n).step_by(every) {
-        let th = r.milling[0].roundness.profile.angles_rad[j].to_degrees();
-        s.push_str(&format!("| {th:.1} |"));
-        for m in &r.milling {
-            s.push_str(&format!(
-                " {:+.2} |",
-                m.roundness.profile.deviations_m[j] * 1e6
-            ));
-        }
-        s.push('\n');
-    }
-    s
 }

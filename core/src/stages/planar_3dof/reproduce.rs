@@ -337,11 +337,5 @@ pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError
             }
         }
     }
-    // Issue 8: the test column against our model (summary-data mode).
-    let case = crate::discovery::paper_cases::planar::run(s).map_err(PlanarError::Invalid)?;
-    rows.extend(crate::discovery::paper_cases::rows(
-        &case,
-        "Tables 5–6 test",
-    ));
     Ok(rows)
 }

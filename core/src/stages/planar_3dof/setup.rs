@@ -226,12 +226,8 @@ impl PlanarSetup {
 
     /// The embedded default (the shipped URDF and params, compiled in).
     pub fn embedded() -> Result<Self, PlanarError> {
-        Self::load(
-            EMBEDDED_URDF,
-            "urdf/planar_3dof.urdf",
-            EMBEDDED_PARAMS,
-            "params/planar_3dof.yaml",
-        )
+        let (u, p) = (super::URDF, super::PARAMS);
+        Self::load(u.text, u.path, p.text, p.path)
     }
 
     /// Plant configuration with noise seed `seed`.
@@ -296,7 +292,7 @@ impl PlanarSetup {
     }
 }
 
-/// The shipped URDF, compiled in for the embedded demo.
-pub const EMBEDDED_URDF: &str = include_str!("../../../../urdf/planar_3dof.urdf");
-/// The shipped params, compiled in for the embedded demo.
-pub const EMBEDDED_PARAMS: &str = include_str!("../../../../params/planar_3dof.yaml");
+/// The shipped URDF (the stage descriptor's, [`super::URDF`]).
+pub const EMBEDDED_URDF: &str = super::URDF.text;
+/// The shipped params (the stage descriptor's, [`super::PARAMS`]).
+pub const EMBEDDED_PARAMS: &str = super::PARAMS.text;

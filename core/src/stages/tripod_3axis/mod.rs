@@ -23,7 +23,8 @@
 //! - [`plant`]: the fixed-step simulator (exact discretisation + APA hysteresis + sensors).
 //! - [`spectrum`]: Welch spectra and peak picking (the simulated OMA).
 //! - [`experiments`]: OMA, the pyramid (Figs. 12/13), tracking versus frequency (Fig. 16).
-//! - [`reproduce`]: everything above → `Vec<Row>`; the Fig. 16 SVG.
+//! - [`reproduce`]: everything above → `Vec<Row>`, one function per paper table (the Fig. 16
+//!   table and plot are drawn by `flexstage_analyse::tripod_fig16`).
 //!
 //! Modelling decisions and the answer to docs/papers.md §2(g) are in docs/tripod_3axis.md.
 
@@ -44,9 +45,12 @@ pub mod reference;
 pub mod reproduce;
 pub mod restricted;
 pub mod spectrum;
+pub mod stage;
 pub mod transform;
 
 use thiserror::Error;
+
+use crate::stages::contract::EmbeddedFile;
 
 use crate::actuator::apa::ApaParams;
 use crate::actuator::ActuatorError;
@@ -64,6 +68,19 @@ pub use plant::TripodPlant;
 
 /// The stage id (ROS namespace `/tripod_3axis`).
 pub const STAGE_ID: &str = "tripod_3axis";
+
+/// The embedded URDF (the only copy of the file in the binary).
+pub const URDF: EmbeddedFile = EmbeddedFile {
+    path: "urdf/tripod_3axis.urdf",
+    text: include_str!("../../../../urdf/tripod_3axis.urdf"),
+};
+/// The embedded params.
+pub const PARAMS: EmbeddedFile = EmbeddedFile {
+    path: "params/tripod_3axis.yaml",
+    text: include_str!("../../../../params/tripod_3axis.yaml"),
+};
+
+pub use stage::Tripod3axis;
 
 /// Names of the three actuation lines, in the column order of T_f (Appendix A).
 pub const LINES: [&str; 3] = ["a", "b", "c"];

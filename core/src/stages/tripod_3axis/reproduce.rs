@@ -13,7 +13,7 @@ use super::restricted::{
     restricted_frequencies_hz, sizing_check, LineRestricted, SizingCheck,
 };
 use super::{TripodError, TripodSetup};
-use crate::reproduce::Row;
+use crate::reproduce::{Row, Rows};
 
 /// Everything `flexstage reproduce tripod_3axis` computes.
 #[derive(Debug, Clone)]
@@ -87,15 +87,24 @@ pub fn run(setup: &TripodSetup) -> Result<TripodReport, TripodError> {
 
 /// Rows for the CLI.
 pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodError> {
-    let mut out = Vec::new();
-    let mut row = |t: &str, q: &str, u: &str, paper: [Option<f64>; 3], ours: f64, note: &str| {
-        out.push(Row::new(t, q, u, paper, Some(ours), note));
-    };
-    let m = &setup.model;
-    let l = &m.mech.lines[0];
-    let apa = &setup.params.apa_driver;
+    let mut v = Rows::default();
+    let v = &mut v;
+    appendix_b(v, setup);
+    table_3(v, r);
+    table_1(v, r);
+    sizing(v, r);
+    restricted_stiffness(v, setup, r)?;
+    apa_120ml(v, setup, r);
+    figs_12_13(v, r);
+    fig_16(v, setup, r);
+    Ok(v.take())
+}
+
+/// App. B: the actuation line's stiffnesses and its coefficients A1, A2, B1, B2.
+fn appendix_b(v: &mut Rows, setup: &TripodSetup) {
+    let l = &setup.model.mech.lines[0];
     let ab = "derived: Table 2, a = b = 40 mm, k_p = 2 N/µm";
-    row(
+    v.row(
         "App. B",
         "K_b = k_b2 + k_b3 + k_b4",
         "N·m/rad",
@@ -103,7 +112,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         l.k_bsum,
         "derived: Table 2",
     );
-    row(
+    v.row(
         "App. B",
         "k_e3 (pillar)",
         "N/µm",
@@ -111,7 +120,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         l.k_e3 * 1e-6,
         "derived: Table 2",
     );
-    row(
+    v.row(
         "App. B",
         "k_e1 (beam with APA)",
         "N/µm",
@@ -119,11 +128,14 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         l.k_e1 * 1e-6,
         ab,
     );
-    row("App. B", "A1", "-", [None; 3], l.a1, ab);
-    row("App. B", "A2", "µm/N", [None; 3], l.a2 * 1e6, ab);
-    row("App. B", "B1", "-", [None; 3], l.b1, ab);
-    row("App. B", "B2", "N/µm", [None; 3], l.b2 * 1e-6, ab);
+    v.row("App. B", "A1", "-", [None; 3], l.a1, ab);
+    v.row("App. B", "A2", "µm/N", [None; 3], l.a2 * 1e6, ab);
+    v.row("App. B", "B1", "-", [None; 3], l.b1, ab);
+    v.row("App. B", "B2", "N/µm", [None; 3], l.b2 * 1e-6, ab);
+}
 
+/// Table 3: the three modes by model (17), the flexure network and simulated OMA.
+fn table_3(v: &mut Rows, r: &TripodReport) {
     // Table 3: mode 1 θy, mode 2 θx, mode 3 z; our arrays are (z, θx, θy).
     let modes = [
         ("mode 1 (θy)", 2, 185.0, 186.0),
@@ -131,7 +143,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         ("mode 3 (z)", 0, 211.0, 214.0),
     ];
     for (name, i, calc, test) in modes {
-        row(
+        v.row(
             "Table 3",
             &format!("{name}, mechanical model (17)"),
             "Hz",
@@ -141,7 +153,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         );
     }
     for (name, i, calc, _) in modes {
-        row(
+        v.row(
             "Table 3",
             &format!("{name}, 3-D flexure network"),
             "Hz",
@@ -151,7 +163,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         );
     }
     for (name, i, _, test) in modes {
-        row(
+        v.row(
             "Table 3",
             &format!("{name}, simulated OMA (APAs short-circuited)"),
             "Hz",
@@ -161,7 +173,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         );
     }
     for (name, i, _, test) in modes {
-        row(
+        v.row(
             "Table 3",
             &format!("{name}, OMA if k_p were short-circuit"),
             "Hz",
@@ -170,12 +182,15 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
             "§2(g)1 alternative: k_p measured at 0 V",
         );
     }
+}
 
+/// Table 1: electrical, mechanical and closed-loop roots.
+fn table_1(v: &mut Rows, r: &TripodReport) {
     let elec_paper = [-12694.0, -12696.0, -12698.0];
     let mut elec = r.electrical_poles.clone();
     elec.sort_by(|a, b| b.total_cmp(a));
     for (k, (p, o)) in elec_paper.iter().zip(&elec).enumerate() {
-        row(
+        v.row(
             "Table 1",
             &format!("electrical root {}", k + 1),
             "1/ms",
@@ -191,7 +206,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         } else {
             "prediction"
         };
-        row(
+        v.row(
             "Table 1",
             &format!("mechanical root {}: Im", k + 1),
             "rad/s",
@@ -199,7 +214,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
             pole.s.im,
             note,
         );
-        row(
+        v.row(
             "Table 1",
             &format!("mechanical root {}: Re", k + 1),
             "1/s",
@@ -209,7 +224,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         );
     }
     for (k, root) in r.k_fl_roots.iter().enumerate() {
-        row(
+        v.row(
             "Table 1",
             &format!("closed-loop root {} (K_fl)", k + 1),
             "1/s",
@@ -218,10 +233,13 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
             "derived: eigenvalues of the 12-state closed loop",
         );
     }
+}
 
+/// §5.1: the sizing rules checked on our model.
+fn sizing(v: &mut Rows, r: &TripodReport) {
     let s = &r.sizing;
     let pmin = s.principal_hz.iter().cloned().fold(f64::INFINITY, f64::min);
-    row(
+    v.row(
         "§5.1 sizing",
         "lowest principal resonance (rule: > 100)",
         "Hz",
@@ -230,7 +248,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         "check: mechanical model (17)",
     );
     for (k, name) in ["x", "y", "θz"].iter().enumerate() {
-        row(
+        v.row(
             "§5.1 sizing",
             &format!("restricted resonance {name} (rule: > 211)"),
             "Hz",
@@ -239,7 +257,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
             "prediction: 3-D flexure network",
         );
     }
-    row(
+    v.row(
         "§5.1 sizing",
         "stroke loss, APA at constant charge (rule: < 20)",
         "%",
@@ -247,7 +265,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         100.0 * s.stroke_loss_open_circuit,
         "check: 1 − A1·a/b",
     );
-    row(
+    v.row(
         "§5.1 sizing",
         "stroke loss, APA voltage-driven (rule: < 20)",
         "%",
@@ -255,9 +273,16 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         100.0 * s.stroke_loss_voltage_driven,
         "check: k_p → k_E",
     );
+}
 
+/// Eqs. 20, 22, 24: the actuation lines' stiffness and its projection on the restricted DOF.
+fn restricted_stiffness(
+    v: &mut Rows,
+    setup: &TripodSetup,
+    r: &TripodReport,
+) -> Result<(), TripodError> {
     let lr = &r.lines[0];
-    row(
+    v.row(
         "Eq. 22",
         "k_l^al, closed form",
         "N/µm",
@@ -265,7 +290,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         lr.longitudinal_eq22 * 1e-6,
         "derived: Eq. 22 (ã = 40 mm)",
     );
-    row(
+    v.row(
         "Eq. 22",
         "k_l^al, flexure network",
         "N/µm",
@@ -273,7 +298,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         lr.longitudinal_network * 1e-6,
         "derived: network",
     );
-    row(
+    v.row(
         "Eq. 24",
         "k_t^al, flexure network (closed form lost)",
         "N/µm",
@@ -285,7 +310,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
     let kt = r.lines.map(|x| x.transversal_network);
     let kr = projected_stiffness(&setup.geometry, &kl, &kt);
     let (px, py, pz) = eq20_as_printed(kl[0], kt[0]);
-    row(
+    v.row(
         "Eq. 20",
         "k_x, consistent projection",
         "N/µm",
@@ -293,7 +318,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         kr[(0, 0)] * 1e-6,
         "derived: Σ J_iᵀ k J_i",
     );
-    row(
+    v.row(
         "Eq. 20",
         "k_y, consistent projection",
         "N/µm",
@@ -301,7 +326,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         kr[(1, 1)] * 1e-6,
         "derived: isotropic",
     );
-    row(
+    v.row(
         "Eq. 20",
         "k_θz, consistent projection",
         "N·m/mrad",
@@ -309,7 +334,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         kr[(2, 2)] * 1e-3,
         "derived: 3r²·k_t",
     );
-    row(
+    v.row(
         "Eq. 20",
         "k_x as printed",
         "N/µm",
@@ -317,7 +342,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         px * 1e-6,
         "as printed (linear in cos/sin)",
     );
-    row(
+    v.row(
         "Eq. 20",
         "k_y as printed",
         "N/µm",
@@ -325,7 +350,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         py * 1e-6,
         "as printed (≠ k_x: not 3-fold symmetric)",
     );
-    row(
+    v.row(
         "Eq. 20",
         "k_θz as printed (lacks r²)",
         "N/µm",
@@ -334,7 +359,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         "as printed; units flagged",
     );
     let fr = restricted_frequencies_hz(&setup.geometry, &kr)?;
-    row(
+    v.row(
         "Eq. 20",
         "restricted resonance θz from the projection",
         "Hz",
@@ -342,8 +367,13 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         fr[2],
         "derived",
     );
+    Ok(())
+}
 
-    row(
+/// The APA 120ML's parameters as we use them.
+fn apa_120ml(v: &mut Rows, setup: &TripodSetup, r: &TripodReport) {
+    let apa = &setup.params.apa_driver;
+    v.row(
         "APA 120ML",
         "free stroke −20…150 V",
         "µm",
@@ -351,7 +381,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.free_stroke_m() * 1e6,
         "calibrated: 120 µm (catalogue name)",
     );
-    row(
+    v.row(
         "APA 120ML",
         "k_p (constant charge)",
         "N/µm",
@@ -359,7 +389,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.stiffness_n_per_m * 1e-6,
         "assumption: catalogue order, unverified",
     );
-    row(
+    v.row(
         "APA 120ML",
         "k_E (voltage-driven)",
         "N/µm",
@@ -367,7 +397,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.short_circuit_stiffness_n_per_m() * 1e-6,
         "derived: 1/k_p + α²C̄",
     );
-    row(
+    v.row(
         "APA 120ML",
         "blocked force",
         "N",
@@ -375,7 +405,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.blocked_force_n(),
         "derived: k_E × stroke",
     );
-    row(
+    v.row(
         "APA 120ML",
         "small-signal capacitance C̄",
         "µF",
@@ -383,7 +413,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.capacitance_f * 1e6,
         "calibrated: Table 1 drop + stroke",
     );
-    row(
+    v.row(
         "APA 120ML",
         "large-signal capacitance (2 − a)·C̄",
         "µF",
@@ -391,7 +421,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.large_signal_capacitance_f() * 1e6,
         "derived: hysteresis model",
     );
-    row(
+    v.row(
         "APA 120ML",
         "α_pzt",
         "m/C",
@@ -399,7 +429,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.charge_gain_m_per_c,
         "calibrated: Table 1 drop + stroke",
     );
-    row(
+    v.row(
         "APA 120ML",
         "R_e",
         "Ω",
@@ -407,7 +437,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         apa.resistance_ohm,
         "calibrated: Table 1 electrical roots",
     );
-    row(
+    v.row(
         "APA 120ML",
         "loaded electrical time constant",
         "µs",
@@ -415,9 +445,12 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         -1e6 / (r.electrical_poles.iter().sum::<f64>() / 3.0),
         "derived: Table 1 roots",
     );
+}
 
+/// Figs. 12–13: the pyramid reference in open loop and closed loop.
+fn figs_12_13(v: &mut Rows, r: &TripodReport) {
     let ol = &r.open_loop;
-    row(
+    v.row(
         "Fig. 12",
         "open loop: z error, first plateau (5 µm)",
         "nm",
@@ -425,7 +458,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         ol.plateaus[1].max_err_measured[0] * 1e9,
         "prediction: feedforward (30) alone",
     );
-    row(
+    v.row(
         "Fig. 12",
         "open loop: z error, top plateau (25 µm)",
         "nm",
@@ -433,7 +466,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         ol.plateaus[ol.peak_index()].max_err_measured[0] * 1e9,
         "prediction",
     );
-    row(
+    v.row(
         "Fig. 12",
         "open loop: worst z error after the reversal",
         "nm",
@@ -443,7 +476,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
     );
     let (cz, crot) = r.closed_comp.max_static_error(true);
     let (pz_, prot) = r.closed_plain.max_static_error(true);
-    row(
+    v.row(
         "Fig. 13",
         "closed loop + compensator: static error z (max)",
         "nm",
@@ -451,7 +484,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         cz * 1e9,
         "prediction: measured pose, paper 'below 18 nm'",
     );
-    row(
+    v.row(
         "Fig. 13",
         "closed loop + compensator: static error rotation (max)",
         "µrad",
@@ -459,7 +492,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         crot * 1e6,
         "prediction: paper 'below 0.21 µrad'",
     );
-    row(
+    v.row(
         "Fig. 13",
         "closed loop, no compensator: static error z (max)",
         "nm",
@@ -467,7 +500,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         pz_ * 1e9,
         "prediction",
     );
-    row(
+    v.row(
         "Fig. 13",
         "closed loop, no compensator: static error rotation (max)",
         "µrad",
@@ -475,7 +508,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         prot * 1e6,
         "prediction",
     );
-    row(
+    v.row(
         "Fig. 13",
         "APA voltage demands clamped (all pyramid runs)",
         "samples",
@@ -485,10 +518,13 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
             + r.closed_plain.summary.saturated_steps) as f64,
         "check: never outside −20…150 V",
     );
+}
 
+/// Fig. 16: tracking a random reference with and without the compensator.
+fn fig_16(v: &mut Rows, setup: &TripodSetup, r: &TripodReport) {
     for f in &setup.params.experiments.report_frequencies_hz {
         if let (Some(a), Some(b)) = (r.tracking_plain.at(*f), r.tracking_comp.at(*f)) {
-            row(
+            v.row(
                 "Fig. 16",
                 &format!("tracking error / reference at {f} Hz, no compensator"),
                 "%",
@@ -496,7 +532,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
                 100.0 * a.ratio,
                 "prediction",
             );
-            row(
+            v.row(
                 "Fig. 16",
                 &format!("tracking error / reference at {f} Hz, compensator"),
                 "%",
@@ -506,7 +542,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
             );
         }
     }
-    row(
+    v.row(
         "Fig. 16",
         "RMS tracking error, no compensator",
         "nm",
@@ -514,7 +550,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         r.tracking_plain.rms_error * 1e9,
         "prediction: 1–25 Hz random z reference",
     );
-    row(
+    v.row(
         "Fig. 16",
         "RMS tracking error, compensator",
         "nm",
@@ -522,7 +558,7 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         r.tracking_comp.rms_error * 1e9,
         "prediction",
     );
-    row(
+    v.row(
         "Fig. 16",
         "APA voltage demands clamped (both tracking runs)",
         "samples",
@@ -530,126 +566,4 @@ pub fn rows(setup: &TripodSetup, r: &TripodReport) -> Result<Vec<Row>, TripodErr
         (r.tracking_plain.summary.saturated_steps + r.tracking_comp.summary.saturated_steps) as f64,
         "check: the reference stays inside the stroke",
     );
-    Ok(out)
-}
-
-/// The Fig. 16 data as a Markdown table (frequency, reference amplitude, error ratios).
-pub fn fig16_markdown(r: &TripodReport) -> String {
-    let mut s = String::from(
-        "| f (Hz) | reference amplitude (µm) | error / reference, no compensator (%) | error / reference, compensator (%) |\n|---|---|---|---|\n",
-    );
-    for (a, b) in r.tracking_plain.points.iter().zip(&r.tracking_comp.points) {
-        s.push_str(&format!(
-            "| {:.0} | {:.3} | {:.3} | {:.3} |\n",
-            a.f_hz,
-            a.reference_amplitude * 1e6,
-            100.0 * a.ratio,
-            100.0 * b.ratio
-        ));
-    }
-    s
-}
-
-/// The Fig. 16 data as a plain SVG plot (error/reference in % versus frequency, log scale).
-pub fn fig16_svg(r: &TripodReport) -> String {
-    let (w, h, ml, mr, mt, mb) = (640.0, 400.0, 70.0, 20.0, 30.0, 50.0);
-    let pw = w - ml - mr;
-    let ph = h - mt - mb;
-    let fmax = r
-        .tracking_plain
-        .points
-        .iter()
-        .map(|p| p.f_hz)
-        .fold(1.0, f64::max);
-    let all: Vec<f64> = r
-        .tracking_plain
-        .points
-        .iter()
-        .chain(&r.tracking_comp.points)
-        .map(|p| 100.0 * p.ratio)
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .collect();
-    let lo = all
-        .iter()
-        .cloned()
-        .fold(f64::INFINITY, f64::min)
-        .log10()
-        .floor();
-    let hi = all
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max)
-        .log10()
-        .ceil()
-        .max(lo + 1.0);
-    let x = |f: f64| ml + pw * f / fmax;
-    let y = |v: f64| mt + ph * (1.0 - (v.log10() - lo) / (hi - lo));
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n\
-         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
-         <text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">Tracking error / reference versus frequency (paper 001 Fig. 16, simulated)</text>\n",
-        w / 2.0
-    );
-    for d in (lo as i32)..=(hi as i32) {
-        let yy = y(10f64.powi(d));
-        s.push_str(&format!(
-            "<line x1=\"{ml}\" y1=\"{yy:.1}\" x2=\"{}\" y2=\"{yy:.1}\" stroke=\"#ddd\"/>\n<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{}%</text>\n",
-            ml + pw,
-            ml - 6.0,
-            yy + 4.0,
-            10f64.powi(d)
-        ));
-    }
-    for f in (0..=(fmax as usize)).step_by(5) {
-        let xx = x(f as f64);
-        s.push_str(&format!(
-            "<line x1=\"{xx:.1}\" y1=\"{mt}\" x2=\"{xx:.1}\" y2=\"{}\" stroke=\"#eee\"/>\n<text x=\"{xx:.1}\" y=\"{}\" text-anchor=\"middle\">{f}</text>\n",
-            mt + ph,
-            mt + ph + 18.0
-        ));
-    }
-    s.push_str(&format!(
-        "<rect x=\"{ml}\" y=\"{mt}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>\n\
-         <text x=\"{}\" y=\"{}\" text-anchor=\"middle\">frequency (Hz)</text>\n\
-         <text x=\"16\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 16 {})\">error amplitude / reference amplitude</text>\n",
-        ml + pw / 2.0,
-        h - 12.0,
-        mt + ph / 2.0,
-        mt + ph / 2.0
-    ));
-    for (run, colour, label, dy) in [
-        (
-            &r.tracking_plain,
-            "#c0392b",
-            "without hysteresis compensator",
-            0.0,
-        ),
-        (
-            &r.tracking_comp,
-            "#2471a3",
-            "with hysteresis compensator",
-            16.0,
-        ),
-    ] {
-        let pts: Vec<String> = run
-            .points
-            .iter()
-            .filter(|p| p.ratio.is_finite() && p.ratio > 0.0)
-            .map(|p| format!("{:.1},{:.1}", x(p.f_hz), y(100.0 * p.ratio)))
-            .collect();
-        s.push_str(&format!(
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>\n\
-             <line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{colour}\" stroke-width=\"2\"/>\n\
-             <text x=\"{}\" y=\"{}\">{label}</text>\n",
-            pts.join(" "),
-            ml + 10.0,
-            mt + 14.0 + dy,
-            ml + 34.0,
-            mt + 14.0 + dy,
-            ml + 40.0,
-            mt + 18.0 + dy
-        ));
-    }
-    s.push_str("</svg>\n");
-    s
 }
