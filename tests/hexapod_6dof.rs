@@ -432,7 +432,7 @@ fn bad_input_is_refused_naming_the_place() {
     let bad = PARAMS.replace("relief_pressure_pa: 250.0e5", "relief_pressure_pa: 300.0e5");
     assert!(matches!(
         HexapodSetup::load(URDF, "u.urdf", &bad, "p.yaml"),
-        Err(HexapodError::BadParam { .. })
+        Err(HexapodError::BadParam(_))
     ));
     let bad = URDF.replace(
         "kind=\"hydraulic_cylinder\" material=\"steel_S355\" length=\"0.07\"",

@@ -23,6 +23,7 @@ pub mod metrics;
 pub mod modal;
 pub mod params;
 pub mod reproduce;
+pub mod rules;
 pub mod sensor;
 pub mod stages;
 pub mod timeseries;

@@ -18,7 +18,7 @@ use crate::NodeError;
 
 pub(crate) fn validate(p: &ApaDriverParams) -> Result<(), String> {
     p.apa.validate().map_err(|e| e.to_string())?;
-    p.validate_node().map_err(super::reason)
+    super::checked("apa_driver", |n| p.validate_node(n))
 }
 
 /// Run until `stop`.

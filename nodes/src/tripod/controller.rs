@@ -25,20 +25,7 @@ use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
 pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
-    p.validate_node().map_err(super::reason)?;
-    if p.k_fl_per_s.iter().any(|k| !(k.is_finite() && *k > 0.0)) {
-        return Err(format!(
-            "k_fl_per_s = {:?} must be finite and > 0",
-            p.k_fl_per_s
-        ));
-    }
-    if !(p.reference_smoother_hz.is_finite() && p.reference_smoother_hz > 0.0) {
-        return Err(format!(
-            "reference_smoother_hz = {} must be finite and > 0",
-            p.reference_smoother_hz
-        ));
-    }
-    Ok(())
+    super::checked("controller", |n| p.validate_node(n))
 }
 
 fn law(gains: FlatnessGains, p: &ControllerParams) -> Result<FlatnessController, NodeError> {

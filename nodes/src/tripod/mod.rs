@@ -28,7 +28,7 @@ pub mod kinematics;
 pub mod sensor_fusion;
 pub mod stage_sim;
 
-use flexstage_core::stages::tripod_3axis::params::NodeFieldError;
+use flexstage_core::rules::{BadParam, Section};
 use flexstage_core::stages::tripod_3axis::TripodSetup;
 
 use crate::pose_axes::Axis;
@@ -58,9 +58,9 @@ pub fn setup() -> Result<TripodSetup, NodeError> {
     .map_err(|e| NodeError::Core(e.to_string()))
 }
 
-/// A node-field rule as a parameter-service reason.
-fn reason(e: NodeFieldError) -> String {
-    format!("{} = {} {}", e.0, e.1, e.2)
+/// A node section's rule check as a parameter-service reason.
+fn checked(node: &str, check: impl FnOnce(&Section) -> Result<(), BadParam>) -> Result<(), String> {
+    check(&Section::new("ROS parameters", node)).map_err(|e| e.to_string())
 }
 
 /// The trajectory node in this stage's namespace (axes default [z, roll, pitch]).

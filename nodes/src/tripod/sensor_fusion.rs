@@ -29,17 +29,7 @@ pub const STATE_NAMES: [&str; 9] = [
 ];
 
 pub(crate) fn validate(p: &FusionParams) -> Result<(), String> {
-    if !(p.observer_bandwidth_hz.is_finite() && p.observer_bandwidth_hz > 0.0) {
-        return Err(format!(
-            "observer_bandwidth_hz = {} must be finite and > 0",
-            p.observer_bandwidth_hz
-        ));
-    }
-    if p.rate_hz > 0.0 && p.rate_hz <= 20_000.0 {
-        Ok(())
-    } else {
-        Err(format!("rate_hz = {} must be in (0, 20000]", p.rate_hz))
-    }
+    super::checked("sensor_fusion", |n| p.validate(n))
 }
 
 /// Run until `stop`.

@@ -16,17 +16,7 @@ use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
 pub(crate) fn validate(p: &StageSimParams) -> Result<(), String> {
-    p.validate_node().map_err(super::reason)?;
-    p.accelerometer
-        .validate("accelerometer")
-        .map_err(|e| e.to_string())?;
-    if p.physics_substeps == 0 || p.physics_substeps > 100 {
-        return Err(format!(
-            "physics_substeps = {} must be 1…100",
-            p.physics_substeps
-        ));
-    }
-    Ok(())
+    super::checked("stage_sim", |n| p.validate(n))
 }
 
 /// Run until `stop`.

@@ -40,6 +40,7 @@ use crate::linear_dynamics::DynamicsError;
 use crate::modal::ModalError;
 use crate::params::ParamsError;
 use crate::reproduce::Row;
+use crate::rules::BadParam;
 use crate::urdf::{StageUrdf, UrdfError};
 
 pub use model::DfmModel;
@@ -66,14 +67,8 @@ pub enum DfmError {
         message: String,
     },
     /// A parameter is out of its physical range.
-    #[error("{source_name}: node \"{node}\": parameter {key} = {value} {reason}")]
-    BadParam {
-        source_name: String,
-        node: String,
-        key: String,
-        value: String,
-        reason: String,
-    },
+    #[error(transparent)]
+    BadParam(#[from] BadParam),
     /// The linear dynamics could not be built.
     #[error("dfm_1dof dynamics: {0}")]
     Dynamics(#[from] DynamicsError),

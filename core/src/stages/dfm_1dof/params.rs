@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::vcm::VcmChain;
 use super::{DfmError, STAGE_ID};
 use crate::params::node_params;
+use crate::rules::{BadParam, Rule, Section};
 
 /// Default loop rate of the DFM node set [Hz] (the paper's DS1104 ran 10 kHz in-process; the
 /// DDS node chain runs at 2 kHz).
@@ -262,194 +263,179 @@ impl DfmParams {
 
     /// Check ranges; the error names file, node and key.
     pub fn validate(&self) -> Result<(), DfmError> {
-        let bad = |node: &str, key: &str, value: String, reason: &str| DfmError::BadParam {
-            source_name: self.source_name.clone(),
-            node: node.into(),
-            key: key.into(),
-            value,
-            reason: reason.into(),
-        };
-        let pos = |node: &str, key: &str, v: f64| -> Result<(), DfmError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(node, key, v.to_string(), "must be finite and > 0"))
-            }
-        };
-        let nonneg = |node: &str, key: &str, v: f64| -> Result<(), DfmError> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(bad(node, key, v.to_string(), "must be finite and >= 0"))
-            }
-        };
+        let f = self.source_name.as_str();
+        let rate = Rule::above_up_to(0.0, 20_000.0);
         let s = &self.stage_sim;
-        if !(s.mechanical_damping_ratio.is_finite()
-            && s.mechanical_damping_ratio > 0.0
-            && s.mechanical_damping_ratio < 1.0)
-        {
-            return Err(bad(
-                "stage_sim",
-                "mechanical_damping_ratio",
-                s.mechanical_damping_ratio.to_string(),
-                "must be in (0, 1)",
-            ));
-        }
-        pos("stage_sim", "encoder_resolution", s.encoder_resolution)?;
-        let rate = |node: &str, v: f64| -> Result<(), DfmError> {
-            if v.is_finite() && v > 0.0 && v <= 20_000.0 {
-                Ok(())
-            } else {
-                Err(bad(
-                    node,
-                    "rate_hz",
-                    v.to_string(),
-                    "must be in (0, 20000] Hz",
-                ))
-            }
-        };
-        rate("stage_sim", s.rate_hz)?;
-        if !(s.real_time_factor > 0.0 && s.real_time_factor <= 100.0) {
-            return Err(bad(
-                "stage_sim",
-                "real_time_factor",
-                s.real_time_factor.to_string(),
-                "must be in (0, 100]",
-            ));
-        }
+        let n = Section::new(f, "stage_sim");
+        n.check(
+            "mechanical_damping_ratio",
+            s.mechanical_damping_ratio,
+            Rule::open(0.0, 1.0),
+            "",
+        )?;
+        n.check(
+            "encoder_resolution",
+            s.encoder_resolution,
+            Rule::Positive,
+            "m",
+        )?;
+        n.check("rate_hz", s.rate_hz, rate, "Hz")?;
+        n.check(
+            "real_time_factor",
+            s.real_time_factor,
+            Rule::above_up_to(0.0, 100.0),
+            "",
+        )?;
         let v = &self.vcm_driver;
-        pos("vcm_driver", "dac_gain", v.dac_gain)?;
-        pos("vcm_driver", "dac_range", v.dac_range)?;
-        if !(2..=32).contains(&v.dac_bits) {
-            return Err(bad(
-                "vcm_driver",
-                "dac_bits",
-                v.dac_bits.to_string(),
-                "must be in 2..=32",
-            ));
-        }
-        pos("vcm_driver", "amplifier_gain", v.amplifier_gain)?;
-        pos("vcm_driver", "current_limit", v.current_limit)?;
-        pos("vcm_driver", "output_resistance", v.output_resistance)?;
-        nonneg("vcm_driver", "current_noise_rms", v.current_noise_rms)?;
-        pos("vcm_driver", "force_constant", v.force_constant)?;
-        nonneg("vcm_driver", "back_emf_constant", v.back_emf_constant)?;
-        rate("vcm_driver", v.rate_hz)?;
-        if v.watchdog_periods == 0 {
-            return Err(bad(
-                "vcm_driver",
-                "watchdog_periods",
-                "0".into(),
-                "must be > 0",
-            ));
-        }
+        let n = Section::new(f, "vcm_driver");
+        n.check("dac_gain", v.dac_gain, Rule::Positive, "V/V")?;
+        n.check("dac_range", v.dac_range, Rule::Positive, "V")?;
+        n.check(
+            "dac_bits",
+            v.dac_bits.into(),
+            Rule::closed(2.0, 32.0),
+            "bit",
+        )?;
+        n.check("amplifier_gain", v.amplifier_gain, Rule::Positive, "A/V")?;
+        n.check("current_limit", v.current_limit, Rule::Positive, "A")?;
+        n.check(
+            "output_resistance",
+            v.output_resistance,
+            Rule::Positive,
+            "Ω",
+        )?;
+        n.check(
+            "current_noise_rms",
+            v.current_noise_rms,
+            Rule::NonNegative,
+            "A",
+        )?;
+        n.check("force_constant", v.force_constant, Rule::Positive, "N/A")?;
+        n.check(
+            "back_emf_constant",
+            v.back_emf_constant,
+            Rule::NonNegative,
+            "V·s/m",
+        )?;
+        n.check("rate_hz", v.rate_hz, rate, "Hz")?;
+        n.require(v.watchdog_periods > 0, "watchdog_periods", 0, "must be > 0")?;
         let c = &self.controller;
-        pos("controller", "sample_time", c.sample_time)?;
-        if c.sample_time > 0.01 {
-            return Err(bad(
-                "controller",
-                "sample_time",
-                c.sample_time.to_string(),
-                "must be <= 0.01 s (the loop needs >= 100 Hz)",
-            ));
-        }
-        if c.loop_delay_samples > 100 {
-            return Err(bad(
-                "controller",
-                "loop_delay_samples",
-                c.loop_delay_samples.to_string(),
-                "must be <= 100",
-            ));
-        }
-        pos(
-            "controller",
+        let n = Section::new(f, "controller");
+        n.check(
+            "sample_time",
+            c.sample_time,
+            Rule::above_up_to(0.0, 0.01),
+            "s (the loop needs >= 100 Hz)",
+        )?;
+        n.check(
+            "loop_delay_samples",
+            c.loop_delay_samples.into(),
+            Rule::closed(0.0, 100.0),
+            "samples",
+        )?;
+        n.check(
             "derivative_filter_ratio",
             c.derivative_filter_ratio,
+            Rule::Positive,
+            "",
         )?;
-        rate("controller", c.rate_hz)?;
-        for (k, x) in [("kp", c.kp), ("ki", c.ki), ("kd", c.kd)] {
-            nonneg("controller", k, x)?;
-        }
-        if c.stale_periods == 0 {
-            return Err(bad(
-                "controller",
-                "stale_periods",
-                "0".into(),
-                "must be > 0",
-            ));
-        }
-        if c.assumed_delay_periods > 20 {
-            let v = c.assumed_delay_periods.to_string();
-            return Err(bad(
-                "controller",
-                "assumed_delay_periods",
-                v,
-                "must be <= 20",
-            ));
-        }
-        let i = &self.identification;
-        if i.static_forces.is_empty() || i.static_forces.iter().any(|f| !f.is_finite() || *f == 0.0)
-        {
-            return Err(bad(
-                "identification",
-                "static_forces",
-                format!("{:?}", i.static_forces),
-                "must be a non-empty list of non-zero forces",
-            ));
-        }
-        for (k, x) in [
-            ("static_settle_time", i.static_settle_time),
-            ("static_average_time", i.static_average_time),
-            ("decay_initial_deflection", i.decay_initial_deflection),
-            ("decay_duration", i.decay_duration),
-            ("sweep_force_amplitude", i.sweep_force_amplitude),
-            ("sweep_f_min", i.sweep_f_min),
-            ("sweep_f_max", i.sweep_f_max),
-            ("sweep_settle_time", i.sweep_settle_time),
-            ("sweep_measure_time", i.sweep_measure_time),
-            ("zn_kick", i.zn_kick),
-            ("zn_window", i.zn_window),
-            ("zn_tolerance", i.zn_tolerance),
-            ("scan_slow_amplitude", i.scan_slow_amplitude),
-            ("scan_slow_frequency", i.scan_slow_frequency),
-            ("scan_fast_amplitude", i.scan_fast_amplitude),
-            ("scan_fast_frequency", i.scan_fast_frequency),
-        ] {
-            pos("identification", k, x)?;
-        }
-        nonneg("identification", "scan_settle_time", i.scan_settle_time)?;
-        if i.sweep_f_max <= i.sweep_f_min {
-            return Err(bad(
-                "identification",
-                "sweep_f_max",
-                i.sweep_f_max.to_string(),
-                "must exceed sweep_f_min",
-            ));
-        }
-        if i.sweep_f_max * c.sample_time > 0.1 {
-            return Err(bad(
-                "identification",
-                "sweep_f_max",
-                i.sweep_f_max.to_string(),
-                "needs >= 10 samples per period at controller.sample_time",
-            ));
-        }
-        if i.sweep_points < 3 {
-            return Err(bad(
-                "identification",
-                "sweep_points",
-                i.sweep_points.to_string(),
-                "must be >= 3",
-            ));
-        }
-        if i.scan_measure_periods == 0 {
-            return Err(bad(
-                "identification",
-                "scan_measure_periods",
-                "0".into(),
-                "must be >= 1",
-            ));
-        }
+        n.check("rate_hz", c.rate_hz, rate, "Hz")?;
+        n.check("kp", c.kp, Rule::NonNegative, "N/m")?;
+        n.check("ki", c.ki, Rule::NonNegative, "N/(m·s)")?;
+        n.check("kd", c.kd, Rule::NonNegative, "N·s/m")?;
+        n.require(c.stale_periods > 0, "stale_periods", 0, "must be > 0")?;
+        n.check(
+            "assumed_delay_periods",
+            c.assumed_delay_periods.into(),
+            Rule::closed(0.0, 20.0),
+            "periods",
+        )?;
+        self.identification.validate(f, c.sample_time)?;
+        Ok(())
+    }
+}
+
+impl IdentificationParams {
+    /// Check ranges (`sample_time` [s] is the controller's, which the sweep must resolve).
+    fn validate(&self, source_name: &str, sample_time: f64) -> Result<(), BadParam> {
+        let i = self;
+        let n = Section::new(source_name, "identification");
+        n.require(
+            !i.static_forces.is_empty()
+                && i.static_forces.iter().all(|f| f.is_finite() && *f != 0.0),
+            "static_forces",
+            format!("{:?}", i.static_forces),
+            "must be a non-empty list of non-zero forces",
+        )?;
+        n.check_all(
+            Rule::Positive,
+            "s",
+            &[
+                ("static_settle_time", i.static_settle_time),
+                ("static_average_time", i.static_average_time),
+                ("decay_duration", i.decay_duration),
+                ("sweep_settle_time", i.sweep_settle_time),
+                ("sweep_measure_time", i.sweep_measure_time),
+                ("zn_window", i.zn_window),
+            ],
+        )?;
+        n.check_all(
+            Rule::Positive,
+            "m",
+            &[
+                ("decay_initial_deflection", i.decay_initial_deflection),
+                ("zn_kick", i.zn_kick),
+                ("scan_slow_amplitude", i.scan_slow_amplitude),
+                ("scan_fast_amplitude", i.scan_fast_amplitude),
+            ],
+        )?;
+        n.check(
+            "sweep_force_amplitude",
+            i.sweep_force_amplitude,
+            Rule::Positive,
+            "N",
+        )?;
+        n.check_all(
+            Rule::Positive,
+            "Hz",
+            &[
+                ("sweep_f_min", i.sweep_f_min),
+                ("sweep_f_max", i.sweep_f_max),
+                ("scan_slow_frequency", i.scan_slow_frequency),
+                ("scan_fast_frequency", i.scan_fast_frequency),
+            ],
+        )?;
+        n.check("zn_tolerance", i.zn_tolerance, Rule::Positive, "")?;
+        n.check(
+            "scan_settle_time",
+            i.scan_settle_time,
+            Rule::NonNegative,
+            "s",
+        )?;
+        n.require(
+            i.sweep_f_max > i.sweep_f_min,
+            "sweep_f_max",
+            i.sweep_f_max,
+            "must exceed sweep_f_min",
+        )?;
+        n.require(
+            i.sweep_f_max * sample_time <= 0.1,
+            "sweep_f_max",
+            i.sweep_f_max,
+            "needs >= 10 samples per period at controller.sample_time",
+        )?;
+        n.require(
+            i.sweep_points >= 3,
+            "sweep_points",
+            i.sweep_points,
+            "must be >= 3",
+        )?;
+        n.require(
+            i.scan_measure_periods > 0,
+            "scan_measure_periods",
+            0,
+            "must be >= 1",
+        )?;
         Ok(())
     }
 }

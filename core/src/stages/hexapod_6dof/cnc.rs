@@ -31,6 +31,7 @@ use rand_distr::StandardNormal;
 use super::params::CncParams;
 use super::HexapodError;
 use crate::hysteresis::PrandtlIshlinskii;
+use crate::rules::Section;
 use crate::trajectory::ellipse::ProgrammedPath;
 
 /// Time after a reversal beyond which the glitch is dropped, in glitch times [-].
@@ -88,13 +89,11 @@ impl CncCoarseAxis {
         for a in 0..3 {
             let mut op =
                 PrandtlIshlinskii::new(vec![0.5 * p.backlash_m[a]], vec![1.0]).map_err(|e| {
-                    HexapodError::BadParam {
-                        source_name: "cnc_coarse_axis".into(),
-                        node: "cnc_coarse_axis".into(),
-                        key: "backlash_m".into(),
-                        value: format!("{:?}", p.backlash_m),
-                        reason: e.to_string(),
-                    }
+                    Section::new("cnc_coarse_axis", "cnc_coarse_axis").bad(
+                        "backlash_m",
+                        format!("{:?}", p.backlash_m),
+                        e.to_string(),
+                    )
                 })?;
             play_start[a] = op.output(start[a]);
             play.push(op);

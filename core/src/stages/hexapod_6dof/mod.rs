@@ -40,6 +40,7 @@ pub mod lsq;
 pub mod mechanics;
 pub mod model;
 pub mod params;
+mod params_check;
 pub mod plant;
 pub mod plucker;
 pub mod prediction;
@@ -59,6 +60,7 @@ use crate::metrics::MetricsError;
 use crate::modal::ModalError;
 use crate::params::ParamsError;
 use crate::reproduce::Row;
+use crate::rules::BadParam;
 use crate::sensor::SensorError;
 use crate::trajectory::TrajectoryError;
 use crate::urdf::UrdfError;
@@ -86,19 +88,8 @@ pub enum HexapodError {
         message: String,
     },
     /// A parameter out of its valid range.
-    #[error("{source_name}: node \"{node}\": parameter {key} = {value}: {reason}")]
-    BadParam {
-        /// File.
-        source_name: String,
-        /// Node section.
-        node: String,
-        /// Parameter key.
-        key: String,
-        /// The rejected value.
-        value: String,
-        /// The rule it breaks.
-        reason: String,
-    },
+    #[error(transparent)]
+    BadParam(#[from] BadParam),
     /// A leg refused its pressure or parameters.
     #[error(transparent)]
     Leg(#[from] HydraulicLegError),

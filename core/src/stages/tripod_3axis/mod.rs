@@ -53,6 +53,7 @@ use crate::actuator::ActuatorError;
 use crate::modal::ModalError;
 use crate::params::ParamsError;
 use crate::reproduce::Row;
+use crate::rules::BadParam;
 use crate::trajectory::TrajectoryError;
 use crate::urdf::UrdfError;
 
@@ -88,19 +89,8 @@ pub enum TripodError {
         message: String,
     },
     /// A parameter is out of its range.
-    #[error("{source_name}: node \"{node}\": parameter {key} = {value} {reason}")]
-    BadParam {
-        /// File.
-        source_name: String,
-        /// Node section.
-        node: String,
-        /// Parameter key.
-        key: String,
-        /// Its value as written.
-        value: String,
-        /// The rule it breaks.
-        reason: String,
-    },
+    #[error(transparent)]
+    BadParam(#[from] BadParam),
     /// An APA parameter is out of range.
     #[error("apa_driver: {0}")]
     Actuator(#[from] ActuatorError),

@@ -18,6 +18,7 @@ use super::reference::NonSmoothPolicy;
 use super::{TripodError, STAGE_ID};
 use crate::actuator::apa::ApaParams;
 use crate::params::node_params;
+use crate::rules::{BadParam, Rule, Section};
 
 /// `stage_sim`: the simulated platform.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -235,88 +236,135 @@ impl Default for ExperimentParams {
     }
 }
 
-/// A rule broken by a node-set field: (key, value, reason).
-pub type NodeFieldError = (&'static str, String, &'static str);
-
-fn rate(key: &'static str, hz: f64) -> Result<(), NodeFieldError> {
-    if hz.is_finite() && hz > 0.0 && hz <= 20_000.0 {
-        Ok(())
-    } else {
-        Err((key, hz.to_string(), "must be in (0, 20000] Hz"))
-    }
-}
+/// The loop rate every node of the set must keep.
+const NODE_RATE: Rule = Rule::above_up_to(0.0, 20_000.0);
 
 impl StageSimParams {
     /// The node-set fields' ranges.
-    pub fn validate_node(&self) -> Result<(), NodeFieldError> {
-        rate("rate_hz", self.rate_hz)?;
-        if !(self.real_time_factor.is_finite()
-            && self.real_time_factor > 0.0
-            && self.real_time_factor <= 100.0)
-        {
-            return Err((
-                "real_time_factor",
-                self.real_time_factor.to_string(),
-                "must be in (0, 100]",
-            ));
-        }
-        Ok(())
+    pub fn validate_node(&self, n: &Section) -> Result<(), BadParam> {
+        n.check("rate_hz", self.rate_hz, NODE_RATE, "Hz")?;
+        n.check(
+            "real_time_factor",
+            self.real_time_factor,
+            Rule::above_up_to(0.0, 100.0),
+            "",
+        )
+    }
+
+    /// Every field's range (the node-set ones included).
+    pub fn validate(&self, n: &Section) -> Result<(), BadParam> {
+        n.check(
+            "physics_substeps",
+            self.physics_substeps.into(),
+            Rule::closed(1.0, 100.0),
+            "",
+        )?;
+        n.check(
+            "mechanical_damping_ratio",
+            self.mechanical_damping_ratio,
+            Rule::from_below(0.0, 0.5),
+            "",
+        )?;
+        n.check(
+            "flexure5_coupling_nm_per_rad",
+            self.flexure5_coupling_nm_per_rad,
+            Rule::Finite,
+            "N·m/rad",
+        )?;
+        self.accelerometer
+            .validate("accelerometer")
+            .map_err(|e| n.bad("accelerometer", "", e.to_string()))?;
+        self.validate_node(n)
     }
 }
 
 impl ControllerParams {
     /// The node-set fields' ranges.
-    pub fn validate_node(&self) -> Result<(), NodeFieldError> {
-        rate("rate_hz", self.rate_hz)?;
-        if 1.0 / self.rate_hz > 1e-3 {
-            return Err((
-                "rate_hz",
-                self.rate_hz.to_string(),
-                "must be ≥ 1000 Hz (the electrical pole is at ≈ 2 kHz)",
-            ));
+    pub fn validate_node(&self, n: &Section) -> Result<(), BadParam> {
+        n.check(
+            "rate_hz",
+            self.rate_hz,
+            Rule::closed(1000.0, 20_000.0),
+            "Hz (the electrical pole is at ≈ 2 kHz)",
+        )?;
+        n.require(self.stale_periods > 0, "stale_periods", 0, "must be ≥ 1")?;
+        for k in self.node_k_fl_per_s {
+            n.check("node_k_fl_per_s", k, Rule::Positive, "1/s")?;
         }
-        if self.stale_periods == 0 {
-            return Err(("stale_periods", "0".into(), "must be ≥ 1"));
-        }
-        if self
-            .node_k_fl_per_s
-            .iter()
-            .any(|k| !(k.is_finite() && *k > 0.0))
-        {
-            return Err((
-                "node_k_fl_per_s",
-                format!("{:?}", self.node_k_fl_per_s),
-                "must be finite and > 0",
-            ));
+        for (k, r) in [
+            ("k_fl_per_s", self.k_fl_per_s[0]),
+            ("k_fl_per_s", self.k_fl_per_s[1]),
+            ("k_fl_per_s", self.k_fl_per_s[2]),
+            ("reference_smoother_hz", self.reference_smoother_hz),
+        ] {
+            n.check(
+                k,
+                r,
+                Rule::Positive,
+                if k == "k_fl_per_s" { "1/s" } else { "Hz" },
+            )?;
         }
         for i in 0..3 {
             let (lo, hi) = (self.workspace_min[i], self.workspace_max[i]);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err((
-                    "workspace_min/workspace_max",
-                    format!("[{lo}, {hi}]"),
-                    "must be finite with min < max on every axis",
-                ));
-            }
+            n.require(
+                lo.is_finite() && hi.is_finite() && lo < hi,
+                "workspace_min/workspace_max",
+                format!("[{lo}, {hi}]"),
+                "must be finite with min < max on every axis",
+            )?;
         }
         Ok(())
+    }
+
+    /// Every field's range (the node-set ones included).
+    pub fn validate(&self, n: &Section) -> Result<(), BadParam> {
+        n.check(
+            "sample_time_s",
+            self.sample_time_s,
+            Rule::above_up_to(0.0, 1e-3),
+            "s (the electrical pole is at ≈ 2 kHz)",
+        )?;
+        n.check(
+            "compensator_filter_hz",
+            self.compensator_filter_hz,
+            Rule::NonNegative,
+            "Hz (0: no filter)",
+        )?;
+        n.check(
+            "reference_max_frequency_hz",
+            self.reference_max_frequency_hz,
+            Rule::Positive,
+            "Hz",
+        )?;
+        self.validate_node(n)
     }
 }
 
 impl ApaDriverParams {
     /// The node-set fields' ranges (the APA's own in [`ApaParams::validate`]).
-    pub fn validate_node(&self) -> Result<(), NodeFieldError> {
-        rate("rate_hz", self.rate_hz)?;
-        if self.watchdog_periods == 0 {
-            return Err(("watchdog_periods", "0".into(), "must be ≥ 1"));
-        }
-        if !(self.hold_s.is_finite() && self.hold_s >= 0.0) {
-            return Err(("hold_s", self.hold_s.to_string(), "must be finite and ≥ 0"));
-        }
-        if !(self.ramp_s.is_finite() && self.ramp_s > 0.0) {
-            return Err(("ramp_s", self.ramp_s.to_string(), "must be finite and > 0"));
-        }
-        Ok(())
+    pub fn validate_node(&self, n: &Section) -> Result<(), BadParam> {
+        n.check("rate_hz", self.rate_hz, NODE_RATE, "Hz")?;
+        n.require(
+            self.watchdog_periods > 0,
+            "watchdog_periods",
+            0,
+            "must be ≥ 1",
+        )?;
+        n.check("hold_s", self.hold_s, Rule::NonNegative, "s")?;
+        n.check("ramp_s", self.ramp_s, Rule::Positive, "s")
+    }
+}
+
+impl FusionParams {
+    /// Every field's range.
+    pub fn validate(&self, n: &Section) -> Result<(), BadParam> {
+        n.check("rate_hz", self.rate_hz, NODE_RATE, "Hz")?;
+        n.check(
+            "observer_bandwidth_hz",
+            self.observer_bandwidth_hz,
+            Rule::Positive,
+            "Hz",
+        )
     }
 }
 
@@ -359,181 +407,100 @@ impl TripodParams {
 
     /// Check every range; the error names file, node and key.
     pub fn validate(&self) -> Result<(), TripodError> {
-        let bad = |node: &str, key: &str, value: String, reason: &str| TripodError::BadParam {
-            source_name: self.source_name.clone(),
-            node: node.into(),
-            key: key.into(),
-            value,
-            reason: reason.into(),
-        };
-        let positive = |node: &str, key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(node, key, v.to_string(), "must be finite and > 0"))
-            }
-        };
-        let s = &self.stage_sim;
-        if s.physics_substeps == 0 || s.physics_substeps > 100 {
-            return Err(bad(
-                "stage_sim",
-                "physics_substeps",
-                s.physics_substeps.to_string(),
-                "must be 1…100",
-            ));
-        }
-        if !(s.mechanical_damping_ratio.is_finite()
-            && (0.0..0.5).contains(&s.mechanical_damping_ratio))
-        {
-            return Err(bad(
-                "stage_sim",
-                "mechanical_damping_ratio",
-                s.mechanical_damping_ratio.to_string(),
-                "must be in [0, 0.5)",
-            ));
-        }
-        if !s.flexure5_coupling_nm_per_rad.is_finite() {
-            return Err(bad(
-                "stage_sim",
-                "flexure5_coupling_nm_per_rad",
-                s.flexure5_coupling_nm_per_rad.to_string(),
-                "must be finite",
-            ));
-        }
-        s.accelerometer
-            .validate("accelerometer")
-            .map_err(|e| bad("stage_sim", "accelerometer", String::new(), &e.to_string()))?;
+        let f = self.source_name.as_str();
+        self.stage_sim.validate(&Section::new(f, "stage_sim"))?;
         self.apa_driver.validate()?;
-        let node = |n: &str, r: Result<(), NodeFieldError>| {
-            r.map_err(|(key, value, reason)| bad(n, key, value, reason))
-        };
-        node("stage_sim", s.validate_node())?;
-        node("apa_driver", self.apa_driver_node.validate_node())?;
-        node("controller", self.controller.validate_node())?;
-        node("sensor_fusion", rate("rate_hz", self.sensor_fusion.rate_hz))?;
-        positive(
-            "sensor_fusion",
-            "observer_bandwidth_hz",
-            self.sensor_fusion.observer_bandwidth_hz,
+        self.apa_driver_node
+            .validate_node(&Section::new(f, "apa_driver"))?;
+        self.sensor_fusion
+            .validate(&Section::new(f, "sensor_fusion"))?;
+        self.controller.validate(&Section::new(f, "controller"))?;
+        let oma_max = self.experiments.oma_duration_s / self.controller.sample_time_s;
+        self.experiments
+            .validate(&Section::new(f, "experiments"), oma_max)?;
+        Ok(())
+    }
+}
+
+impl ExperimentParams {
+    /// Every field's range; `oma_max` is the OMA record's length in controller samples.
+    pub fn validate(&self, n: &Section, oma_max: f64) -> Result<(), BadParam> {
+        let e = self;
+        n.check_all(
+            Rule::Positive,
+            "s",
+            &[
+                ("pyramid_duration_s", e.pyramid_duration_s),
+                ("plateau_guard_s", e.plateau_guard_s),
+                ("tracking_fade_s", e.tracking_fade_s),
+                ("tracking_settle_s", e.tracking_settle_s),
+                ("tracking_measure_s", e.tracking_measure_s),
+                ("oma_duration_s", e.oma_duration_s),
+            ],
         )?;
-        let c = &self.controller;
-        positive("controller", "sample_time_s", c.sample_time_s)?;
-        if c.sample_time_s > 1e-3 {
-            return Err(bad(
-                "controller",
-                "sample_time_s",
-                c.sample_time_s.to_string(),
-                "must be ≤ 1 ms (the electrical pole is at ≈ 2 kHz)",
-            ));
-        }
-        for k in c.k_fl_per_s {
-            positive("controller", "k_fl_per_s", k)?;
-        }
-        if !(c.compensator_filter_hz.is_finite() && c.compensator_filter_hz >= 0.0) {
-            return Err(bad(
-                "controller",
-                "compensator_filter_hz",
-                c.compensator_filter_hz.to_string(),
-                "must be finite and ≥ 0 (0: no filter)",
-            ));
-        }
-        positive(
-            "controller",
-            "reference_smoother_hz",
-            c.reference_smoother_hz,
+        n.check_all(
+            Rule::Positive,
+            "Hz",
+            &[
+                ("tracking_f_min_hz", e.tracking_f_min_hz),
+                ("tracking_f_max_hz", e.tracking_f_max_hz),
+                ("tracking_f_step_hz", e.tracking_f_step_hz),
+                ("tracking_rolloff_hz", e.tracking_rolloff_hz),
+            ],
         )?;
-        positive(
-            "controller",
-            "reference_max_frequency_hz",
-            c.reference_max_frequency_hz,
+        n.check(
+            "pyramid_lambda_per_s",
+            e.pyramid_lambda_per_s,
+            Rule::Positive,
+            "1/s",
         )?;
-        let e = &self.experiments;
-        for (key, v) in [
-            ("pyramid_duration_s", e.pyramid_duration_s),
-            ("pyramid_lambda_per_s", e.pyramid_lambda_per_s),
-            ("plateau_guard_s", e.plateau_guard_s),
-            ("tracking_f_min_hz", e.tracking_f_min_hz),
-            ("tracking_f_max_hz", e.tracking_f_max_hz),
-            ("tracking_f_step_hz", e.tracking_f_step_hz),
-            ("tracking_rolloff_hz", e.tracking_rolloff_hz),
-            ("tracking_fade_s", e.tracking_fade_s),
-            ("tracking_settle_s", e.tracking_settle_s),
-            ("tracking_measure_s", e.tracking_measure_s),
-            ("oma_duration_s", e.oma_duration_s),
-        ] {
-            positive("experiments", key, v)?;
-        }
-        if e.pyramid_steps_up == 0 {
-            return Err(bad(
-                "experiments",
-                "pyramid_steps_up",
-                "0".into(),
-                "must be ≥ 1",
-            ));
-        }
-        if e.pyramid_peaks
-            .iter()
-            .chain(&e.tracking_rms)
-            .chain(&e.tracking_offset)
-            .any(|v| !v.is_finite())
-        {
-            return Err(bad(
-                "experiments",
-                "pyramid_peaks/tracking_rms",
-                String::new(),
-                "must be finite",
-            ));
-        }
-        if e.tracking_settle_s < e.tracking_fade_s {
-            return Err(bad(
-                "experiments",
-                "tracking_settle_s",
-                e.tracking_settle_s.to_string(),
-                "must not be shorter than tracking_fade_s",
-            ));
-        }
+        n.require(e.pyramid_steps_up > 0, "pyramid_steps_up", 0, "must be ≥ 1")?;
+        n.require(
+            e.pyramid_peaks
+                .iter()
+                .chain(&e.tracking_rms)
+                .chain(&e.tracking_offset)
+                .all(|v| v.is_finite()),
+            "pyramid_peaks/tracking_rms",
+            "",
+            "must be finite",
+        )?;
+        n.require(
+            e.tracking_settle_s >= e.tracking_fade_s,
+            "tracking_settle_s",
+            e.tracking_settle_s,
+            "must not be shorter than tracking_fade_s",
+        )?;
         let periods = e.tracking_measure_s * e.tracking_f_step_hz;
-        if (periods - periods.round()).abs() > 1e-9 {
-            return Err(bad(
-                "experiments",
-                "tracking_measure_s",
-                e.tracking_measure_s.to_string(),
-                "must hold a whole number of periods 1/tracking_f_step_hz",
-            ));
-        }
+        n.require(
+            (periods - periods.round()).abs() <= 1e-9,
+            "tracking_measure_s",
+            e.tracking_measure_s,
+            "must hold a whole number of periods 1/tracking_f_step_hz",
+        )?;
         for f in &e.report_frequencies_hz {
             let k = (f - e.tracking_f_min_hz) / e.tracking_f_step_hz;
-            if !(k >= -1e-9 && (k - k.round()).abs() < 1e-9 && *f <= e.tracking_f_max_hz + 1e-9) {
-                return Err(bad(
-                    "experiments",
-                    "report_frequencies_hz",
-                    f.to_string(),
-                    "must lie on the tracking frequency grid",
-                ));
-            }
+            n.require(
+                k >= -1e-9 && (k - k.round()).abs() < 1e-9 && *f <= e.tracking_f_max_hz + 1e-9,
+                "report_frequencies_hz",
+                f,
+                "must lie on the tracking frequency grid",
+            )?;
         }
-        if !(e.oma_segment as usize).is_power_of_two()
-            || (e.oma_segment as f64 * c.sample_time_s) > e.oma_duration_s
-        {
-            return Err(bad(
-                "experiments",
-                "oma_segment",
-                e.oma_segment.to_string(),
-                "must be a power of two and fit in oma_duration_s",
-            ));
-        }
-        if e.oma_excitation_rms
-            .iter()
-            .any(|v| !(v.is_finite() && *v >= 0.0))
-        {
-            return Err(bad(
-                "experiments",
-                "oma_excitation_rms",
-                String::new(),
-                "must be finite and ≥ 0",
-            ));
-        }
-        Ok(())
+        n.require(
+            (e.oma_segment as usize).is_power_of_two() && e.oma_segment as f64 <= oma_max,
+            "oma_segment",
+            e.oma_segment,
+            "must be a power of two and fit in oma_duration_s",
+        )?;
+        n.require(
+            e.oma_excitation_rms
+                .iter()
+                .all(|v| Rule::NonNegative.holds(*v)),
+            "oma_excitation_rms",
+            "",
+            "must be finite and ≥ 0",
+        )
     }
 }
 
