@@ -191,8 +191,11 @@ fn known_step_and_scan_responses_are_recovered() {
                                                                         // last leaves the band within the last half-period before that.
     let t_env = (1.0 / (0.02 * (1.0f64 - zeta * zeta).sqrt())).ln() / (zeta * wn);
     for st in &a.steps {
-        assert!((st.overshoot / overshoot - 1.0).abs() < 0.005, "{st:?}");
-        let ts = st.settling_s.expect("settles");
+        assert!(
+            (st.metrics.overshoot / overshoot - 1.0).abs() < 0.005,
+            "{st:?}"
+        );
+        let ts = st.metrics.settling_s.expect("settles");
         assert!(
             ts <= t_env + 1e-3 && ts >= t_env - PI / wd,
             "settling {ts} s, envelope {t_env} s"
@@ -202,7 +205,7 @@ fn known_step_and_scan_responses_are_recovered() {
                 && st.on_target_s <= st.plateau_s - ts + 0.03,
             "{st:?}"
         );
-        assert!((st.band - 0.02 * d).abs() < 1e-18);
+        assert!((st.metrics.band - 0.02 * d).abs() < 1e-18);
     }
     assert_eq!((a.steps[0].from, a.steps[0].to), (0.0, d));
     // A scan r = A sin(2π f t), y = g·A sin(2π f t − φ) + a decaying start-up transient.

@@ -206,7 +206,9 @@ fn valve_fit_reproduces_the_papers_bode_numbers_and_s_min() {
     );
     // ≈ 1 s transient; an overshoot between the bare W1's and the paper's ≈ 20 %.
     assert!(
-        (0.6..1.2).contains(&r.step_w1.settling_2pct_s),
+        r.step_w1
+            .settling_s
+            .is_some_and(|ts| (0.6..1.2).contains(&ts)),
         "{:?}",
         r.step_w1
     );

@@ -22,7 +22,7 @@ use thiserror::Error;
 pub use circle::{analyse_circle, CircleAnalysis, CircleOptions};
 pub use scan::{analyse_scans, ScanMetrics, ScanOptions};
 pub use series::{bag_to_series, BagSeries};
-pub use steps::{analyse_steps, StepMetrics, StepOptions};
+pub use steps::{analyse_steps, RecordedStep, StepOptions};
 
 /// Errors of the analysis, naming the bag, channel or metric.
 #[derive(Debug, Error)]
@@ -60,7 +60,7 @@ pub struct Analysis {
     /// The circle test, if the set-points trace one.
     pub circle: Option<CircleAnalysis>,
     /// Steps of every commanded axis.
-    pub steps: Vec<StepMetrics>,
+    pub steps: Vec<RecordedStep>,
     /// Sinusoidal scans.
     pub scans: Vec<ScanMetrics>,
     /// k_s/k_pr used for the 1st-DLM variation [-].

@@ -75,9 +75,10 @@ pub fn to_text(a: &Analysis) -> String {
             st.start_s,
             human(st.from, &st.unit),
             human(st.to, &st.unit),
-            100.0 * st.overshoot,
-            human(st.band, &st.unit),
-            st.settling_s
+            100.0 * st.metrics.overshoot,
+            human(st.metrics.band, &st.unit),
+            st.metrics
+                .settling_s
                 .map_or("never".to_string(), |t| format!("after {t:.4} s")),
             st.on_target_s,
             st.plateau_s

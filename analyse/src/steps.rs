@@ -9,6 +9,7 @@
 //!   the plateau ends);
 //! - on-target time = time on the second plateau with |y − r1| ≤ band [s] (and its fraction).
 
+use flexstage_core::metrics::step::{step_metrics, StepMetrics};
 use flexstage_core::timeseries::{ChannelKind, TimeSeries};
 
 /// Settings.
@@ -32,25 +33,21 @@ impl Default for StepOptions {
     }
 }
 
-/// One step's metrics.
+/// One recorded step: where it is and its metrics.
 #[derive(Debug, Clone, PartialEq)]
-pub struct StepMetrics {
+pub struct RecordedStep {
     /// Axis (channel name without prefix).
     pub axis: String,
     /// Unit of the channel.
     pub unit: String,
     /// Start of the transition t_s [s].
     pub start_s: f64,
-    /// Levels before and after [unit].
+    /// Level before [unit].
     pub from: f64,
     /// Level after [unit].
     pub to: f64,
-    /// Overshoot [fraction of |Δ|].
-    pub overshoot: f64,
-    /// Band half-width [unit].
-    pub band: f64,
-    /// Settling time from t_s [s]; None = not settled before the plateau ends.
-    pub settling_s: Option<f64>,
+    /// Overshoot (clamped at 0), band and settling from t_s to the end of the second plateau.
+    pub metrics: StepMetrics,
     /// Time on target during the second plateau [s].
     pub on_target_s: f64,
     /// Second plateau's duration [s].
@@ -75,7 +72,7 @@ fn plateaus(time: &[f64], c: &[f64], min_s: f64) -> Vec<std::ops::Range<usize>> 
 }
 
 /// Step metrics of every `cmd:<a>` with a `meas:<a>`.
-pub fn analyse_steps(s: &TimeSeries, opts: &StepOptions) -> Vec<StepMetrics> {
+pub fn analyse_steps(s: &TimeSeries, opts: &StepOptions) -> Vec<RecordedStep> {
     let mut out = Vec::new();
     for cmd in s.of_kind(ChannelKind::Command) {
         let Some(meas) = s.get(ChannelKind::Measurement, &cmd.name) else {
@@ -93,16 +90,8 @@ pub fn analyse_steps(s: &TimeSeries, opts: &StepOptions) -> Vec<StepMetrics> {
             let band = (opts.window_fraction * delta.abs()).max(opts.window_abs);
             let ks = a.end - 1;
             let seg = ks..b.end;
-            let peak = seg
-                .clone()
-                .map(|k| delta.signum() * (y[k] - r1))
-                .fold(f64::NEG_INFINITY, f64::max);
-            let last_out = seg.clone().rev().find(|&k| (y[k] - r1).abs() > band);
-            let settling_s = match last_out {
-                None => Some(0.0),
-                Some(k) if k + 1 < b.end => Some(s.time[k + 1] - s.time[ks]),
-                Some(_) => None,
-            };
+            let mut metrics = step_metrics(&s.time[seg.clone()], &y[seg], r0, r1, band);
+            metrics.overshoot = metrics.overshoot.max(0.0);
             let dt = |k: usize| {
                 if k + 1 < s.len() {
                     s.time[k + 1] - s.time[k]
@@ -115,15 +104,13 @@ pub fn analyse_steps(s: &TimeSeries, opts: &StepOptions) -> Vec<StepMetrics> {
                 .filter(|&k| (y[k] - r1).abs() <= band)
                 .map(dt)
                 .sum();
-            out.push(StepMetrics {
+            out.push(RecordedStep {
                 axis: cmd.name.clone(),
                 unit: cmd.unit.clone(),
                 start_s: s.time[ks],
                 from: r0,
                 to: r1,
-                overshoot: peak.max(0.0) / delta.abs(),
-                band,
-                settling_s,
+                metrics,
                 on_target_s,
                 plateau_s: b.clone().map(dt).sum(),
             });

@@ -7,6 +7,12 @@ use crate::material::Material;
 /// Shear correction factor κ of a rectangular section (Cowper, ν-independent approximation) [-].
 const KAPPA_RECT: f64 = 5.0 / 6.0;
 
+/// Second moment of area I = w·t³/12 [m⁴] of a rectangular section `width` w [m] across the
+/// bending plane and `thickness` t [m] in it (the DFM paper's "I = wt³/12").
+pub fn rect_second_moment(width: f64, thickness: f64) -> f64 {
+    width * thickness.powi(3) / 12.0
+}
+
 /// A straight beam of rectangular section.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RectBeam {
@@ -28,7 +34,7 @@ impl RectBeam {
 
     /// In-plane second moment of area I = w·h³/12 [m⁴].
     pub fn second_moment(&self) -> f64 {
-        self.width * self.height.powi(3) / 12.0
+        rect_second_moment(self.width, self.height)
     }
 
     /// Mass [kg].

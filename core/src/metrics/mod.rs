@@ -3,6 +3,7 @@
 
 pub mod circle;
 pub mod roundness;
+pub mod step;
 
 pub use circle::{circle_metrics, first_dlm_variation, peak_to_peak, CircleMetrics};
 

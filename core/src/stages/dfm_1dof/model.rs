@@ -20,6 +20,7 @@ use std::collections::BTreeMap;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::DfmError;
+use crate::flexure::beam::rect_second_moment;
 use crate::material::Material;
 use crate::modal::{modal_damping, modes, Modes};
 use crate::urdf::StageUrdf;
@@ -54,7 +55,7 @@ impl BeamParallelogram {
 
     /// Area moment of the section I = w·t³/12 [m⁴] (paper: "I = wt³/12").
     pub fn second_moment(&self) -> f64 {
-        self.width * self.thickness.powi(3) / 12.0
+        rect_second_moment(self.width, self.thickness)
     }
 
     /// Fixed-guided beam stiffness 12·E·I/L³ at length `l` [N/m].

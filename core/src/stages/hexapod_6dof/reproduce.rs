@@ -553,8 +553,8 @@ pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
         "Fig. 12",
         "step 2 % settling",
         "s",
-        [Some(r.step_phi0.settling_2pct_s), None, Some(1.0)],
-        r.step_w1.settling_2pct_s,
+        [r.step_phi0.settling_s, None, Some(1.0)],
+        r.step_w1.settling_s.unwrap_or(f64::NAN),
         "prediction: W1 pole fit",
     );
     row(

@@ -28,6 +28,7 @@ use nalgebra::{Complex, DMatrix, Matrix2, Matrix3, Vector2};
 use super::lsq::levenberg_marquardt;
 use super::HexapodError;
 use crate::linear_dynamics::DiscreteMechanics;
+pub use crate::metrics::step::StepMetrics;
 
 /// The paper's step-response approximation Φ0(t) = 1 − e^{−αt} + a·e^{−βt}·sin ωt.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,38 +123,9 @@ impl SecondOrderLink {
     }
 }
 
-/// Overshoot and settling of a sampled unit-step response.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepMetrics {
-    /// max(y) − 1 [-].
-    pub overshoot: f64,
-    /// Time of the maximum [s].
-    pub peak_time_s: f64,
-    /// Last time |y − 1| > 2 % [s].
-    pub settling_2pct_s: f64,
-    /// Last time |y − 1| > 5 % [s].
-    pub settling_5pct_s: f64,
-}
-
-/// Metrics of a unit step sampled at `t` [s] with values `y` [-].
+/// Metrics of a unit step (0 → 1) sampled at `t` [s] with values `y` [-], 2 % settling band.
 pub fn step_metrics(t: &[f64], y: &[f64]) -> StepMetrics {
-    let (mut k, mut peak) = (0, f64::NEG_INFINITY);
-    for (i, &v) in y.iter().enumerate() {
-        if v > peak {
-            (k, peak) = (i, v);
-        }
-    }
-    let settle = |tol: f64| {
-        y.iter()
-            .rposition(|v| (v - 1.0).abs() > tol)
-            .map_or(0.0, |i| t[(i + 1).min(t.len() - 1)])
-    };
-    StepMetrics {
-        overshoot: peak - 1.0,
-        peak_time_s: t.get(k).copied().unwrap_or(0.0),
-        settling_2pct_s: settle(0.02),
-        settling_5pct_s: settle(0.05),
-    }
+    crate::metrics::step::step_metrics(t, y, 0.0, 1.0, 0.02)
 }
 
 /// The oscillatory pole pair of a sampled unit-step response `y` (uniform step `dt_s` [s],
