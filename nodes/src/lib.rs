@@ -40,7 +40,26 @@ pub enum NodeError {
     /// The middleware.
     #[error("ROS 2 middleware: {0}")]
     Ros(String),
-    /// The core block.
+    /// The planar stage's model refused (the core error names the place).
+    #[error(transparent)]
+    Planar(#[from] flexstage_core::stages::planar_3dof::PlanarError),
+    /// The DFM stage's model refused.
+    #[error(transparent)]
+    Dfm(#[from] flexstage_core::stages::dfm_1dof::DfmError),
+    /// The tripod stage's model refused.
+    #[error(transparent)]
+    Tripod(#[from] flexstage_core::stages::tripod_3axis::TripodError),
+    /// The hexapod stage's model refused.
+    #[error(transparent)]
+    Hexapod(#[from] flexstage_core::stages::hexapod_6dof::HexapodError),
+    /// An actuator model refused its parameters.
+    #[error(transparent)]
+    Actuator(#[from] flexstage_core::actuator::ActuatorError),
+    /// A trajectory could not be built.
+    #[error(transparent)]
+    Trajectory(#[from] flexstage_core::trajectory::TrajectoryError),
+    /// A failure the launcher, the recorder or a node composes from several causes; the
+    /// message names the place.
     #[error("{0}")]
     Core(String),
 }

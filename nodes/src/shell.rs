@@ -2,7 +2,7 @@
 //! with its parameter services and rosout, name resolution with remaps, QoS profiles, a
 //! fixed-rate loop and /diagnostics.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -37,6 +37,8 @@ pub struct Shell {
     use_sim_time: bool,
     started: Instant,
     lifecycle: Option<Lifecycle>,
+    /// Messages a publisher refused (counted by [`Shell::sent`], on /diagnostics).
+    dropped_publishes: AtomicU64,
     _context: Context,
 }
 
@@ -115,6 +117,7 @@ impl Shell {
                 use_sim_time,
                 started: Instant::now(),
                 lifecycle: None,
+                dropped_publishes: AtomicU64::new(0),
                 _context: ctx,
             },
             live,
@@ -299,11 +302,28 @@ impl Shell {
                     key: (*k).into(),
                     value: v.clone(),
                 })
+                .chain(std::iter::once(KeyValue {
+                    key: "dropped_publishes".into(),
+                    value: self.dropped_publishes().to_string(),
+                }))
                 .collect(),
         };
-        let _ = self.diagnostics.publish(DiagnosticArray {
+        self.sent(self.diagnostics.publish(DiagnosticArray {
             header: header(t, ""),
             status: vec![status],
-        });
+        }));
+    }
+
+    /// Count `publish`'s result when it failed: the message is lost, and the count
+    /// (`dropped_publishes` on every /diagnostics status of the node) says so.
+    pub fn sent<T, E>(&self, published: Result<T, E>) {
+        if published.is_err() {
+            self.dropped_publishes.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// How many messages this node's publishers refused so far.
+    pub fn dropped_publishes(&self) -> u64 {
+        self.dropped_publishes.load(Ordering::Relaxed)
     }
 }

@@ -92,8 +92,7 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
         // the approach and dwell would be cut by the clock's jump.
         let clock_ready = !sh.use_sim_time() || now > 0.0;
         if p.enabled && running.is_none() && clock_ready {
-            let prog = Program::new(&p.program, p.axes.len())
-                .map_err(|e| NodeError::Core(e.to_string()))?;
+            let prog = Program::new(&p.program, p.axes.len())?;
             sh.diagnose(
                 now,
                 DiagnosticStatus::OK,
@@ -108,10 +107,10 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
         if let Some((prog, t0)) = &running {
             let t = now - t0;
             let axes = parse_axes(&p.axes).map_err(NodeError::Core)?;
-            let _ = sp_pub.publish(PoseStamped {
+            sh.sent(sp_pub.publish(PoseStamped {
                 header: header(now, &p.frame_id),
                 pose: to_pose(&axes, &prog.setpoint(t)),
-            });
+            }));
             if t > prog.duration_s() {
                 sh.diagnose(
                     now,
@@ -120,11 +119,7 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
                     &[],
                 );
                 if p.repeat {
-                    running = Some((
-                        Program::new(&p.program, p.axes.len())
-                            .map_err(|e| NodeError::Core(e.to_string()))?,
-                        now,
-                    ));
+                    running = Some((Program::new(&p.program, p.axes.len())?, now));
                 } else {
                     running = None;
                     // Through the node, so the parameter services report it too.

@@ -20,9 +20,18 @@ from diagnostic_msgs.msg import DiagnosticArray
 NS = "/dfm_1dof"
 rclpy.init()
 node = rclpy.create_node("flexstage_dfm_peer")
-poses, diags = [], []
+poses, diags, dropped = [], [], []
 node.create_subscription(PoseStamped, NS + "/pose", lambda m: poses.append((time.time(), m.pose.position.x)), qos_profile_sensor_data)
-node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diags.extend(s.message for s in m.status), 50)
+
+
+def on_diagnostics(m):
+    diags.extend(s.message for s in m.status)
+    # Every status names how many messages its node's publishers refused.
+    dropped.extend(next((kv.value for kv in s.values if kv.key == "dropped_publishes"), None)
+                   for s in m.status if s.name.startswith(NS))
+
+
+node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 50)
 sp = node.create_publisher(PoseStamped, NS + "/setpoint", 10)
 
 
@@ -81,5 +90,8 @@ if abs(mean_x(0.3) - 100e-6) > 1e-6:
 if not any("outside" in d for d in diags) or not any("non-finite" in d for d in diags):
     fail("rejections not explained on /diagnostics")
 print("ok: DFM 20 mm and NaN set-points rejected with reasons; stage held", flush=True)
+if not dropped or any(d != "0" for d in dropped):
+    fail(f"dropped_publishes missing or non-zero on a loopback run: {sorted(set(map(str, dropped)))}")
+print(f"ok: {len(dropped)} DFM diagnostics statuses each report dropped_publishes = 0", flush=True)
 rclpy.shutdown()
 print("peer: all checks passed")

@@ -34,7 +34,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     s.params.controller.sample_time = ts;
     s.params.controller.loop_delay_samples = p.assumed_delay_periods;
     let gains = if p.kp == 0.0 && p.ki == 0.0 && p.kd == 0.0 {
-        let u = find_ultimate_gain(&s, 0).map_err(|e| NodeError::Core(e.to_string()))?;
+        let u = find_ultimate_gain(&s, 0)?;
         let g = classic_pid(&u, s.params.controller.derivative_filter_ratio);
         sh.diagnose(0.0, DiagnosticStatus::OK, &format!("Ziegler–Nichols at {} Hz, delay {} periods: K_u {:.0} N/m, T_u {:.4} s → kp {:.0} ki {:.0} kd {:.2}", p.rate_hz, p.assumed_delay_periods, u.ku, u.tu, g.kp, g.ki, g.kd), &[]);
         g
@@ -107,11 +107,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             last = ctrl.update(t, &Step(setpoint), yy);
         }
         if active && y.is_some() {
-            let _ = cmd.publish(TaskCommand {
+            sh.sent(cmd.publish(TaskCommand {
                 header: header(stamp, "home"),
                 axis: vec!["x".into()],
                 value: vec![last],
-            });
+            }));
         }
         k += 1;
     }

@@ -44,11 +44,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
             match m.value.first() {
                 Some(f) if f.is_finite() => {
-                    let _ = pub_.publish(ActuatorCommand {
+                    sh.sent(pub_.publish(ActuatorCommand {
                         header: header(m.header.stamp.as_secs(), ""),
                         name: vec!["vcm".into()],
                         setpoint: vec![f / kf],
-                    });
+                    }));
                 }
                 _ => sh.diagnose(
                     m.header.stamp.as_secs(),

@@ -36,7 +36,7 @@ const PARAMS: &str = include_str!("../../../params/dfm_1dof.yaml");
 /// The embedded DFM model and parameters.
 pub fn setup() -> Result<DfmSetup, NodeError> {
     DfmSetup::load(URDF, "urdf/dfm_1dof.urdf", PARAMS, "params/dfm_1dof.yaml")
-        .map_err(|e| NodeError::Core(e.to_string()))
+        .map_err(NodeError::from)
 }
 
 /// Default node rate [Hz].

@@ -48,7 +48,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                         pose: to_pose(&[Axis::X], &[*x]),
                     };
                     out.header.stamp = m.header.stamp;
-                    let _ = pose.publish(out);
+                    sh.sent(pose.publish(out));
                 }
                 _ => sh.diagnose(
                     m.header.stamp.as_secs(),

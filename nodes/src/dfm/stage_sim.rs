@@ -26,7 +26,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut s = super::setup()?;
     // Damping, encoder and seed from this node's own section (params file + -p overrides).
     s.params.stage_sim = p.clone();
-    let mut plant = s.plant(0).map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut plant = s.plant(0)?;
     let chain = s.chain();
     let substeps = ((1.0 / p.rate_hz) / plant.sample_time()).round().max(1.0) as usize;
     let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
@@ -65,9 +65,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         let t = plant.time();
         if let Some(c) = &clock_pub {
-            let _ = c.publish(Clock {
+            sh.sent(c.publish(Clock {
                 clock: Time::from_secs(t),
-            });
+            }));
         }
         if plant.travel_exceeded() && !warned {
             warned = true;
@@ -78,19 +78,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 &[],
             );
         }
-        let _ = sensors.publish(SensorReadings {
+        sh.sent(sensors.publish(SensorReadings {
             header: header(t, "base"),
             name: vec!["encoder".into()],
             value: vec![plant.measure()],
-        });
+        }));
         if k % 10 == 0 {
-            let _ = joints.publish(JointState {
+            sh.sent(joints.publish(JointState {
                 header: header(t, ""),
                 name: vec!["motion_head".into()],
                 position: vec![plant.position()],
                 velocity: vec![plant.velocity()],
                 effort: vec![force],
-            });
+            }));
         }
         rate.wait();
         k += 1;

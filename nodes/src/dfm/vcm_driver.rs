@@ -92,14 +92,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         } else {
             ActuatorState::OK
         };
-        let _ = pub_.publish(ActuatorState {
+        sh.sent(pub_.publish(ActuatorState {
             header: header(t, ""),
             name: vec!["vcm".into()],
             output: vec![chain.force_constant * current],
             sensor: vec![current],
             drive: vec![current],
             status: vec![status],
-        });
+        }));
     }
     Ok(())
 }

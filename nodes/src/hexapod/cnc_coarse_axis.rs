@@ -44,12 +44,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let dt = s.dt_s();
     let path = || {
         ProgrammedPath::circle([0.0; 3], f.radius_m, f.feed_m_per_s, f.start_angle_rad, 1.0)
-            .map_err(|e| NodeError::Core(e.to_string()))
+            .map_err(NodeError::from)
     };
-    let (mut stream, mut cnc) = (
-        0u64,
-        CncCoarseAxis::new(path()?, &p, dt, 0).map_err(|e| NodeError::Core(e.to_string()))?,
-    );
+    let (mut stream, mut cnc) = (0u64, CncCoarseAxis::new(path()?, &p, dt, 0)?);
     let out = sh.publisher::<SensorReadings>("coarse_axis", &sensor_qos())?;
     let names: Vec<String> = NAMES.iter().map(|n| n.to_string()).collect();
     let mut rate = Rate::new(1.0 / dt);
@@ -63,8 +60,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 // Next pass over the same program: a fresh noise stream.
                 stream += 1;
                 t_run = 0.0;
-                cnc = CncCoarseAxis::new(path()?, &p, dt, stream)
-                    .map_err(|e| NodeError::Core(e.to_string()))?;
+                cnc = CncCoarseAxis::new(path()?, &p, dt, stream)?;
             }
             c.programmed
                 .iter()
@@ -76,11 +72,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             vec![0.0; 9]
         };
         if k % p.publish_every as u64 == 0 {
-            let _ = out.publish(SensorReadings {
+            sh.sent(out.publish(SensorReadings {
                 header: header(sh.now(), "machine"),
                 name: names.clone(),
                 value,
-            });
+            }));
         }
         sh.tick(&mut rate);
         k += 1;

@@ -108,11 +108,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             _ => {}
         }
         if active && pose.is_some() {
-            let _ = cmd_pub.publish(TaskCommand {
+            sh.sent(cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),
                 axis: axes.clone(),
                 value: (target + integral).iter().copied().collect(),
-            });
+            }));
         }
         if let Some(values) = stats.record(sh.tick(&mut rate)) {
             sh.diagnose(t, DiagnosticStatus::OK, "running", &values);

@@ -39,8 +39,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let p = params.get().0;
     let mut s = super::setup()?;
     s.params.valve_driver = p.clone();
-    let s = flexstage_core::stages::hexapod_6dof::HexapodSetup::from_parts(s.model, s.params)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+    let s = flexstage_core::stages::hexapod_6dof::HexapodSetup::from_parts(s.model, s.params)?;
     let mut legs = s.leg_controller(LegLoopMode::Closed, &s.paper_loop, false);
     let p_max = s.p_max_pa();
     let leg = &s.params.valve_driver.leg;
@@ -118,14 +117,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 }
             })
             .collect();
-        let _ = state.publish(ActuatorState {
+        sh.sent(state.publish(ActuatorState {
             header: header(t, ""),
             name: names.clone(),
             output: currents,
             sensor: lvdt.iter().copied().collect(),
             drive: demand.to_vec(),
             status,
-        });
+        }));
         sh.tick(&mut rate);
     }
     Ok(())

@@ -68,11 +68,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     &m_fe
                 };
                 let d = d_bias + map * pose;
-                let _ = out.publish(ActuatorCommand {
+                sh.sent(out.publish(ActuatorCommand {
                     header: header(t, ""),
                     name: names.clone(),
                     setpoint: d.iter().copied().collect(),
-                });
+                }));
             } else {
                 sh.diagnose(
                     t,

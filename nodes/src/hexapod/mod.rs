@@ -62,7 +62,7 @@ pub fn setup() -> Result<HexapodSetup, NodeError> {
         PARAMS,
         "params/hexapod_6dof.yaml",
     )
-    .map_err(|e| NodeError::Core(e.to_string()))
+    .map_err(NodeError::from)
 }
 
 /// URDF joint (and actuator name) of leg `i` (0-based).
@@ -85,7 +85,7 @@ pub fn pose_to_legs(s: &HexapodSetup, nominal: bool) -> Result<Matrix6<f64>, Nod
     if nominal {
         Ok(s.rd())
     } else {
-        s.rd_real_fe().map_err(|e| NodeError::Core(e.to_string()))
+        s.rd_real_fe().map_err(NodeError::from)
     }
 }
 

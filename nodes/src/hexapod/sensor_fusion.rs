@@ -55,7 +55,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     pose: to_pose(&super::AXES, &v),
                 };
                 out.header.stamp = m.header.stamp;
-                let _ = pose.publish(out);
+                sh.sent(pose.publish(out));
             } else {
                 sh.diagnose(
                     m.header.stamp.as_secs(),

@@ -25,7 +25,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let p = params.get().0;
     let mut s = super::setup()?;
     s.params.stage_sim = p.clone();
-    let mut plant = s.plant(0).map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut plant = s.plant(0)?;
     let rate_hz = 1.0 / s.dt_s();
     let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let sensors = sh.publisher::<SensorReadings>("sensors", &sensor_qos())?;
@@ -60,19 +60,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     .copied()
                     .collect();
                 value.extend(smp.gauge_pa);
-                let _ = sensors.publish(SensorReadings {
+                sh.sent(sensors.publish(SensorReadings {
                     header: header(t, "base"),
                     name: names.clone(),
                     value,
-                });
+                }));
                 if k % 10 == 0 {
-                    let _ = joints.publish(JointState {
+                    sh.sent(joints.publish(JointState {
                         header: header(t, ""),
                         name: joint_names.clone(),
                         position: smp.elongation_m.iter().copied().collect(),
                         velocity: vec![],
                         effort: vec![],
-                    });
+                    }));
                 }
                 fault = false;
             }
@@ -88,9 +88,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             Err(_) => {}
         }
         if let Some(c) = &clock_pub {
-            let _ = c.publish(Clock {
+            sh.sent(c.publish(Clock {
                 clock: Time::from_secs(plant.t_s()),
-            });
+            }));
         }
         if let Some(mut values) = stats.record(rate.wait()) {
             values.push(("sim_time_s", format!("{:.3}", plant.t_s())));

@@ -141,12 +141,14 @@ impl Lifecycle {
                         .duration_since(std::time::UNIX_EPOCH)
                         .map(|d| d.as_nanos() as u64)
                         .unwrap_or(0);
-                    let _ = events.publish(TransitionEvent {
+                    if let Err(e) = events.publish(TransitionEvent {
                         timestamp,
                         transition,
                         start_state,
                         goal_state,
-                    });
+                    }) {
+                        self.note(false, format!("transition_event not published: {e:?}"));
+                    }
                 }
                 let (from, to) = (&steps[0].start_state.label, &steps[1].goal_state.label);
                 let t = &steps[0].transition.label;

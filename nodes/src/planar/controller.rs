@@ -62,8 +62,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let dt = 1.0 / p.rate_hz;
-    let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &reliable_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
@@ -131,11 +130,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             last_cmd = c;
         }
         if active && (pose.is_some() || p.mode == "semi_closed") {
-            let _ = cmd_pub.publish(TaskCommand {
+            sh.sent(cmd_pub.publish(TaskCommand {
                 header: header(t, "planar_3dof_home"),
                 axis: axes.clone(),
                 value: last_cmd.to_vec(),
-            });
+            }));
         }
         worst_late = worst_late.max(late);
         if late > 0.5 * dt {

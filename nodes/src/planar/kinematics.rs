@@ -51,8 +51,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         Shell::start::<KinematicsParams>("kinematics", super::NAMESPACE, argv, validate, stop)?;
     let s = super::setup()?;
     let cal = super::calibration(&s)?;
-    let comp = DlmCompensator::new(s.kin.clone(), s.sim.ppca.closed_loop_stroke_m, Some(&cal))
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+    let comp = DlmCompensator::new(s.kin.clone(), s.sim.ppca.closed_loop_stroke_m, Some(&cal))?;
     let home = comp.working_pose();
     let sub = sh.subscription::<TaskCommand>("task_command", &reliable_qos())?;
     let pub_ = sh.publisher::<ActuatorCommand>("actuator_command", &reliable_qos())?;
@@ -92,11 +91,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                                 &[],
                             );
                         }
-                        let _ = pub_.publish(ActuatorCommand {
+                        sh.sent(pub_.publish(ActuatorCommand {
                             header: header(t, ""),
                             name: names.clone(),
                             setpoint: sp.ppca.to_vec(),
-                        });
+                        }));
                     }
                     Err(e) => sh.diagnose(
                         t,

@@ -47,13 +47,12 @@ pub use flexstage_core::stages::planar_3dof::setup::CALIBRATION_SEED;
 
 /// The embedded stage model.
 pub fn setup() -> Result<PlanarSetup, NodeError> {
-    PlanarSetup::embedded().map_err(|e| NodeError::Core(e.to_string()))
+    PlanarSetup::embedded().map_err(NodeError::from)
 }
 
 /// The stage's workspace-test calibration (deterministic, so every node gets the same home).
 pub fn calibration(s: &PlanarSetup) -> Result<StaticCalibration, NodeError> {
-    s.calibrate(CALIBRATION_SEED)
-        .map_err(|e| NodeError::Core(e.to_string()))
+    s.calibrate(CALIBRATION_SEED).map_err(NodeError::from)
 }
 
 /// (x, y, θ) → PoseStamped.

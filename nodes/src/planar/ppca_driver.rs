@@ -75,8 +75,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let p = params.get().0;
     let mut ppcas: Vec<Ppca> = (0..3)
         .map(|i| Ppca::new(p.ppca.clone(), p.seed + i))
-        .collect::<Result<_, _>>()
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+        .collect::<Result<_, _>>()?;
     let cmd_sub = sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos())?;
     let state_pub = sh.publisher::<ActuatorState>("actuator_state", &sensor_qos())?;
     let names: Vec<String> = (1..=3).map(|i| format!("ppca_{i}")).collect();
@@ -143,14 +142,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 }
             })
             .collect();
-        let _ = state_pub.publish(ActuatorState {
+        sh.sent(state_pub.publish(ActuatorState {
             header: header(t, ""),
             name: names.clone(),
             output: out.iter().map(|o| o.nominal_displacement_m).collect(),
             sensor: out.iter().map(|o| o.sgs_reading_m).collect(),
             drive: out.iter().map(|o| o.voltage_v).collect(),
             status,
-        });
+        }));
     }
     Ok(())
 }

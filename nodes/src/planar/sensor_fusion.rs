@@ -45,7 +45,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         Shell::start::<FusionParams>("sensor_fusion", super::NAMESPACE, argv, validate, stop)?;
     let s = super::setup()?;
     let home = super::calibration(&s)?.p0;
-    let layout = ProbeLayout::from_model(&s.model).map_err(|e| NodeError::Core(e.to_string()))?;
+    let layout = ProbeLayout::from_model(&s.model)?;
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose_pub = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(params.get().0.rate_hz);
@@ -61,7 +61,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 let rel = [p[0] - home[0], p[1] - home[1], p[2] - home[2]];
                 let mut out = super::to_pose(m.header.stamp.as_secs(), rel);
                 out.header.stamp = m.header.stamp;
-                let _ = pose_pub.publish(out);
+                sh.sent(pose_pub.publish(out));
             } else {
                 sh.diagnose(
                     m.header.stamp.as_secs(),

@@ -43,9 +43,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut s = super::setup()?;
     s.sim = params.get().0;
     let home = super::calibration(&s)?.p0;
-    let mut plant = s
-        .plant(s.sim.seed)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut plant = s.plant(s.sim.seed)?;
     plant.zero_probes_at(home);
     let zero = plant.probe_zero();
     let rate_hz = s.controller.rate_hz;
@@ -91,18 +89,18 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         let t = plant.time();
         if let Some(c) = &clock_pub {
-            let _ = c.publish(Clock {
+            sh.sent(c.publish(Clock {
                 clock: Time::from_secs(t),
-            });
+            }));
         }
         match plant.sample_probes(1.0 / rate_hz) {
             Ok(r) => {
                 let value = (0..3).map(|i| r[i] + zero[i]).collect();
-                let _ = sensors_pub.publish(SensorReadings {
+                sh.sent(sensors_pub.publish(SensorReadings {
                     header: header(t, "base"),
                     name: names.clone(),
                     value,
-                });
+                }));
             }
             Err(e) => sh.diagnose(t, DiagnosticStatus::ERROR, &e.to_string(), &[]),
         }
@@ -113,13 +111,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             name.extend(hn.iter().cloned());
             let mut position = ports.to_vec();
             position.extend(ha);
-            let _ = joints_pub.publish(JointState {
+            sh.sent(joints_pub.publish(JointState {
                 header: header(t, ""),
                 name,
                 position,
                 velocity: vec![],
                 effort: vec![],
-            });
+            }));
         }
         if rate.wait() > 0.5 / (rate_hz * s.sim.real_time_factor) {
             overruns += 1;

@@ -27,7 +27,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         Shell::start::<ApaDriverParams>("apa_driver", super::NAMESPACE, argv, validate, stop)?;
     sh.manage()?;
     let (mut p, mut version) = params.get();
-    let mut apa = Apa::new(p.apa.clone(), 0).map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut apa = Apa::new(p.apa.clone(), 0)?;
     let sub = sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos())?;
     let state = sh.publisher::<ActuatorState>("actuator_state", &sensor_qos())?;
     let names: Vec<String> = super::APA_JOINTS.iter().map(|n| n.to_string()).collect();
@@ -40,7 +40,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             // Live limit or watchdog change: a new amplifier model with the new range.
-            apa = Apa::new(np.apa.clone(), 0).map_err(|e| NodeError::Core(e.to_string()))?;
+            apa = Apa::new(np.apa.clone(), 0)?;
             dog = Watchdog::new(np.watchdog_periods, np.hold_s, np.ramp_s);
             (p, version) = (np, nv);
         }
@@ -99,14 +99,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 }
             })
             .collect();
-        let _ = state.publish(ActuatorState {
+        sh.sent(state.publish(ActuatorState {
             header: header(t, ""),
             name: names.clone(),
             output: applied.to_vec(),
             sensor: vec![],
             drive: applied.to_vec(),
             status,
-        });
+        }));
         sh.tick(&mut rate);
     }
     Ok(())

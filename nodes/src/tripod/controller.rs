@@ -29,7 +29,7 @@ pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
 }
 
 fn law(gains: FlatnessGains, p: &ControllerParams) -> Result<FlatnessController, NodeError> {
-    FlatnessController::new(gains, p.node_k_fl_per_s).map_err(|e| NodeError::Core(e.to_string()))
+    FlatnessController::new(gains, p.node_k_fl_per_s).map_err(NodeError::from)
 }
 
 /// Run until `stop`.
@@ -39,11 +39,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
-    let gains = FlatnessGains::new(&s.model).map_err(|e| NodeError::Core(e.to_string()))?;
+    let gains = FlatnessGains::new(&s.model)?;
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = law(gains, &p)?;
-    let mut smoother =
-        C3Smoother::new(p.reference_smoother_hz, dt).map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut smoother = C3Smoother::new(p.reference_smoother_hz, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &reliable_qos())?;
     let est_sub = sh.subscription::<SensorReadings>("state_estimate", &sensor_qos())?;
     let act_sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
@@ -112,11 +111,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             _ => {}
         }
         if let (true, Some(v)) = (active, &last) {
-            let _ = cmd_pub.publish(TaskCommand {
+            sh.sent(cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),
                 axis: axes.clone(),
                 value: v.clone(),
-            });
+            }));
         }
         if let Some(values) = stats.record(sh.tick(&mut rate)) {
             sh.diagnose(t, DiagnosticStatus::OK, "running", &values);

@@ -79,8 +79,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         },
         stop,
     )?;
-    let gains =
-        FlatnessGains::new(&super::setup()?.model).map_err(|e| NodeError::Core(e.to_string()))?;
+    let gains = FlatnessGains::new(&super::setup()?.model)?;
     let sub = sh.subscription::<TaskCommand>("task_command", &reliable_qos())?;
     let out = sh.publisher::<ActuatorCommand>("actuator_command", &reliable_qos())?;
     let names: Vec<String> = super::APA_JOINTS.iter().map(|n| n.to_string()).collect();
@@ -90,11 +89,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             let t = m.header.stamp.as_secs();
             if m.value.len() == 12 && m.value.iter().all(|v| v.is_finite()) {
                 let v = gains.voltage(&from_values(&m.value));
-                let _ = out.publish(ActuatorCommand {
+                sh.sent(out.publish(ActuatorCommand {
                     header: header(t, ""),
                     name: names.clone(),
                     setpoint: v.iter().copied().collect(),
-                });
+                }));
             } else {
                 sh.diagnose(
                     t,

@@ -55,7 +55,7 @@ pub fn setup() -> Result<TripodSetup, NodeError> {
         PARAMS,
         "params/tripod_3axis.yaml",
     )
-    .map_err(|e| NodeError::Core(e.to_string()))
+    .map_err(NodeError::from)
 }
 
 /// A node section's rule check as a parameter-service reason.

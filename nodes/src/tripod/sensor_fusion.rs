@@ -41,8 +41,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut fusion = flexstage_core::stages::tripod_3axis::fusion::SensorFusion::new(
         &s.model,
         p.observer_bandwidth_hz,
-    )
-    .map_err(|e| NodeError::Core(e.to_string()))?;
+    )?;
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let state = sh.publisher::<SensorReadings>("state_estimate", &sensor_qos())?;
@@ -64,7 +63,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     pose: to_pose(&super::AXES, &x),
                 };
                 out.header.stamp = m.header.stamp;
-                let _ = pose.publish(out);
+                sh.sent(pose.publish(out));
                 let mut st = SensorReadings {
                     header: header(ts, super::FRAME),
                     name: names.clone(),
@@ -77,7 +76,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                         .collect(),
                 };
                 st.header.stamp = m.header.stamp;
-                let _ = state.publish(st);
+                sh.sent(state.publish(st));
             } else {
                 sh.diagnose(
                     ts,

@@ -33,7 +33,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         ..p.clone()
     };
     s.params.controller.sample_time_s = dt;
-    let mut plant = s.plant(0).map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut plant = s.plant(0)?;
     let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let sensors = sh.publisher::<SensorReadings>("sensors", &sensor_qos())?;
     let joints = sh.publisher::<JointState>("joint_states", &sensor_qos())?;
@@ -63,17 +63,17 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         plant.step(&v, &Vector3::zeros());
         let t = plant.time_s();
         if let Some(c) = &clock_pub {
-            let _ = c.publish(Clock {
+            sh.sent(c.publish(Clock {
                 clock: Time::from_secs(t),
-            });
+            }));
         }
         match plant.measure() {
             Ok(m) => {
-                let _ = sensors.publish(SensorReadings {
+                sh.sent(sensors.publish(SensorReadings {
                     header: header(t, "base"),
                     name: names.clone(),
                     value: m.sg.iter().chain(m.accel.iter()).copied().collect(),
-                });
+                }));
             }
             Err(e) if !sensor_fault => {
                 sensor_fault = true;
@@ -84,13 +84,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if k % 10 == 0 {
             let truth = plant.truth();
             let apa = plant.model().apa_elongations(&truth.x, &truth.q);
-            let _ = joints.publish(JointState {
+            sh.sent(joints.publish(JointState {
                 header: header(t, ""),
                 name: joint_names.clone(),
                 position: truth.x.iter().chain(apa.iter()).copied().collect(),
                 velocity: vec![],
                 effort: vec![],
-            });
+            }));
         }
         if let Some(values) = stats.record(rate.wait()) {
             let mut values = values;
