@@ -34,6 +34,11 @@ pub struct StageSimParams {
     pub publish_clock: bool,
     /// Node set only: simulated seconds per wall second [-].
     pub real_time_factor: f64,
+    /// Node set only, an injected effect (0 = none, the paper's stage): Coulomb friction of
+    /// a guide or cable drag on the motion head, F·tanh(v/v_s) against its velocity [N].
+    pub guide_friction_n: f64,
+    /// Node set only: velocity scale v_s of the friction's smooth sign [m/s].
+    pub guide_friction_velocity: f64,
 }
 
 impl Default for StageSimParams {
@@ -45,6 +50,8 @@ impl Default for StageSimParams {
             rate_hz: NODE_RATE_HZ,
             publish_clock: false,
             real_time_factor: 1.0,
+            guide_friction_n: 0.0,
+            guide_friction_velocity: 1.0e-4,
         }
     }
 }
@@ -280,6 +287,13 @@ impl DfmParams {
             "m",
         )?;
         n.check("rate_hz", s.rate_hz, rate, "Hz")?;
+        n.check("guide_friction_n", s.guide_friction_n, Rule::NonNegative, "N")?;
+        n.check(
+            "guide_friction_velocity",
+            s.guide_friction_velocity,
+            Rule::Positive,
+            "m/s",
+        )?;
         n.check(
             "real_time_factor",
             s.real_time_factor,

@@ -5,6 +5,7 @@
 //! Only this module knows that the stage has x, y, θz; the blocks it uses are generic.
 
 pub mod calibration;
+pub mod circle_ilc;
 pub mod circle_run;
 pub mod compensator;
 pub mod controller;
@@ -18,6 +19,25 @@ pub mod model;
 pub mod plant;
 pub mod reproduce;
 pub mod setup;
+pub mod stage;
 pub mod static_calibration;
+pub mod step_run;
 
 pub use model::{PlanarError, PlanarModel, CHAINS};
+pub use stage::Planar3dof;
+
+use crate::stages::contract::EmbeddedFile;
+
+/// The stage id (ROS namespace `/planar_3dof`).
+pub const STAGE_ID: &str = "planar_3dof";
+
+/// The embedded URDF (the only copy of the file in the binary).
+pub const URDF: EmbeddedFile = EmbeddedFile {
+    path: "urdf/planar_3dof.urdf",
+    text: include_str!("../../../../urdf/planar_3dof.urdf"),
+};
+/// The embedded params.
+pub const PARAMS: EmbeddedFile = EmbeddedFile {
+    path: "params/planar_3dof.yaml",
+    text: include_str!("../../../../params/planar_3dof.yaml"),
+};
