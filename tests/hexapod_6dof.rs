@@ -206,7 +206,9 @@ fn valve_fit_reproduces_the_papers_bode_numbers_and_s_min() {
     );
     // ≈ 1 s transient; an overshoot between the bare W1's and the paper's ≈ 20 %.
     assert!(
-        (0.6..1.2).contains(&r.step_w1.settling_2pct_s),
+        r.step_w1
+            .settling_s
+            .is_some_and(|ts| (0.6..1.2).contains(&ts)),
         "{:?}",
         r.step_w1
     );
@@ -432,7 +434,7 @@ fn bad_input_is_refused_naming_the_place() {
     let bad = PARAMS.replace("relief_pressure_pa: 250.0e5", "relief_pressure_pa: 300.0e5");
     assert!(matches!(
         HexapodSetup::load(URDF, "u.urdf", &bad, "p.yaml"),
-        Err(HexapodError::BadParam { .. })
+        Err(HexapodError::BadParam(_))
     ));
     let bad = URDF.replace(
         "kind=\"hydraulic_cylinder\" material=\"steel_S355\" length=\"0.07\"",

@@ -26,6 +26,7 @@ pub mod modal;
 pub mod params;
 pub mod reproduce;
 pub mod reproduction;
+pub mod rules;
 pub mod sensor;
 pub mod stages;
 pub mod timeseries;

@@ -150,8 +150,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let limits = PlanarLimits::new(&p)?;
     params.set_rule(limits.rule(&p));
     let dt = 1.0 / p.rate_hz;
-    let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let out = Outputs {
@@ -262,17 +261,17 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             last_cmd = c;
         }
         if active && (pose.is_some() || p.mode == "semi_closed") {
-            let _ = out.cmd.publish(TaskCommand {
+            sh.sent(out.cmd.publish(TaskCommand {
                 header: header(t, "planar_3dof_home"),
                 axis: axes.clone(),
                 value: last_cmd.to_vec(),
-            });
+            }));
         }
         if k % 10 == 0 {
-            let _ = out.status.publish(DiagnosticArray {
+            sh.sent(out.status.publish(DiagnosticArray {
                 header: header(t, "planar_3dof_home"),
                 status: axis_status(&sh, &m),
-            });
+            }));
         }
         worst_late = worst_late.max(late);
         if late > 0.5 * dt {

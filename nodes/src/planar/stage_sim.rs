@@ -44,9 +44,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut s = super::setup()?;
     s.sim = params.get().0;
     let home = super::calibration(&s)?.p0;
-    let mut plant = s
-        .plant(s.sim.seed)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
+    let mut plant = s.plant(s.sim.seed)?;
     plant.zero_probes_at(home);
     let zero = plant.probe_zero();
     let rate_hz = s.controller.rate_hz;
@@ -93,9 +91,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         let t = plant.time();
         if let Some(c) = &clock_pub {
-            let _ = c.publish(Clock {
+            sh.sent(c.publish(Clock {
                 clock: Time::from_secs(t),
-            });
+            }));
         }
         // Out of range: the probe's reading is flagged ±∞ and still published (the others
         // are valid); the event and the return into range are reported once each.
@@ -112,11 +110,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         flagged_samples += u64::from(flagged);
         let value = (0..3).map(|i| r[i] + zero[i]).collect();
-        let _ = sensors_pub.publish(SensorReadings {
+        sh.sent(sensors_pub.publish(SensorReadings {
             header: header(t, "base"),
             name: names.clone(),
             value,
-        });
+        }));
         if k % 10 == 0 {
             let (hn, ha) = plant.hinge_angles();
             let ports = plant.ports();
@@ -124,13 +122,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             name.extend(hn.iter().cloned());
             let mut position = ports.to_vec();
             position.extend(ha);
-            let _ = joints_pub.publish(JointState {
+            sh.sent(joints_pub.publish(JointState {
                 header: header(t, ""),
                 name,
                 position,
                 velocity: vec![],
                 effort: vec![],
-            });
+            }));
         }
         if rate.wait() > 0.5 / (rate_hz * s.sim.real_time_factor) {
             overruns += 1;

@@ -29,17 +29,7 @@ pub const STATE_NAMES: [&str; 9] = [
 ];
 
 pub(crate) fn validate(p: &FusionParams) -> Result<(), String> {
-    if !(p.observer_bandwidth_hz.is_finite() && p.observer_bandwidth_hz > 0.0) {
-        return Err(format!(
-            "observer_bandwidth_hz = {} must be finite and > 0",
-            p.observer_bandwidth_hz
-        ));
-    }
-    if p.rate_hz > 0.0 && p.rate_hz <= 20_000.0 {
-        Ok(())
-    } else {
-        Err(format!("rate_hz = {} must be in (0, 20000]", p.rate_hz))
-    }
+    super::checked("sensor_fusion", |n| p.validate(n))
 }
 
 /// Run until `stop`.
@@ -51,8 +41,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut fusion = flexstage_core::stages::tripod_3axis::fusion::SensorFusion::new(
         &s.model,
         p.observer_bandwidth_hz,
-    )
-    .map_err(|e| NodeError::Core(e.to_string()))?;
+    )?;
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let state = sh.publisher::<SensorReadings>("state_estimate", &sensor_qos())?;
@@ -74,7 +63,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     pose: to_pose(&super::AXES, &x),
                 };
                 out.header.stamp = m.header.stamp;
-                let _ = pose.publish(out);
+                sh.sent(pose.publish(out));
                 let mut st = SensorReadings {
                     header: header(ts, super::FRAME),
                     name: names.clone(),
@@ -87,7 +76,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                         .collect(),
                 };
                 st.header.stamp = m.header.stamp;
-                let _ = state.publish(st);
+                sh.sent(state.publish(st));
             } else {
                 sh.diagnose(
                     ts,
