@@ -70,8 +70,11 @@ enum Verb {
         #[arg(long)]
         bag: Option<std::path::PathBuf>,
     },
-    /// Start a stage's ROS 2 node set: separate processes (default) or threads of this
-    /// process (--embedded). Arguments after `--` go to every node (e.g. `--ros-args -p …`).
+    /// Start a stage's ROS 2 node set: one process per node (`flexstage node <role>`, this
+    /// binary) or threads of this process (--embedded). ROS arguments after `--`: `-p kp:=0.8`
+    /// reaches every node that has `kp`; `-p controller:kp:=0.8`, `-r controller:__node:=ctl`
+    /// or `-r controller:setpoint:=/sp` only the node named. A node that exits is reported and
+    /// the others keep running, unless --respawn or --shutdown-on-exit names it.
     Launch {
         /// Stage id.
         stage: Stage,
@@ -81,9 +84,27 @@ enum Verb {
         /// Stop after this many seconds (0 = run until SIGINT).
         #[arg(long, default_value_t = 0.0)]
         duration: f64,
-        /// ROS arguments for every node.
+        /// Restart this node when it exits (repeatable; `all` for every node).
+        #[arg(long, value_name = "ROLE")]
+        respawn: Vec<String>,
+        /// Wait before a respawn [s].
+        #[arg(long, default_value_t = 1.0)]
+        respawn_delay: f64,
+        /// Stop the whole set when this node exits (repeatable; `all` for any node).
+        #[arg(long, value_name = "ROLE")]
+        shutdown_on_exit: Vec<String>,
+        /// ROS arguments (`--ros-args …`), per node or for every node.
         #[arg(last = true)]
         ros_args: Vec<String>,
+    },
+    /// Run one node of a stage as this process (what `launch` starts per node):
+    /// `flexstage node controller --stage planar_3dof --ros-args -p kp:=0.8`.
+    Node {
+        /// Role, e.g. stage_sim, ppca_driver, controller.
+        role: String,
+        /// `--stage ID`, `--managed`, then `--ros-args …`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
     },
     /// Record a stage's topics from DDS into a rosbag2 directory (MCAP) until SIGINT.
     Record(Box<cli_record::RecordArgs>),
@@ -321,7 +342,14 @@ fn demo(
     Ok(())
 }
 
-fn launch(stage: Stage, embedded: bool, duration: f64, ros_args: &[String]) -> Result<(), String> {
+fn launch(
+    stage: Stage,
+    embedded: bool,
+    duration: f64,
+    policy: &flexstage_nodes::launch::ExitPolicy,
+    ros_args: &[String],
+) -> Result<(), String> {
+    use flexstage_nodes::launch::Programs;
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
     let id = stage.id();
@@ -336,13 +364,13 @@ fn launch(stage: Stage, embedded: bool, duration: f64, ros_args: &[String]) -> R
             s.store(true, Ordering::Relaxed);
         });
     }
-    // The launcher adds params/<stage>.yaml (nodes/src/launch.rs).
+    // The launcher adds params/<stage>.yaml (nodes/src/launch/args.rs).
     let r = if embedded {
-        flexstage_nodes::launch::embedded(id, ros_args, stop)
+        flexstage_nodes::launch::embedded(id, ros_args, policy, stop)
     } else {
-        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-        let dir = exe.parent().ok_or("no executable directory")?.to_path_buf();
-        flexstage_nodes::launch::processes(id, &dir, ros_args, stop)
+        // The nodes are this binary's `node` verb, started from its own path.
+        let exe = std::env::current_exe().map_err(|e| format!("own path: {e}"))?;
+        flexstage_nodes::launch::processes(id, &Programs::MultiCall(exe), ros_args, policy, stop)
     };
     r.map_err(|e| e.to_string())
 }
@@ -360,8 +388,19 @@ fn main() -> ExitCode {
             stage,
             embedded,
             duration,
+            respawn,
+            respawn_delay,
+            shutdown_on_exit,
             ros_args,
-        } => launch(stage, embedded, duration, &ros_args),
+        } => {
+            let policy = flexstage_nodes::launch::ExitPolicy {
+                respawn,
+                respawn_delay_s: respawn_delay,
+                shutdown_on_exit,
+            };
+            launch(stage, embedded, duration, &policy, &ros_args)
+        }
+        Verb::Node { role, args } => return flexstage_nodes::node_main(&role, &args),
         Verb::Record(a) => cli_record::run(*a),
         Verb::Bag(a) => cli_bag::run(a),
         Verb::Analyse(a) => cli_analyse::run(a),

@@ -29,8 +29,9 @@ fn main() {
         .unwrap_or(60.0);
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
-    let launcher =
-        std::thread::spawn(move || flexstage_nodes::launch::embedded("planar_3dof", &[], s));
+    let launcher = std::thread::spawn(move || {
+        flexstage_nodes::launch::embedded("planar_3dof", &[], &Default::default(), s)
+    });
     let (mut sh, _) =
         Shell::start::<NoParams>("bench", "/planar_3dof", &[], |_| Ok(()), stop.clone())
             .expect("bench node");

@@ -291,7 +291,7 @@ pub const DFM: StageInterface = StageInterface {
         Topic {
             name: "joint_states",
             ty: ty::<JointState>(),
-            content: "motion_head [m]",
+            content: "secondary_slide, motion_head_slide [m, m/s]",
             publishers: &["stage_sim"],
             subscribers: &[USER],
             rate: "200 Hz",

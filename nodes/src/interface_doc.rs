@@ -13,9 +13,27 @@ const INTRO: &str = "\
 nodes/src/interface_doc.rs. Do not edit: change those files and regenerate. -->
 
 Every stage runs as a ROS 2 node set in the namespace `/<stage id>`:
-`flexstage launch <stage> [--embedded]` starts it, as one process per node (default) or as
-threads of one process. The role binaries (`stage_sim`, `controller`, …) serve every stage:
-`--stage ID` or `--ros-args -r __ns:=/ID` selects it (default planar_3dof).
+`flexstage launch <stage> [--embedded]` starts it, as one process per node (default:
+`flexstage node <role> --stage <stage> …`, the same binary started from its own path) or as
+threads of one process. Each node gets its own name (`-r __node:=<role>`). The role binaries
+of the nodes crate (`stage_sim`, `controller`, …) serve every stage too: `--stage ID` or
+`--ros-args -r __ns:=/ID` selects it (default planar_3dof).
+
+- **Launch arguments** after `--`: `--ros-args -p kp:=0.8` reaches every node that has `kp`
+  (as rclcpp applies a global override); a rule naming a node reaches that node alone:
+  `-p controller:kp:=0.8`, `-r controller:__node:=ctl`, `-r stage_sim:sensors:=/x/sensors`
+  (an unknown node is refused by name; an unqualified `-r __node:=x` is refused, it would give
+  every node one name).
+- **Node exits**: as in ROS 2 launch, a node that exits is reported (`[launch] node … exited`)
+  and the others keep running (a driver whose controller died holds and ramps to zero);
+  `--respawn ROLE` (or `all`) restarts it after `--respawn-delay S` (default 1 s; a managed
+  node is configured and activated again), `--shutdown-on-exit ROLE` (or `all`) stops the set
+  and exits non-zero. The launcher also exits non-zero at the end if a node failed and was not
+  respawned.
+- **Real-time loops**: on the wall clock each node's loop thread (and its DDS threads) runs
+  `SCHED_FIFO` at priority `FLEXSTAGE_RT_PRIORITY` (default 10, 0 = normal scheduling) where
+  the system permits it, as ros2_control's controller manager does; a loop late by a whole
+  period skips the missed ticks instead of running them back to back.
 
 ## Common to every node
 
@@ -54,9 +72,10 @@ threads of one process. The role binaries (`stage_sim`, `controller`, …) serve
   follow `/clock` by polling. ros2-client's spinner reads `/clock` typed
   builtin_interfaces/msg/Time; its bytes are those of rosgraph_msgs/msg/Clock, which is why
   ros2-client's `time_now()` follows our clock.
-- **Stamps** on the wall clock are each node's time since it started (not the system clock
-  ROS uses), so wall-clock recordings of different nodes' topics are not on one clock; record
-  under simulated time, as the reference bags are.
+- **Stamps** are ROS time, as rclcpp's node clock gives it: on the wall clock the system
+  clock (seconds since the Unix epoch) for every node, stage_sim's sensors included, so the
+  topics of all nodes (and of rclcpp nodes on the machine) are on one clock; under simulated
+  time `/clock`.
 - The **recorder** node (`flexstage record`, or `recorder --ros-args -r __ns:=/<stage> -p
   output:=<dir>`) subscribes to a stage's topics and writes a rosbag2 directory: docs/bags.md.
 

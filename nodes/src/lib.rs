@@ -18,6 +18,7 @@ pub mod params;
 pub mod planar;
 pub mod pose_axes;
 pub mod rate;
+pub mod realtime;
 pub mod recorder;
 pub mod ros_args;
 pub mod setpoint_guard;
@@ -55,8 +56,8 @@ use std::sync::Arc;
 pub type NodeMain = fn(&[String], Arc<AtomicBool>) -> Result<(), NodeError>;
 
 /// `main` of a node binary: SIGINT/SIGTERM set the stop flag; errors exit non-zero with the
-/// message on stderr.
-pub fn main_with(name: &str, run: NodeMain) -> std::process::ExitCode {
+/// message on stderr. `argv` excludes the program name.
+pub fn main_with(name: &str, run: NodeMain, argv: &[String]) -> std::process::ExitCode {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     if let Err(e) = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed)) {
@@ -75,8 +76,7 @@ pub fn main_with(name: &str, run: NodeMain) -> std::process::ExitCode {
             }
         });
     }
-    let argv: Vec<String> = std::env::args().skip(1).collect();
-    match run(&argv, stop) {
+    match run(argv, stop) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{name}: error: {e}");
@@ -105,7 +105,13 @@ pub fn stage_of(argv: &[String]) -> String {
 /// arguments name (see [`stage_of`]).
 pub fn role_main(role: &str) -> std::process::ExitCode {
     let argv: Vec<String> = std::env::args().skip(1).collect();
-    let stage = stage_of(&argv);
+    node_main(role, &argv)
+}
+
+/// Run node `role` of the stage `argv` names (see [`stage_of`]) as this process: the role
+/// binaries and `flexstage node <role> …`.
+pub fn node_main(role: &str, argv: &[String]) -> std::process::ExitCode {
+    let stage = stage_of(argv);
     let run = match launch::stage_nodes(&stage).and_then(|n| {
         n.into_iter()
             .find(|(r, _)| *r == role)
@@ -118,5 +124,5 @@ pub fn role_main(role: &str) -> std::process::ExitCode {
             return std::process::ExitCode::FAILURE;
         }
     };
-    main_with(role, run)
+    main_with(role, run, argv)
 }

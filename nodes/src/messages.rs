@@ -20,3 +20,12 @@ pub fn header(t: f64, frame: &str) -> Header {
         frame_id: frame.into(),
     }
 }
+
+/// The system clock [s since the Unix epoch] (ROS time outside simulated time); a clock set
+/// before 1970 reads 0.
+pub fn system_time_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}

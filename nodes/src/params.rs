@@ -121,7 +121,12 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
             flexstage_core::params::from_mapping::<T>(m.clone(), f, node)
                 .map_err(|e| NodeError::Params(e.to_string()))?;
         }
-        for (k, v) in &args.params {
+        let known = Self::known_names(node);
+        let launch = args
+            .launch_params
+            .iter()
+            .filter(|(k, _)| known.as_ref().is_none_or(|n| n.contains(k)));
+        for (k, v) in args.params.iter().chain(launch) {
             let val: Value = serde_yaml::from_str(v)
                 .map_err(|e| NodeError::Params(format!("command line: -p {k}:={v}: {e}")))?;
             set_dotted(&mut m, k, val);
@@ -153,6 +158,15 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
             validate,
             node: node.into(),
         })
+    }
+
+    /// The dotted names of `T`'s parameters, from its defaults (None if `T` has no defaults;
+    /// then every launcher override is applied and a foreign one fails naming the key).
+    fn known_names(node: &str) -> Option<Vec<String>> {
+        let t: T = flexstage_core::params::from_mapping(Mapping::new(), "defaults", node).ok()?;
+        let mut out = Vec::new();
+        flatten("", &serde_yaml::to_value(&t).ok()?, &mut out);
+        Some(out.into_iter().map(|(k, _)| k).collect())
     }
 
     /// Current value and its version (incremented on every accepted set).

@@ -42,9 +42,12 @@ impl Rate {
             std::thread::sleep(self.next - now);
         }
         self.next += self.period;
-        if late > 10.0 * self.period.as_secs_f64() {
-            // Far behind (debugger, suspended): resynchronise instead of bursting.
-            self.next = Instant::now() + self.period;
+        if late > self.period.as_secs_f64() {
+            // A whole period or more behind (the CPU was taken): skip the missed ticks instead
+            // of running them back to back, which would only repeat stale inputs and make a
+            // watchdog count a burst of empty periods in a few microseconds.
+            let missed = (late / self.period.as_secs_f64()).floor() as u32;
+            self.next += self.period * missed;
         }
         late
     }

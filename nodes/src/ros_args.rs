@@ -2,6 +2,10 @@
 //! `--ros-args … [--]` blocks with `-p/--param name:=value`, `-r/--remap from:=to` (including
 //! `__ns:=` and `__node:=`/`__name:=`), `--params-file FILE`, `--log-level [name:=]LEVEL`,
 //! `-e/--enclave X` (accepted, unused). Everything outside the blocks is the node's own.
+//!
+//! As in rcl, a `-p` or `-r` rule may name the node it is for: `controller:kp:=0.8`,
+//! `controller:__node:=ctl`, `controller:setpoint:=/other/sp`; [`RosArgs::for_node`] keeps the
+//! rules of one node (matched on its default name) and the unqualified ones.
 
 use thiserror::Error;
 
@@ -36,6 +40,25 @@ pub struct RosArgs {
     pub log_level: Option<String>,
     /// Arguments outside `--ros-args` blocks (after the program name).
     pub other: Vec<String>,
+    /// Rules that name a node: (node, `-p` or `-r`, from, to), in order.
+    pub qualified: Vec<Qualified>,
+    /// `--launch-param name:=value` (outside `--ros-args`): a launcher's unqualified `-p`,
+    /// applied only if the node has that parameter, as rclcpp applies a global override only
+    /// to the nodes that declare it.
+    pub launch_params: Vec<(String, String)>,
+}
+
+/// A `-p node:name:=value` or `-r node:from:=to` rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Qualified {
+    /// The node the rule is for (its default name).
+    pub node: String,
+    /// A parameter (`-p`) rather than a remap (`-r`).
+    pub param: bool,
+    /// Parameter name or remap source.
+    pub from: String,
+    /// Value or remap target.
+    pub to: String,
 }
 
 fn rule(flag: &str, v: &str) -> Result<(String, String), ArgsError> {
@@ -67,17 +90,26 @@ pub fn parse<S: AsRef<str>>(args: &[S]) -> Result<RosArgs, ArgsError> {
             in_ros = false;
         } else if in_ros {
             match a {
-                "-p" | "--param" => {
-                    let v = next(&mut i, a)?;
-                    out.params.push(rule(a, &v)?);
-                }
-                "-r" | "--remap" => {
+                "-p" | "--param" | "-r" | "--remap" => {
                     let v = next(&mut i, a)?;
                     let (from, to) = rule(a, &v)?;
-                    match from.as_str() {
-                        "__ns" => out.namespace = Some(to),
-                        "__node" | "__name" => out.node_name = Some(to),
-                        _ => out.remaps.push((from, to)),
+                    let param = a == "-p" || a == "--param";
+                    match from.split_once(':') {
+                        Some((node, from)) if !node.is_empty() && !from.is_empty() => {
+                            out.qualified.push(Qualified {
+                                node: node.into(),
+                                param,
+                                from: from.into(),
+                                to,
+                            })
+                        }
+                        Some(_) => {
+                            return Err(ArgsError::BadRule {
+                                flag: a.into(),
+                                value: v,
+                            })
+                        }
+                        None => out.add_rule(param, from, to),
                     }
                 }
                 "--params-file" => out.params_files.push(next(&mut i, a)?),
@@ -91,6 +123,9 @@ pub fn parse<S: AsRef<str>>(args: &[S]) -> Result<RosArgs, ArgsError> {
                 | "--enable-stdout-logs" => {}
                 _ => return Err(ArgsError::Unknown(a.into())),
             }
+        } else if a == "--launch-param" {
+            let v = next(&mut i, a)?;
+            out.launch_params.push(rule(a, &v)?);
         } else {
             out.other.push(a.to_string());
         }
@@ -100,6 +135,29 @@ pub fn parse<S: AsRef<str>>(args: &[S]) -> Result<RosArgs, ArgsError> {
 }
 
 impl RosArgs {
+    fn add_rule(&mut self, param: bool, from: String, to: String) {
+        if param {
+            self.params.push((from, to));
+            return;
+        }
+        match from.as_str() {
+            "__ns" => self.namespace = Some(to),
+            "__node" | "__name" => self.node_name = Some(to),
+            _ => self.remaps.push((from, to)),
+        }
+    }
+
+    /// The arguments as the node named `node` (by default) sees them: its own qualified
+    /// rules applied after the unqualified ones (so they win), the other nodes' rules dropped.
+    pub fn for_node(mut self, node: &str) -> RosArgs {
+        for q in std::mem::take(&mut self.qualified) {
+            if q.node == node {
+                self.add_rule(q.param, q.from, q.to);
+            }
+        }
+        self
+    }
+
     /// Resolve a topic name against namespace `ns`, then apply the remaps (matched on the
     /// name as written or as resolved). Relative names get the namespace; `~/x` the node name.
     pub fn resolve(&self, ns: &str, node: &str, name: &str) -> String {
@@ -165,6 +223,37 @@ mod tests {
         assert_eq!(a.resolve("/stage2", "ctl", "pose"), "/stage2/pose");
         assert_eq!(a.resolve("/stage2", "ctl", "/diagnostics"), "/diagnostics");
         assert_eq!(a.resolve("/stage2", "ctl", "~/state"), "/stage2/ctl/state");
+    }
+
+    #[test]
+    fn rules_naming_a_node_reach_only_that_node() {
+        let a = parse(&[
+            "--ros-args",
+            "-p",
+            "controller:kp:=0.8",
+            "-p",
+            "rate_hz:=100.0",
+            "-r",
+            "controller:__node:=ctl",
+            "-r",
+            "stage_sim:pose:=/x/pose",
+        ])
+        .unwrap();
+        let c = a.clone().for_node("controller");
+        assert_eq!(
+            c.params,
+            vec![
+                ("rate_hz".into(), "100.0".into()),
+                ("kp".into(), "0.8".into())
+            ]
+        );
+        assert_eq!(c.node_name.as_deref(), Some("ctl"));
+        assert!(c.remaps.is_empty() && c.qualified.is_empty());
+        let s = a.for_node("stage_sim");
+        assert_eq!(s.params, vec![("rate_hz".into(), "100.0".into())]);
+        assert_eq!(s.node_name, None);
+        assert_eq!(s.resolve("/p", "stage_sim", "pose"), "/x/pose");
+        assert!(parse(&["--ros-args", "-p", ":kp:=1"]).is_err());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue, RosMessage};
 use ros2_client::{
@@ -35,7 +35,6 @@ pub struct Shell {
     stop: Arc<AtomicBool>,
     diagnostics: Publisher<DiagnosticArray>,
     use_sim_time: bool,
-    started: Instant,
     lifecycle: Option<Lifecycle>,
     _context: Context,
 }
@@ -53,18 +52,20 @@ impl Shell {
     where
         T: Serialize + DeserializeOwned + Clone + Send + 'static,
     {
-        let mut args = ros_args::parse(argv)?;
+        let mut args = ros_args::parse(argv)?.for_node(default_name);
         // ROS's built-in `use_sim_time` belongs to ros2-client's parameter store, not to the
         // node's typed parameters (which reject unknown keys).
         let mut use_sim_time = false;
-        args.params.retain(|(k, v)| {
+        let mut sim_time = |(k, v): &(String, String)| {
             if k == "use_sim_time" {
                 use_sim_time = v.trim() == "true" || v.trim() == "True";
                 false
             } else {
                 true
             }
-        });
+        };
+        args.launch_params.retain(&mut sim_time);
+        args.params.retain(&mut sim_time);
         let name = args
             .node_name
             .clone()
@@ -74,6 +75,13 @@ impl Shell {
             .clone()
             .unwrap_or_else(|| default_ns.to_string());
         let live = LiveParams::<T>::load(&name, &namespace, &args, validate)?;
+        // On the wall clock the loop is real-time where permitted; before the context, so
+        // that the node's DDS threads inherit the policy (crate::realtime).
+        if !use_sim_time {
+            crate::realtime::raise_current_thread(
+                crate::realtime::requested_priority().map_err(NodeError::Core)?,
+            );
+        }
         let ctx = context()?;
         let mut opts = NodeOptions::new()
             .enable_rosout(true)
@@ -113,7 +121,6 @@ impl Shell {
                 stop,
                 diagnostics,
                 use_sim_time,
-                started: Instant::now(),
                 lifecycle: None,
                 _context: ctx,
             },
@@ -241,12 +248,14 @@ impl Shell {
         self.use_sim_time
     }
 
-    /// Node time [s]: /clock under `use_sim_time`, else wall time since the node started.
+    /// Node time [s]: ROS time, as rclcpp's node clock gives it: /clock under `use_sim_time`,
+    /// else the system clock (seconds since the Unix epoch), so that the stamps of every node
+    /// (and of rclcpp nodes on the same machine) are on one clock.
     pub fn now(&self) -> f64 {
         if self.use_sim_time {
             self.node.time_now().to_nanos() as f64 * 1e-9
         } else {
-            self.started.elapsed().as_secs_f64()
+            crate::messages::system_time_s()
         }
     }
 

@@ -66,7 +66,13 @@ fn launcher_brings_the_managed_planar_set_up_in_order() {
         .to_path_buf();
     let s = stop.clone();
     let launcher = std::thread::spawn(move || {
-        flexstage_nodes::launch::processes("planar_3dof", &bins, &[], s)
+        flexstage_nodes::launch::processes(
+            "planar_3dof",
+            &flexstage_nodes::launch::Programs::RoleBinaries(bins),
+            &[],
+            &Default::default(),
+            s,
+        )
     });
     let graph = {
         let fqn = "/planar_3dof/ppca_driver".to_string();

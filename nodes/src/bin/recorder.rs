@@ -2,5 +2,6 @@
 //! flexstage_nodes::recorder). `ros2 run`-style: `recorder --ros-args -r __ns:=/planar_3dof -p output:=bag`.
 
 fn main() -> std::process::ExitCode {
-    flexstage_nodes::main_with("recorder", flexstage_nodes::recorder::run)
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    flexstage_nodes::main_with("recorder", flexstage_nodes::recorder::run, &argv)
 }

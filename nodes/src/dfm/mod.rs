@@ -8,7 +8,7 @@
 //! | `actuator_command` | flexstage_msgs/ActuatorCommand (coil current [A]) | `kinematics` → `vcm_driver` | `rate_hz` | reliable |
 //! | `actuator_state` | flexstage_msgs/ActuatorState (force [N], current [A]) | `vcm_driver` → `stage_sim` | `rate_hz` | best effort |
 //! | `sensors` | flexstage_msgs/SensorReadings (encoder [m]) | `stage_sim` → `sensor_fusion` | `rate_hz` | best effort |
-//! | `joint_states` | sensor_msgs/JointState (motion_head [m]) | `stage_sim` → user | `rate_hz`/10 | best effort |
+//! | `joint_states` | sensor_msgs/JointState (secondary_slide, motion_head_slide [m, m/s]) | `stage_sim` → user | `rate_hz`/10 | best effort |
 //!
 //! The node set runs at `rate_hz` (default 2 kHz, the paper's DS1104 ran 10 kHz in-process):
 //! the controller tunes itself by Ziegler–Nichols on the simulated loop at its own rate and

@@ -1,7 +1,7 @@
 //! `stage_sim`: the DFM's two-mass mechanics driven by the VCM force from `actuator_state`,
-//! the back-EMF damping of the driven coil, and the optical encoder on `sensors`; the motion
-//! head's position on `joint_states` (URDF joint `motion_head`). The physics substeps at the
-//! in-process sample time (100 µs) inside each node period.
+//! the back-EMF damping of the driven coil, and the optical encoder on `sensors`; both stages
+//! on `joint_states` (the URDF joints `secondary_slide`, `motion_head_slide`). The physics
+//! substeps at the in-process sample time (100 µs) inside each node period.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -64,6 +64,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             plant.step_force(force + emf);
         }
         let t = plant.time();
+        // Stamps: the simulated time when this node owns /clock, else ROS time.
+        let stamp = if clock_pub.is_some() { t } else { sh.now() };
         if let Some(c) = &clock_pub {
             let _ = c.publish(Clock {
                 clock: Time::from_secs(t),
@@ -72,24 +74,27 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if plant.travel_exceeded() && !warned {
             warned = true;
             sh.diagnose(
-                t,
+                stamp,
                 DiagnosticStatus::ERROR,
                 "motion head left its ±10 mm travel",
                 &[],
             );
         }
         let _ = sensors.publish(SensorReadings {
-            header: header(t, "base"),
+            header: header(stamp, "base"),
             name: vec!["encoder".into()],
             value: vec![plant.measure()],
         });
         if k % 10 == 0 {
+            let (xs, vs) = (plant.secondary_position(), plant.secondary_velocity());
             let _ = joints.publish(JointState {
-                header: header(t, ""),
-                name: vec!["motion_head".into()],
-                position: vec![plant.position()],
-                velocity: vec![plant.velocity()],
-                effort: vec![force],
+                header: header(stamp, ""),
+                // The URDF's joints are relative: secondary_slide = x_s,
+                // motion_head_slide = x_p − x_s.
+                name: vec!["secondary_slide".into(), "motion_head_slide".into()],
+                position: vec![xs, plant.position() - xs],
+                velocity: vec![vs, plant.velocity() - vs],
+                effort: vec![],
             });
         }
         rate.wait();

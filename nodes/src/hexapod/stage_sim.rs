@@ -51,6 +51,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
         }
         let t = plant.t_s() + s.dt_s();
+        // Stamps: the simulated time when this node owns /clock, else ROS time.
+        let stamp = if clock_pub.is_some() { t } else { sh.now() };
         match plant.step(&current) {
             Ok(smp) => {
                 let mut value: Vec<f64> = smp
@@ -61,13 +63,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     .collect();
                 value.extend(smp.gauge_pa);
                 let _ = sensors.publish(SensorReadings {
-                    header: header(t, "base"),
+                    header: header(stamp, "base"),
                     name: names.clone(),
                     value,
                 });
                 if k % 10 == 0 {
                     let _ = joints.publish(JointState {
-                        header: header(t, ""),
+                        header: header(stamp, ""),
                         name: joint_names.clone(),
                         position: smp.elongation_m.iter().copied().collect(),
                         velocity: vec![],
@@ -79,7 +81,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             Err(e) if !fault => {
                 fault = true;
                 sh.diagnose(
-                    t,
+                    stamp,
                     DiagnosticStatus::ERROR,
                     &format!("sensor or leg fault: {e}"),
                     &[],
@@ -94,7 +96,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         if let Some(mut values) = stats.record(rate.wait()) {
             values.push(("sim_time_s", format!("{:.3}", plant.t_s())));
-            sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
+            sh.diagnose(stamp, DiagnosticStatus::OK, "running", &values);
         }
         k += 1;
     }

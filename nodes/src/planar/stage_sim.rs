@@ -90,6 +90,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             plant.step_mechanics(nominal);
         }
         let t = plant.time();
+        // Stamps: the simulated time when this node owns /clock, else ROS time.
+        let stamp = if clock_pub.is_some() { t } else { sh.now() };
         if let Some(c) = &clock_pub {
             let _ = c.publish(Clock {
                 clock: Time::from_secs(t),
@@ -99,12 +101,12 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             Ok(r) => {
                 let value = (0..3).map(|i| r[i] + zero[i]).collect();
                 let _ = sensors_pub.publish(SensorReadings {
-                    header: header(t, "base"),
+                    header: header(stamp, "base"),
                     name: names.clone(),
                     value,
                 });
             }
-            Err(e) => sh.diagnose(t, DiagnosticStatus::ERROR, &e.to_string(), &[]),
+            Err(e) => sh.diagnose(stamp, DiagnosticStatus::ERROR, &e.to_string(), &[]),
         }
         if k % 10 == 0 {
             let (hn, ha) = plant.hinge_angles();
@@ -114,7 +116,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             let mut position = ports.to_vec();
             position.extend(ha);
             let _ = joints_pub.publish(JointState {
-                header: header(t, ""),
+                header: header(stamp, ""),
                 name,
                 position,
                 velocity: vec![],
@@ -126,7 +128,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         if k % (rate_hz as u64 / 2) == 0 {
             sh.diagnose(
-                t,
+                stamp,
                 DiagnosticStatus::OK,
                 "running",
                 &[

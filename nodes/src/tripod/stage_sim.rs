@@ -72,6 +72,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         plant.step(&v, &Vector3::zeros());
         let t = plant.time_s();
+        // Stamps: the simulated time when this node owns /clock, else ROS time.
+        let stamp = if clock_pub.is_some() { t } else { sh.now() };
         if let Some(c) = &clock_pub {
             let _ = c.publish(Clock {
                 clock: Time::from_secs(t),
@@ -80,14 +82,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         match plant.measure() {
             Ok(m) => {
                 let _ = sensors.publish(SensorReadings {
-                    header: header(t, "base"),
+                    header: header(stamp, "base"),
                     name: names.clone(),
                     value: m.sg.iter().chain(m.accel.iter()).copied().collect(),
                 });
             }
             Err(e) if !sensor_fault => {
                 sensor_fault = true;
-                sh.diagnose(t, DiagnosticStatus::ERROR, &e.to_string(), &[]);
+                sh.diagnose(stamp, DiagnosticStatus::ERROR, &e.to_string(), &[]);
             }
             Err(_) => {}
         }
@@ -95,7 +97,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             let truth = plant.truth();
             let apa = plant.model().apa_elongations(&truth.x, &truth.q);
             let _ = joints.publish(JointState {
-                header: header(t, ""),
+                header: header(stamp, ""),
                 name: joint_names.clone(),
                 position: truth.x.iter().chain(apa.iter()).copied().collect(),
                 velocity: vec![],
@@ -105,7 +107,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if let Some(values) = stats.record(rate.wait()) {
             let mut values = values;
             values.push(("sim_time_s", format!("{t:.3}")));
-            sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
+            sh.diagnose(stamp, DiagnosticStatus::OK, "running", &values);
         }
         k += 1;
     }

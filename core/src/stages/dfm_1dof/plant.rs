@@ -134,6 +134,11 @@ impl DfmPlant {
         self.x[0]
     }
 
+    /// True secondary-stage velocity [m/s].
+    pub fn secondary_velocity(&self) -> f64 {
+        self.x[2]
+    }
+
     /// Put both stages at rest at the static deflection under `force` [N] on the head (the
     /// paper's "initial deflection by an ephemeral force").
     pub fn set_static_deflection(&mut self, model: &DfmModel, force: f64) {
