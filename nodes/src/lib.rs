@@ -20,6 +20,7 @@ pub mod pose_axes;
 pub mod rate;
 pub mod realtime;
 pub mod recorder;
+pub mod refusals;
 pub mod ros_args;
 pub mod setpoint_guard;
 pub mod shell;

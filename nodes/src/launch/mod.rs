@@ -82,6 +82,21 @@ pub fn embedded(
     supervise::run(stage, specs, None, policy, stop)
 }
 
+/// [`embedded`] with arguments per role appended to each node's own (`args_of(role)`, e.g.
+/// `publish_clock` for stage_sim and `use_sim_time` for the others), the default exit policy.
+pub fn embedded_with(
+    stage: &str,
+    args_of: impl Fn(&str) -> Vec<String>,
+    stop: Arc<AtomicBool>,
+) -> Result<(), NodeError> {
+    let policy = ExitPolicy::default();
+    let mut specs = node_specs(stage, &[], &policy)?;
+    for s in &mut specs {
+        s.argv.extend(args_of(s.role));
+    }
+    supervise::run(stage, specs, None, &policy, stop)
+}
+
 /// Separate processes, each started by `programs`, until `stop` (or every node has ended).
 pub fn processes(
     stage: &str,
