@@ -90,6 +90,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             plant.step_mechanics(nominal);
         }
         let t = plant.time();
+        // Stamps: the simulated time when this node owns /clock, else ROS time.
+        let stamp = if clock_pub.is_some() { t } else { sh.now() };
         if let Some(c) = &clock_pub {
             sh.sent(c.publish(Clock {
                 clock: Time::from_secs(t),
@@ -105,13 +107,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             } else {
                 (DiagnosticStatus::OK, "probes back in range".to_string())
             };
-            sh.diagnose(t, level, &what, &[]);
+            sh.diagnose(stamp, level, &what, &[]);
             out_of_range = flagged;
         }
         flagged_samples += u64::from(flagged);
         let value = (0..3).map(|i| r[i] + zero[i]).collect();
         sh.sent(sensors_pub.publish(SensorReadings {
-            header: header(t, "base"),
+            header: header(stamp, "base"),
             name: names.clone(),
             value,
         }));
@@ -123,7 +125,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             let mut position = ports.to_vec();
             position.extend(ha);
             sh.sent(joints_pub.publish(JointState {
-                header: header(t, ""),
+                header: header(stamp, ""),
                 name,
                 position,
                 velocity: vec![],
@@ -135,7 +137,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         if k % (rate_hz as u64 / 2) == 0 {
             sh.diagnose(
-                t,
+                stamp,
                 DiagnosticStatus::OK,
                 "running",
                 &[
