@@ -156,7 +156,7 @@ const fn setpoint(content: &'static str) -> Topic {
         publishers: &[USER, "trajectory"],
         subscribers: &["controller"],
         rate: "on demand",
-        qos: Qos::Reliable,
+        qos: Qos::Setpoint,
     }
 }
 
@@ -173,10 +173,7 @@ pub const PLANAR: StageInterface = StageInterface {
         "trajectory",
     ],
     topics: &[
-        Topic {
-            qos: Qos::Setpoint,
-            ..setpoint("x, y [m], yaw = θz [rad], relative to home; each one checked and counted")
-        },
+        setpoint("x, y [m], yaw = θz [rad], relative to home; each one checked and counted"),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),

@@ -11,7 +11,7 @@ use flexstage_msgs::{DiagnosticStatus, PoseStamped};
 use serde::{Deserialize, Serialize};
 
 use crate::pose_axes::{parse_axes, to_pose};
-use crate::shell::{header, reliable_qos, Rate, Shell};
+use crate::shell::{header, setpoint_qos, Rate, Shell};
 use crate::NodeError;
 
 /// Parameters of the trajectory node.
@@ -78,7 +78,7 @@ pub fn run_with_defaults(
 pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<TrajectoryParams>("trajectory", default_ns, argv, validate, stop)?;
-    let sp_pub = sh.publisher::<PoseStamped>("setpoint", &reliable_qos())?;
+    let sp_pub = sh.publisher::<PoseStamped>("setpoint", &setpoint_qos())?;
     let (mut p, mut version) = params.get();
     let mut rate = Rate::new(p.rate_hz);
     let mut running: Option<(Program, f64)> = None;

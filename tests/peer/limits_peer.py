@@ -13,7 +13,7 @@ import sys
 import time
 
 import rclpy
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
 from diagnostic_msgs.msg import DiagnosticArray
 from flexstage_msgs.msg import SensorReadings
@@ -46,7 +46,10 @@ def on_status(a):
 
 
 node.create_subscription(PoseStamped, NS + "/pose", on_pose, qos_profile_sensor_data)
-node.create_subscription(SensorReadings, NS + "/sensors", lambda m: sensors.append((time.time(), list(m.value))), qos_profile_sensor_data)
+# Readings are kept by their header stamp (ROS time of stage_sim), with a deep queue: a gap
+# is then one in what stage_sim published, not in how often this script spins.
+SENSORS_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.BEST_EFFORT)
+node.create_subscription(SensorReadings, NS + "/sensors", lambda m: sensors.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, list(m.value))), SENSORS_QOS)
 node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 1000)
 node.create_subscription(DiagnosticArray, NS + "/on_target", on_status, 10)
 sp_pub = node.create_publisher(PoseStamped, NS + "/setpoint", 10)
@@ -181,7 +184,8 @@ for i in range(n):
     while time.perf_counter() < start + (i + 1) / 11000.0:
         pass
     if i % 200 == 0:
-        rclpy.spin_once(node, timeout_sec=0)
+        for _ in range(10):
+            rclpy.spin_once(node, timeout_sec=0)
 rate = n / (time.perf_counter() - start)
 spin(2.0)
 rmax, thmax, npose = excursion(t0)

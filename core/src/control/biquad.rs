@@ -98,6 +98,12 @@ impl Biquad {
         (zi * zi * b[2] + zi * b[1] + b[0]) / (zi * zi * a[1] + zi * a[0] + 1.0)
     }
 
+    /// Coefficients (b₀, b₁, b₂) and (a₁, a₂) of b(q)/(1 + a₁q + a₂q²), q = z⁻¹ (for loop
+    /// models).
+    pub fn coefficients(&self) -> ([f64; 3], [f64; 2]) {
+        (self.b, self.a)
+    }
+
     /// Gain at DC, b(1)/a(1) [-].
     pub fn dc_gain(&self) -> f64 {
         (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1])

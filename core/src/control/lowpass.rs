@@ -33,9 +33,12 @@ impl Lowpass2 {
         })
     }
 
-    /// Coefficients (b₀, b₁, b₂) and (a₁, a₂) of b(q)/(1 + a₁q + a₂q²), q = z⁻¹ (for loop models).
+    /// Coefficients (b₀, b₁, b₂) and (a₁, a₂) of b(q)/(1 + a₁q + a₂q²), q = z⁻¹, of every
+    /// channel (for loop models).
     pub fn coefficients(&self) -> ([f64; 3], [f64; 2]) {
-        (self.b, self.a)
+        self.channels
+            .first()
+            .map_or(([1.0, 0.0, 0.0], [0.0, 0.0]), |c| c.coefficients())
     }
 
     /// Set the state so that a constant input `x` passes unchanged (no start transient).

@@ -14,7 +14,7 @@ use flexstage_msgs::{DiagnosticStatus, PoseStamped, TaskCommand};
 
 use crate::lockstep::next_input;
 use crate::pose_axes::{from_pose, Axis};
-use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
 fn validate(p: &ControllerParams) -> Result<(), String> {
@@ -49,7 +49,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let chain = s.chain();
     let travel = s.model.travel;
     let mut ctrl = DfmController::pid(gains, ts, chain.max_force(), travel);
-    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &reliable_qos())?;
+    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let cmd = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
     let (mut setpoint, mut y, mut since, mut last) = (0.0, None::<f64>, 0u32, 0.0);

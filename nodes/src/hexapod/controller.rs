@@ -17,7 +17,7 @@ use nalgebra::Vector6;
 use crate::loop_stats::LoopStats;
 use crate::pose_axes::from_pose;
 use crate::setpoint_guard;
-use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
 pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
@@ -38,7 +38,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
     let dt = s.dt_s();
-    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &reliable_qos())?;
+    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let coarse_sub = sh.subscription::<SensorReadings>("coarse_axis", &sensor_qos())?;
     let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;

@@ -161,14 +161,13 @@ impl PlanarLimits {
         Ok(sp)
     }
 
-    /// The task command limited to the hard workspace (radially in x, y; θ clamped).
+    /// The task command limited to the hard workspace less `command_margin_m` (radially in x,
+    /// y: room for the gain error of the command → pose map and transient overshoot; θ
+    /// clamped).
     pub fn clamp_command(p: &ControllerParams, c: [f64; 3]) -> [f64; 3] {
         let r = c[0].hypot(c[1]);
-        let s = if r > p.max_offset_m {
-            p.max_offset_m / r
-        } else {
-            1.0
-        };
+        let limit = p.max_offset_m - p.command_margin_m;
+        let s = if r > limit { limit / r } else { 1.0 };
         [
             c[0] * s,
             c[1] * s,
@@ -218,6 +217,9 @@ mod tests {
         })
         .is_err());
         let c = PlanarLimits::clamp_command(&p, [90e-6, 90e-6, -1.0]);
-        assert!((c[0].hypot(c[1]) - 85e-6).abs() < 1e-15 && c[2] == -3e-3);
+        assert!(
+            (c[0].hypot(c[1]) - 85e-6).abs() < 1e-18 && c[2] == -3e-3,
+            "{c:?}"
+        );
     }
 }

@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 use super::kinematics::{to_values, FLAT_AXES};
 use crate::loop_stats::LoopStats;
 use crate::setpoint_guard;
-use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
 pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
@@ -43,7 +43,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = law(gains, &p)?;
     let mut smoother = C3Smoother::new(p.reference_smoother_hz, dt)?;
-    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &reliable_qos())?;
+    let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let est_sub = sh.subscription::<SensorReadings>("state_estimate", &sensor_qos())?;
     let act_sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;

@@ -287,7 +287,12 @@ impl DfmParams {
             "m",
         )?;
         n.check("rate_hz", s.rate_hz, rate, "Hz")?;
-        n.check("guide_friction_n", s.guide_friction_n, Rule::NonNegative, "N")?;
+        n.check(
+            "guide_friction_n",
+            s.guide_friction_n,
+            Rule::NonNegative,
+            "N",
+        )?;
         n.check(
             "guide_friction_velocity",
             s.guide_friction_velocity,

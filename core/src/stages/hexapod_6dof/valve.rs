@@ -448,7 +448,12 @@ mod tests {
             (m.overshoot - 0.2385).abs() < 5e-4 && (m.peak_time_s - 0.193).abs() < 2e-3,
             "{m:?}"
         );
-        assert!((m.settling_2pct_s - 0.82).abs() < 0.01 && (m.settling_5pct_s - 0.42).abs() < 0.01);
+        let five = crate::metrics::step::step_metrics(&t, &y, 0.0, 1.0, 0.05);
+        let (s2, s5) = (m.settling_s.unwrap(), five.settling_s.unwrap());
+        assert!(
+            (s2 - 0.82).abs() < 0.01 && (s5 - 0.42).abs() < 0.01,
+            "{s2} {s5}"
+        );
     }
 
     #[test]
