@@ -28,7 +28,7 @@ use flexstage_core::discovery::nominal::{build, StageFiles};
 use flexstage_core::discovery::report::DiscoveryReport;
 use flexstage_core::timeseries::{Channel, ChannelKind, TimeSeries};
 
-/// One recording at a time.
+/// One recording or one discovery at a time.
 static SERIAL: Mutex<()> = Mutex::new(());
 
 fn workspace() -> PathBuf {
@@ -118,6 +118,9 @@ fn record(stage: &str, dir: &Path, over: &Path, wall_s: u32, domain: u32, regex:
 
 /// `discover` on `bag`: (report, stderr).
 fn discover(stage: &str, bag: &Path) -> (DiscoveryReport, String) {
+    // A discovery fits on every core: one running beside a recording would starve the node
+    // set being recorded (a tripod bag then had no actuator commands yet).
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let json = bag.with_extension("json");
     let out = Command::new(exe())
         .args(["discover", "--stage", stage, "--data"])
