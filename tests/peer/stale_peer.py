@@ -24,10 +24,16 @@ wait_for(lambda: poses, 30, "pose")
 spin(1.0)
 t_kill = time.time()
 os.kill(int(os.environ["FLEXSTAGE_FUSION_PID"]), signal.SIGKILL)
-spin(1.0)
-stale = [t for t, n, m in diags if "controller" in n and "stale" in m and t > t_kill]
+# The controller reports within its stale limit (25 periods); a loaded machine may deliver
+# the status later, so wait up to 3 s for it (the delay is printed).
+stale = []
+end = time.time() + 3.0
+while not stale and time.time() < end:
+    spin(0.1)
+    stale = [t for t, n, m in diags if "controller" in n and "stale" in m and t > t_kill]
+spin(0.5)
 if not stale:
-    fail("controller did not report the stale pose")
+    fail("controller did not report the stale pose within 3 s")
 t_stale = stale[0] - t_kill
 later = [p for t, p in joints if t > t_kill + 0.3]
 if len(later) < 10:
