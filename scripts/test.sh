@@ -12,6 +12,16 @@ if ! command -v check_urdf >/dev/null 2>&1; then
   echo "installing liburdfdom-tools (check_urdf, used by the URDF tests)"
   apt_install liburdfdom-tools
 fi
+# The link-fault test builds network namespaces with `ip` (iproute2); the launcher and peer
+# tests signal and find processes with `kill` and `pgrep` (procps).
+if ! command -v ip >/dev/null 2>&1; then
+  echo "installing iproute2 (ip netns, used by the link-fault test)"
+  apt_install iproute2
+fi
+if ! command -v pgrep >/dev/null 2>&1 || ! command -v kill >/dev/null 2>&1; then
+  echo "installing procps (kill, pgrep, used by the launcher tests)"
+  apt_install procps
+fi
 # Debian ships the venv module separately (python3-venv).
 if [ ! -x .venv/bin/python ] && ! python3 -m venv --help >/dev/null 2>&1; then
   echo "installing python3-venv"
