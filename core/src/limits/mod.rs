@@ -4,6 +4,7 @@
 //! small state machines; the node shells call them on every set-point, parameter and period.
 
 pub mod divergence;
+pub mod motion;
 pub mod on_target;
 pub mod planar_loop;
 pub mod reach;

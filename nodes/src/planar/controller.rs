@@ -10,9 +10,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::control::pid::PidGains;
-use flexstage_core::limits::divergence::DivergenceGuard;
-use flexstage_core::limits::on_target::OnTarget;
-use flexstage_core::limits::slew::Slew;
+use flexstage_core::limits::motion::{Motion, MotionLimits};
 use flexstage_core::stages::planar_3dof::controller::TaskController;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
 use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue, PoseStamped, TaskCommand};
@@ -37,45 +35,13 @@ fn core_err(e: String) -> NodeError {
     NodeError::Core(e)
 }
 
-/// The loop's state beyond the PID.
-struct Motion {
-    target: [f64; 3],
-    slew: Slew,
-    on_target: OnTarget,
-    guard: DivergenceGuard,
-    flags: Vec<bool>,
-    error: [f64; 3],
-}
-
-impl Motion {
-    fn new(p: &ControllerParams) -> Result<Self, NodeError> {
-        Ok(Motion {
-            target: [0.0; 3],
-            slew: Slew::new(&p.slew_rate, &[0.0; 3]).map_err(core_err)?,
-            on_target: OnTarget::new(&p.on_target_window, p.settle_time_s).map_err(core_err)?,
-            guard: DivergenceGuard::new(&p.divergence_error, p.divergence_periods)
-                .map_err(core_err)?,
-            flags: vec![false; 3],
-            error: [0.0; 3],
-        })
-    }
-
-    /// Take the new parameters (the reference and the trip state are kept).
-    fn retune(&mut self, p: &ControllerParams) -> Result<(), NodeError> {
-        let (reference, tripped) = (
-            self.slew.reference().to_vec(),
-            self.guard.tripped().is_some(),
-        );
-        self.slew = Slew::new(&p.slew_rate, &reference).map_err(core_err)?;
-        self.on_target = OnTarget::new(&p.on_target_window, p.settle_time_s).map_err(core_err)?;
-        let mut g =
-            DivergenceGuard::new(&p.divergence_error, p.divergence_periods).map_err(core_err)?;
-        if tripped {
-            // Keep the trip until the next accepted set-point re-arms it.
-            let _ = g.update(&[0.0; 3], Some("kept over a parameter change".into()));
-        }
-        self.guard = g;
-        Ok(())
+fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
+    MotionLimits {
+        slew_rate: &p.slew_rate,
+        window: &p.on_target_window,
+        settle_time_s: p.settle_time_s,
+        divergence_error: &p.divergence_error,
+        divergence_periods: p.divergence_periods,
     }
 }
 
@@ -92,7 +58,7 @@ fn take_setpoints(
     while let Ok(Some((raw, _))) = sub.take() {
         match limits.setpoint(p, &raw) {
             Ok(sp) => {
-                m.target = sp;
+                m.target = sp.to_vec();
                 accepted = true;
             }
             Err((kind, why)) => refusals.note(kind, &why),
@@ -157,7 +123,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         cmd: sh.publisher::<TaskCommand>("task_command", &reliable_qos())?,
         status: sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?,
     };
-    let mut m = Motion::new(&p)?;
+    let mut m = Motion::new(&motion_limits(&p)).map_err(core_err)?;
     let mut refusals = Refusals::default();
     let axes: Vec<String> = AXES.iter().map(|s| s.to_string()).collect();
     let mut pose: Option<[f64; 3]> = None;
@@ -179,7 +145,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             ctrl.set_gains(gains(&np));
-            m.retune(&np)?;
+            m.retune(&motion_limits(&np)).map_err(core_err)?;
             let gm = limits.margin(&np);
             sh.diagnose(
                 t,
