@@ -221,6 +221,18 @@ impl ServoFilters {
         }
     }
 
+    /// Coefficients (b, a) of every section on `axis`, output notches then the sensor
+    /// low-pass, as `Biquad::coefficients` gives them: for a loop model, where a block's
+    /// place in the loop does not change the closed loop's poles.
+    pub fn sections(&self, axis: usize) -> Vec<([f64; 3], [f64; 2])> {
+        let a = &self.axes[axis];
+        a.notches
+            .iter()
+            .chain(a.sensor.as_ref())
+            .map(|b| b.coefficients())
+            .collect()
+    }
+
     /// Discrete response of `axis`'s output chain (the notches) at `f_hz` [Hz] and of its
     /// sensor low-pass, at period `dt` [s].
     pub fn response(

@@ -5,6 +5,8 @@
 //! workspace; live gains are accepted only with the loop model's stability margin; a
 //! divergence guard trips to the safe state (home, PID reset). Holds on stale pose data.
 //! Per-axis on-target status on `on_target` and /diagnostics; refusals counted on /diagnostics.
+//! The `servo.*` filters (notches on the command, a low-pass on the pose; docs/servo.md) are
+//! applied per axis and rebuilt live without a bump.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -33,6 +35,24 @@ fn gains(p: &ControllerParams) -> PidGains {
 
 fn core_err(e: String) -> NodeError {
     NodeError::Core(e)
+}
+
+/// A fresh controller for `p` (PID reset) with `p`'s servo filters on.
+fn controller(p: &ControllerParams, dt: f64) -> Result<TaskController, NodeError> {
+    let mut c = TaskController::new(gains(p), p.output_lowpass_hz, dt)
+        .map_err(|e| NodeError::Core(e.to_string()))?;
+    c.set_filters(p.servo_filters().map_err(core_err)?)
+        .map_err(|e| NodeError::Core(e.to_string()))?;
+    Ok(c)
+}
+
+/// The servo filters in words, for /diagnostics.
+fn servo_summary(p: &ControllerParams) -> String {
+    let s = &p.servo;
+    format!(
+        "notch1 {:?} Hz, notch2 {:?} Hz, sensor low-pass {:?} Hz",
+        s.notch1.frequency_hz, s.notch2.frequency_hz, s.sensor_lowpass.cutoff_hz
+    )
 }
 
 fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
@@ -116,7 +136,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let limits = PlanarLimits::new(&p)?;
     params.set_rule(limits.rule(&p));
     let dt = 1.0 / p.rate_hz;
-    let mut ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)?;
+    let mut ctrl = controller(&p, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let out = Outputs {
@@ -145,6 +165,17 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             ctrl.set_gains(gains(&np));
+            if np.servo != p.servo {
+                // Rebuilt filters preset on their first sample: no bump.
+                ctrl.set_filters(np.servo_filters().map_err(core_err)?)
+                    .map_err(|e| NodeError::Core(e.to_string()))?;
+                sh.diagnose(
+                    t,
+                    DiagnosticStatus::OK,
+                    &format!("servo filters now {}", servo_summary(&np)),
+                    &[],
+                );
+            }
             m.retune(&motion_limits(&np)).map_err(core_err)?;
             let gm = limits.margin(&np);
             sh.diagnose(
@@ -163,8 +194,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         {
             // A new accepted set-point re-arms a tripped loop, from home.
             m.guard.rearm();
-            ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
-                .map_err(|e| NodeError::Core(e.to_string()))?;
+            ctrl = controller(&p, dt)?;
             m.slew.reset(&[0.0; 3]);
             sh.diagnose(
                 t,
@@ -199,8 +229,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             let track: Vec<f64> = (0..3).map(|i| reference[i] - y[i]).collect();
             if let Some(why) = m.guard.update(&track, PlanarLimits::outside(&p, y)) {
                 sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: home, PID reset; a new set-point re-arms"), &[]);
-                ctrl = TaskController::new(gains(&p), p.output_lowpass_hz, dt)
-                    .map_err(|e| NodeError::Core(e.to_string()))?;
+                ctrl = controller(&p, dt)?;
                 Some([0.0; 3])
             } else {
                 Some(PlanarLimits::clamp_command(&p, ctrl.update(reference, y)))

@@ -7,6 +7,7 @@
 use flexstage_core::limits::planar_loop::PlanarLoop;
 use flexstage_core::limits::reach::within_strokes;
 use flexstage_core::limits::soft::SoftLimits;
+use flexstage_core::limits::stability::{check_margin, gain_margin, Tf};
 use flexstage_core::stages::planar_3dof::compensator::DlmCompensator;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
 use flexstage_msgs::PoseStamped;
@@ -60,8 +61,36 @@ impl PlanarLimits {
         }
     }
 
+    /// The open loop of each axis: the loop model with that axis's servo filters in series
+    /// (a notch or sensor low-pass changes the phase near the crossover, so a filter set is
+    /// checked like a gain set).
+    fn open_loops(&self, p: &ControllerParams) -> Result<Vec<Tf>, String> {
+        let base = self.loop_model(p).open_loop()?;
+        let Some(f) = p.servo_filters()? else {
+            return Ok(vec![base]);
+        };
+        Ok((0..f.axes())
+            .map(|i| {
+                f.sections(i)
+                    .into_iter()
+                    .fold(base.clone(), |l, (b, a)| l.series(&Tf::biquad(b, a)))
+            })
+            .collect())
+    }
+
     fn gains_ok(&self, p: &ControllerParams) -> Result<f64, String> {
-        self.loop_model(p).check(p.min_gain_margin)
+        let gm = self.loop_model(p).check(p.min_gain_margin)?;
+        let mut worst = gm;
+        for (i, l) in self.open_loops(p)?.iter().enumerate() {
+            let g = check_margin(l, p.min_gain_margin).map_err(|e| {
+                format!(
+                    "servo filters on {} refused: {e} (planar loop model with the filters in series)",
+                    AXES.get(i).unwrap_or(&"?")
+                )
+            })?;
+            worst = worst.min(g);
+        }
+        Ok(worst)
     }
 
     /// The live rule: hard limits not above the file's, gains with margin, the margin and
@@ -95,9 +124,12 @@ impl PlanarLimits {
         })
     }
 
-    /// The gain margin of `p`'s gains in the loop model (0 = unstable).
+    /// The smallest gain margin over the axes of `p`'s gains and servo filters in the loop
+    /// model (0 = unstable).
     pub fn margin(&self, p: &ControllerParams) -> f64 {
-        self.loop_model(p).gain_margin().unwrap_or(0.0)
+        self.open_loops(p).map_or(0.0, |ls| {
+            ls.iter().map(gain_margin).fold(f64::INFINITY, f64::min)
+        })
     }
 
     /// Hard workspace: None inside, else the reason.
@@ -221,5 +253,32 @@ mod tests {
             (c[0].hypot(c[1]) - 85e-6).abs() < 1e-18 && c[2] == -3e-3,
             "{c:?}"
         );
+    }
+
+    #[test]
+    fn servo_filters_enter_the_live_margin_check() {
+        use flexstage_core::control::servo_filter::ServoFilterParams;
+        let p = ControllerParams::default();
+        let l = PlanarLimits::new(&p).unwrap();
+        let with = |f: &dyn Fn(&mut ServoFilterParams)| {
+            let mut q = p.clone();
+            f(&mut q.servo);
+            q
+        };
+        let plain = l.margin(&p);
+        // A notch far below the crossover, at the plate modes, and a sensor low-pass at
+        // 20 Hz (inside the loop's bandwidth, its lag destabilises the loop).
+        let low = with(&|s| s.notch1.frequency_hz = vec![5.0]);
+        let plate = with(&|s| s.notch1.frequency_hz = vec![280.0]);
+        let lag = with(&|s| s.sensor_lowpass.cutoff_hz = vec![20.0]);
+        let (m_low, m_plate, m_lag) = (l.margin(&low), l.margin(&plate), l.margin(&lag));
+        println!("model gain margin: plain {plain:.3}, notch 5 Hz {m_low:.3}, notch 280 Hz {m_plate:.3}, sensor low-pass 20 Hz {m_lag:.3}");
+        let rule = l.rule(&p);
+        assert!(rule(&low).is_ok() && rule(&plate).is_ok());
+        // Phase lag below a notch lowers the margin (the 280 Hz one, crossover ≈ 30 Hz), the
+        // lead above it raises it (the 5 Hz one); the low-pass's lag takes it below 1.2.
+        assert!(m_plate < plain && m_low > plain && m_lag < p.min_gain_margin);
+        let why = rule(&lag).unwrap_err();
+        assert!(why.contains("servo filters on x"), "{why}");
     }
 }
