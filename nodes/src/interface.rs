@@ -160,6 +160,18 @@ const fn setpoint(content: &'static str) -> Topic {
     }
 }
 
+const fn wave_trigger() -> Topic {
+    Topic {
+        name: "wave_trigger",
+        ty: ty::<DiagnosticArray>(),
+        content: "wave generator trigger events (cycle_start, point, end; cycle, tick), stamped like their tick's set-point",
+        publishers: &["trajectory"],
+        subscribers: &[USER],
+        rate: "on demand",
+        qos: Qos::Reliable,
+    }
+}
+
 /// The planar 3-DOF stage (paper 000).
 pub const PLANAR: StageInterface = StageInterface {
     stage: "planar_3dof",
@@ -174,6 +186,7 @@ pub const PLANAR: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("x, y [m], yaw = θz [rad], relative to home; each one checked and counted"),
+        wave_trigger(),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -256,6 +269,7 @@ pub const DFM: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("position.x [m]"),
+        wave_trigger(),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -329,6 +343,7 @@ pub const TRIPOD: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("z [m], roll = θx, pitch = θy [rad], relative to rest"),
+        wave_trigger(),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -412,6 +427,7 @@ pub const HEXAPOD: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("x, y, z [m], roll, pitch, yaw [rad], relative to home"),
+        wave_trigger(),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),

@@ -27,6 +27,7 @@ pub mod shell;
 pub mod trajectory;
 pub mod tripod;
 pub mod watchdog;
+pub mod wave_player;
 
 use thiserror::Error;
 

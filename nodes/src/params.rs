@@ -89,6 +89,15 @@ fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, ParameterValue)>) {
             prefix.into(),
             ParameterValue::DoubleArray(s.iter().filter_map(|x| x.as_f64()).collect()),
         )),
+        // Lists of names (e.g. the wave's segment kinds) are live parameters too.
+        Value::Sequence(s) if s.iter().all(|x| x.is_string()) => out.push((
+            prefix.into(),
+            ParameterValue::StringArray(
+                s.iter()
+                    .filter_map(|x| x.as_str().map(String::from))
+                    .collect(),
+            ),
+        )),
         _ => {}
     }
 }

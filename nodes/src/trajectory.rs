@@ -2,16 +2,21 @@
 //! set-points on `setpoint`, generic over the stage's task axes. Start and stop at run time
 //! with the `enabled` parameter (`ros2 param set /<stage>/trajectory enabled true`); a program
 //! change takes effect at the next start. Publishes "finished" on /diagnostics at the end.
+//! The wave generator (`wave.*`, `core::wave`; docs/servo.md) is started and stopped the same
+//! way with `wave_enabled`; its trigger events (cycle starts, chosen points, end) go out on
+//! `wave_trigger`, stamped like the set-point of their tick.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::trajectory::program::{Program, ProgramParams};
-use flexstage_msgs::{DiagnosticStatus, PoseStamped};
+use flexstage_core::wave::params::WaveParams;
+use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, PoseStamped};
 use serde::{Deserialize, Serialize};
 
 use crate::pose_axes::{parse_axes, to_pose};
-use crate::shell::{header, setpoint_qos, Rate, Shell};
+use crate::shell::{header, reliable_qos, setpoint_qos, Rate, Shell};
+use crate::wave_player::{trigger_msg, WavePlayer};
 use crate::NodeError;
 
 /// Parameters of the trajectory node.
@@ -30,6 +35,10 @@ pub struct TrajectoryParams {
     pub frame_id: String,
     /// The program.
     pub program: ProgramParams,
+    /// Playing the wave generator (live start/stop; not together with `enabled`).
+    pub wave_enabled: bool,
+    /// The wave generator's table and playback.
+    pub wave: WaveParams,
 }
 
 impl Default for TrajectoryParams {
@@ -41,6 +50,8 @@ impl Default for TrajectoryParams {
             axes: vec!["x".into(), "y".into(), "yaw".into()],
             frame_id: "home".into(),
             program: ProgramParams::default(),
+            wave_enabled: false,
+            wave: WaveParams::default(),
         }
     }
 }
@@ -50,6 +61,10 @@ fn validate(p: &TrajectoryParams) -> Result<(), String> {
         return Err(format!("rate_hz = {} must be in (0, 20000]", p.rate_hz));
     }
     let axes = parse_axes(&p.axes)?;
+    if p.enabled && p.wave_enabled {
+        return Err("enabled and wave_enabled: one set-point source at a time".into());
+    }
+    WavePlayer::new(&p.wave, p.rate_hz, axes.len()).map_err(|e| format!("wave: {e}"))?;
     Program::new(&p.program, axes.len())
         .map(|_| ())
         .map_err(|e| e.to_string())
@@ -79,14 +94,49 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
     let (mut sh, params) =
         Shell::start::<TrajectoryParams>("trajectory", default_ns, argv, validate, stop)?;
     let sp_pub = sh.publisher::<PoseStamped>("setpoint", &setpoint_qos())?;
+    let trig_pub = sh.publisher::<DiagnosticArray>("wave_trigger", &reliable_qos())?;
     let (mut p, mut version) = params.get();
     let mut rate = Rate::new(p.rate_hz);
     let mut running: Option<(Program, f64)> = None;
+    let mut wave: Option<WavePlayer> = None;
+    // The parameter version a wave finished in: not restarted until the parameters change
+    // (its own wave_enabled = false is one).
+    let mut wave_done: Option<u64> = None;
     while !sh.stopping() {
         let now = sh.now();
         let (np, nv) = params.get();
         if nv != version {
             (p, version) = (np, nv);
+        }
+        let axes = parse_axes(&p.axes).map_err(NodeError::Core)?;
+        if p.wave_enabled && wave.is_none() && wave_done != Some(version) {
+            let w = WavePlayer::new(&p.wave, p.rate_hz, axes.len()).map_err(NodeError::Core)?;
+            let what = format!("wave started ({:.3} s per cycle)", w.cycle_s());
+            sh.diagnose(now, DiagnosticStatus::OK, &what, &[]);
+            wave = Some(w);
+        } else if !p.wave_enabled && wave.is_some() {
+            wave = None;
+            sh.diagnose(now, DiagnosticStatus::OK, "wave stopped", &[]);
+        }
+        if let Some(w) = &mut wave {
+            let tick = w.next(axes.len());
+            let stamp = header(now, &p.frame_id);
+            sh.sent(sp_pub.publish(PoseStamped {
+                header: stamp,
+                pose: to_pose(&axes, &tick.setpoint),
+            }));
+            if !tick.events.is_empty() {
+                let ns = sh.namespace.clone();
+                sh.sent(trig_pub.publish(trigger_msg(&ns, now, &p.frame_id, &tick.events)));
+            }
+            if tick.finished {
+                wave = None;
+                wave_done = Some(version);
+                sh.diagnose(now, DiagnosticStatus::OK, "wave finished", &[]);
+                let _ = sh
+                    .node
+                    .set_parameter("wave_enabled", ros2_client::ParameterValue::Boolean(false));
+            }
         }
         // Under use_sim_time the clock reads 0 until the first /clock arrives: start then, or
         // the approach and dwell would be cut by the clock's jump.
@@ -106,7 +156,6 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
         }
         if let Some((prog, t0)) = &running {
             let t = now - t0;
-            let axes = parse_axes(&p.axes).map_err(NodeError::Core)?;
             sh.sent(sp_pub.publish(PoseStamped {
                 header: header(now, &p.frame_id),
                 pose: to_pose(&axes, &prog.setpoint(t)),
