@@ -116,10 +116,84 @@ fn axis_status(sh: &Shell, m: &Motion) -> Vec<DiagnosticStatus> {
         .collect()
 }
 
+/// Apply changed parameters `np` (previous `p`) live: gains, servo filters (rebuilt only if
+/// changed), motion limits; the new margin on /diagnostics.
+fn retune(
+    sh: &Shell,
+    t: f64,
+    ctrl: &mut TaskController,
+    m: &mut Motion,
+    limits: &PlanarLimits,
+    p: &ControllerParams,
+    np: &ControllerParams,
+) -> Result<(), NodeError> {
+    ctrl.set_gains(gains(np));
+    if np.servo != p.servo {
+        // Rebuilt filters preset on their first sample: no bump.
+        ctrl.set_filters(np.servo_filters().map_err(core_err)?)
+            .map_err(|e| NodeError::Core(e.to_string()))?;
+        sh.diagnose(
+            t,
+            DiagnosticStatus::OK,
+            &format!("servo filters now {}", servo_summary(np)),
+            &[],
+        );
+    }
+    m.retune(&motion_limits(np)).map_err(core_err)?;
+    let gm = limits.margin(np);
+    sh.diagnose(
+        t,
+        DiagnosticStatus::OK,
+        &format!(
+            "gains now kp {} ki {} kd {} (gain margin {gm:.3})",
+            np.kp, np.ki, np.kd
+        ),
+        &[],
+    );
+    Ok(())
+}
+
+/// The periodic "running" status on /diagnostics.
+fn report(sh: &Shell, t: f64, dt: f64, late: (u64, f64), m: &Motion, refusals: &Refusals) {
+    let on: Vec<String> = m.flags.iter().map(|f| f.to_string()).collect();
+    sh.diagnose(
+        t,
+        DiagnosticStatus::OK,
+        "running",
+        &[
+            ("period_s", format!("{dt:.6}")),
+            ("overruns", late.0.to_string()),
+            ("worst_late_s", format!("{:.6}", late.1)),
+            ("on_target", on.join(",")),
+            ("refused_total", refusals.count().to_string()),
+            ("tripped", m.guard.tripped().is_some().to_string()),
+        ],
+    );
+}
+
 /// What the run loop publishes with.
 struct Outputs {
     cmd: Publisher<TaskCommand>,
     status: Publisher<DiagnosticArray>,
+}
+
+impl Outputs {
+    /// The task command `cmd` (if any) and, if `status`, the per-axis on-target status.
+    fn publish(&self, sh: &Shell, t: f64, cmd: Option<[f64; 3]>, status: bool, m: &Motion) {
+        if let Some(c) = cmd {
+            sh.sent(self.cmd.publish(TaskCommand {
+                header: header(t, "planar_3dof_home"),
+                axis: AXES.iter().map(|s| s.to_string()).collect(),
+                value: c.to_vec(),
+            }));
+        }
+        if status {
+            sh.sent(self.status.publish(DiagnosticArray {
+                header: header(t, "planar_3dof_home"),
+                status: axis_status(sh, m),
+            }));
+        }
+    }
 }
 
 /// Run until `stop`.
@@ -145,11 +219,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     };
     let mut m = Motion::new(&motion_limits(&p)).map_err(core_err)?;
     let mut refusals = Refusals::default();
-    let axes: Vec<String> = AXES.iter().map(|s| s.to_string()).collect();
-    let mut pose: Option<[f64; 3]> = None;
-    let mut since_pose = 0u32;
-    let mut last_cmd = [0.0; 3];
-    let mut stale_reported = false;
+    let (mut pose, mut since_pose): (Option<[f64; 3]>, u32) = (None, 0);
+    let (mut last_cmd, mut stale_reported) = ([0.0; 3], false);
     let mut rate = Rate::new(p.rate_hz);
     let (mut k, mut overruns, mut worst_late) = (0u64, 0u64, 0.0f64);
     while !sh.stopping() {
@@ -164,29 +235,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         };
         let (np, nv) = params.get();
         if nv != version {
-            ctrl.set_gains(gains(&np));
-            if np.servo != p.servo {
-                // Rebuilt filters preset on their first sample: no bump.
-                ctrl.set_filters(np.servo_filters().map_err(core_err)?)
-                    .map_err(|e| NodeError::Core(e.to_string()))?;
-                sh.diagnose(
-                    t,
-                    DiagnosticStatus::OK,
-                    &format!("servo filters now {}", servo_summary(&np)),
-                    &[],
-                );
-            }
-            m.retune(&motion_limits(&np)).map_err(core_err)?;
-            let gm = limits.margin(&np);
-            sh.diagnose(
-                t,
-                DiagnosticStatus::OK,
-                &format!(
-                    "gains now kp {} ki {} kd {} (gain margin {gm:.3})",
-                    np.kp, np.ki, np.kd
-                ),
-                &[],
-            );
+            retune(&sh, t, &mut ctrl, &mut m, &limits, &p, &np)?;
             (p, version) = (np, nv);
         }
         if take_setpoints(&sp_sub, &limits, &p, &mut refusals, &mut m)
@@ -255,38 +304,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if let Some(c) = cmd {
             last_cmd = c;
         }
-        if active && (pose.is_some() || p.mode == "semi_closed") {
-            sh.sent(out.cmd.publish(TaskCommand {
-                header: header(t, "planar_3dof_home"),
-                axis: axes.clone(),
-                value: last_cmd.to_vec(),
-            }));
-        }
-        if k % 10 == 0 {
-            sh.sent(out.status.publish(DiagnosticArray {
-                header: header(t, "planar_3dof_home"),
-                status: axis_status(&sh, &m),
-            }));
-        }
+        let send_cmd = active && (pose.is_some() || p.mode == "semi_closed");
+        out.publish(&sh, t, send_cmd.then_some(last_cmd), k % 10 == 0, &m);
         worst_late = worst_late.max(late);
         if late > 0.5 * dt {
             overruns += 1;
         }
         if k % (p.rate_hz as u64 / 2).max(1) == 0 {
-            let on: Vec<String> = m.flags.iter().map(|f| f.to_string()).collect();
-            sh.diagnose(
-                t,
-                DiagnosticStatus::OK,
-                "running",
-                &[
-                    ("period_s", format!("{dt:.6}")),
-                    ("overruns", overruns.to_string()),
-                    ("worst_late_s", format!("{worst_late:.6}")),
-                    ("on_target", on.join(",")),
-                    ("refused_total", refusals.count().to_string()),
-                    ("tripped", m.guard.tripped().is_some().to_string()),
-                ],
-            );
+            report(&sh, t, dt, (overruns, worst_late), &m, &refusals);
         }
         k += 1;
     }
