@@ -53,6 +53,19 @@ pub fn summarise(
     diag.insert("heldout_rms_over_noise".to_string(), rms(&norm));
     let dt = data.sig.dt_s;
     let t = &data.sig.time[..w];
+    // Per actuator: command, its rate, the rate's sign, the time since its last step (the
+    // same for every sensor).
+    let per_cmd: Vec<[Vec<f64>; 3]> = data
+        .sig
+        .cmd
+        .iter()
+        .map(|c| {
+            let u = &c[..w];
+            let v = rate(u, dt);
+            let sg = v.iter().map(|x| x.signum()).collect();
+            [v, sg, time_since_step(u, dt)]
+        })
+        .collect();
     for (s, sensor) in model.sensors.iter().enumerate() {
         let sn = &sensor.name;
         let hr: Vec<f64> = held(data, &res[s]).map(|v| v / data.sigma[s]).collect();
@@ -74,14 +87,13 @@ pub fn summarise(
         for (a, act) in model.actuators.iter().enumerate() {
             let u = &data.sig.cmd[a][..w];
             let an = &act.name;
-            let v = rate(u, dt);
-            let sg: Vec<f64> = v.iter().map(|x| x.signum()).collect();
+            let [v, sg, since_step] = &per_cmd[a];
             diag.insert(format!("xcorr_cmd:{sn}:{an}"), correlation(r, u));
-            diag.insert(format!("xcorr_rate:{sn}:{an}"), correlation(r, &v));
-            diag.insert(format!("xcorr_sign_rate:{sn}:{an}"), correlation(r, &sg));
+            diag.insert(format!("xcorr_rate:{sn}:{an}"), correlation(r, v));
+            diag.insert(format!("xcorr_sign_rate:{sn}:{an}"), correlation(r, sg));
             diag.insert(
                 format!("xcorr_time_since_step:{sn}:{an}"),
-                correlation(r, &time_since_step(u, dt)),
+                correlation(r, since_step),
             );
             diag.insert(format!("loop_area:{sn}:{an}"), loop_area(r, u));
         }

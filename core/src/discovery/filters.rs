@@ -106,6 +106,22 @@ pub fn line_response(
             .map(|(j, a)| a.weight * (s[off + j] - q0))
             .sum::<f64>()
     };
+    if dim == 2 && kept.is_empty() {
+        // The line's mode alone (the common case, a million samples per candidate): the same
+        // sums as below, in the same order, on scalars.
+        let (a00, a01, a10, a11, b0, b1) = (ad[0], ad[1], ad[2], ad[3], bd[0], bd[1]);
+        let (mut q, mut v) = (s[0], s[1]);
+        return Some(
+            x.iter()
+                .map(|&xi| {
+                    let q1 = (a00 * q + a01 * v) + b0 * xi;
+                    v = (a10 * q + a11 * v) + b1 * xi;
+                    q = q1;
+                    q
+                })
+                .collect(),
+        );
+    }
     Some(
         x.iter()
             .map(|&xi| {

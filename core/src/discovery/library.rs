@@ -42,10 +42,16 @@ fn range(x: &[f64]) -> (f64, f64) {
         })
 }
 
-fn quantile(x: &[f64], q: f64) -> f64 {
+/// The order statistics of `x` at the fractions `qs` (the element at ⌊(n − 1)·q⌋ of the sorted
+/// `x`), found by selection rather than a full sort.
+fn quantiles(x: &[f64], qs: &[f64]) -> Vec<f64> {
     let mut s = x.to_vec();
-    s.sort_by(|a, b| a.total_cmp(b));
-    s[((s.len() - 1) as f64 * q) as usize]
+    qs.iter()
+        .map(|&q| {
+            let k = ((s.len() - 1) as f64 * q) as usize;
+            *s.select_nth_unstable_by(k, |a, b| a.total_cmp(b)).1
+        })
+        .collect()
 }
 
 fn cand(
@@ -158,18 +164,18 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
                 let mag: Vec<f64> = u.iter().map(|v| v.abs()).collect();
                 (
                     Form::SymmetricSaturation,
-                    [0.6, 0.75, 0.85, 0.95]
-                        .iter()
-                        .map(|&q| vec![quantile(&mag, q)])
+                    quantiles(&mag, &[0.6, 0.75, 0.85, 0.95])
+                        .into_iter()
+                        .map(|v| vec![v])
                         .collect(),
                     vec![(1e-3 * umax, umax)],
                 )
             } else {
                 (
                     Form::Saturation,
-                    [0.6, 0.75, 0.85, 0.95]
-                        .iter()
-                        .map(|&q| vec![quantile(u, q)])
+                    quantiles(u, &[0.6, 0.75, 0.85, 0.95])
+                        .into_iter()
+                        .map(|v| vec![v])
                         .collect(),
                     vec![(ulo, uhi)],
                 )

@@ -12,7 +12,7 @@ use super::fit::{levenberg_marquardt, n_eff};
 use super::library::{candidates, Candidate, DataStats};
 use super::model::ReplayModel;
 use super::parallel::map_ordered;
-use super::simulate::{simulate, Signals, Sim};
+use super::simulate::{Compiled, Lines, Signals, Sim};
 
 /// At most this many training samples enter the candidate fits.
 pub const FIT_SAMPLES: usize = 100_000;
@@ -29,6 +29,8 @@ struct Part {
     sig: Signals,
     /// Training sample indices (subsampled to bound the fit's row count).
     idx: Vec<usize>,
+    /// The base model's lines over `sig`, which a candidate's replay reuses ([`Ctx::rebase`]).
+    lines: Lines,
 }
 
 impl Part {
@@ -45,6 +47,7 @@ impl Part {
                 cmd: data.sig.cmd.iter().map(|c| c[..b].to_vec()).collect(),
             },
             idx: (a..b).step_by(stride).collect(),
+            lines: Lines::default(),
         }
     }
 }
@@ -54,6 +57,8 @@ pub(super) struct Ctx<'a> {
     pub(super) data: &'a Prepared,
     train: Part,
     screen: Part,
+    /// The base model's lines over the whole record.
+    full_lines: Lines,
 }
 
 impl<'a> Ctx<'a> {
@@ -65,7 +70,22 @@ impl<'a> Ctx<'a> {
             data,
             train: Part::new(model, data, FIT_SAMPLES),
             screen: Part::new(model, data, SCREEN_SAMPLES),
+            full_lines: Lines::default(),
         }
+    }
+
+    /// Replay the lines of the model `base` once per part, for every later replay to reuse
+    /// where its effects on a line are the same. Only speed depends on it: a line is reused
+    /// only when its effects equal those it was replayed with.
+    pub(super) fn rebase(&mut self, base: &[Effect]) {
+        let lines = |sig: &Signals| {
+            Compiled::new(self.model, base)
+                .and_then(|c| c.lines(base, sig))
+                .unwrap_or_default()
+        };
+        self.train.lines = lines(&self.train.sig);
+        self.screen.lines = lines(&self.screen.sig);
+        self.full_lines = lines(&self.data.sig);
     }
 
     /// Noise-normalised residual of `effects` on the fits' part of the training data.
@@ -79,7 +99,11 @@ impl<'a> Ctx<'a> {
     }
 
     fn part_residual(&self, part: &Part, effects: &[Effect]) -> Option<Vec<f64>> {
-        let sim = simulate(self.model, effects, &part.sig)?;
+        let sim = Compiled::new(self.model, effects)?.run_reusing(
+            effects,
+            &part.sig,
+            Some(&part.lines),
+        )?;
         let mut r = Vec::with_capacity(part.idx.len() * sim.meas.len());
         for (s, y) in sim.meas.iter().enumerate() {
             let (m, sg) = (&self.data.meas[s], self.data.sigma[s]);
@@ -89,7 +113,11 @@ impl<'a> Ctx<'a> {
     }
 
     pub(super) fn full(&self, effects: &[Effect]) -> Option<Sim> {
-        simulate(self.model, effects, &self.data.sig)
+        Compiled::new(self.model, effects)?.run_reusing(
+            effects,
+            &self.data.sig,
+            Some(&self.full_lines),
+        )
     }
 
     /// Noise-normalised held-out residual.

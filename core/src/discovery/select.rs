@@ -98,7 +98,7 @@ pub fn discover(
     }
     data.check_magnitudes(model, &nominal.meas);
     data.set_noise_from_data(&residual(&data, &nominal.meas));
-    let ctx = Ctx::new(model, &data);
+    let mut ctx = Ctx::new(model, &data);
     let failed = || DiscoveryError::Model {
         model: model.id.clone(),
         what: "extended model failed to simulate".into(),
@@ -111,6 +111,7 @@ pub fn discover(
         if (s0 / held0.len() as f64).sqrt() < opts.noise_factor {
             break;
         }
+        ctx.rebase(&current(&fixed, &accepted));
         let scored = score_round(
             &ctx,
             &current(&fixed, &accepted),
@@ -135,7 +136,7 @@ pub fn discover(
         });
         if accepted.len() > 1 {
             joint_refit(&ctx, &fixed, &mut accepted);
-            exchange(&ctx, &fixed, &mut accepted, opts, progress);
+            exchange(&mut ctx, &fixed, &mut accepted, opts, progress);
         }
         let new_sim = ctx.full(&current(&fixed, &accepted)).ok_or_else(failed)?;
         // The joint refit is on the training part: if the whole set no longer improves the
@@ -234,7 +235,7 @@ fn same(a: &Effect, b: &Effect) -> bool {
 /// improves by the threshold (one pass per acceptance: a second pass never changed the fixed-
 /// seed suites and doubled the cost).
 fn exchange(
-    ctx: &Ctx,
+    ctx: &mut Ctx,
     fixed: &[Effect],
     accepted: &mut [Accepted],
     opts: &Options,
@@ -250,6 +251,7 @@ fn exchange(
         let Some(sim_rest) = ctx.full(&rest) else {
             continue;
         };
+        ctx.rebase(&rest);
         let scored = score_round(ctx, &rest, &sim_rest, opts.shortlist, progress);
         let rivals = rival_sentence(&scored);
         let Some(best) = scored.into_iter().next() else {

@@ -6,6 +6,8 @@
 //! lines, the (geometry-perturbed) kinematics y = S·J⁻¹·x, and the sensor effects
 //! (misalignment, gain, offset, drift).
 
+use std::borrow::Cow;
+
 use nalgebra::DMatrix;
 
 use super::effect::{Effect, Form};
@@ -13,7 +15,7 @@ use super::filters::{
     first_order_lag, fractional_delay, held, line_response, nonlinear_mode, play, preisach,
     AddedMode, Mode, ModeForces,
 };
-use super::model::ReplayModel;
+use super::model::{ActuatorSpec, CurrentDrive, ReplayModel};
 
 /// The recorded inputs on the model's actuator order.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +36,21 @@ pub struct Sim {
     /// Per actuator, the displacement before the DLM (what an SGS reads) [m].
     pub actuator: Vec<Vec<f64>>,
 }
+
+/// One actuator's replayed line over one record.
+#[derive(Debug, Clone)]
+pub struct Line {
+    /// The effects on the line it was replayed with.
+    key: Vec<Effect>,
+    /// Displacement before the DLM [m].
+    actuator: Vec<f64>,
+    /// The line's output into the kinematics [m].
+    line: Vec<f64>,
+}
+
+/// Every actuator's line of one model over one record (see [`Compiled::run_reusing`]).
+#[derive(Debug, Clone, Default)]
+pub struct Lines(Vec<Line>);
 
 /// Where each effect acts, resolved once.
 pub struct Compiled<'a> {
@@ -93,226 +110,53 @@ impl<'a> Compiled<'a> {
 
     /// Run the model with `effects` (the same list `new` resolved) over the signals.
     pub fn run(&self, effects: &[Effect], sig: &Signals) -> Option<Sim> {
+        self.run_reusing(effects, sig, None)
+    }
+
+    /// [`Compiled::run`], taking each actuator line whose own effects equal those of a line in
+    /// `reuse` (replayed over the same `sig`) from there instead of replaying it again: a
+    /// candidate changes one component, so the other lines of its base model are reused. The
+    /// result is the same to the bit.
+    pub fn run_reusing(
+        &self,
+        effects: &[Effect],
+        sig: &Signals,
+        reuse: Option<&Lines>,
+    ) -> Option<Sim> {
         let m = self.model;
         if let Some(cl) = &m.closed_loop {
             return super::closed_loop::axis::replay(m, cl, effects, sig);
         }
-        let dt = sig.dt_s;
-        let mut lines = Vec::with_capacity(m.n_act());
+        let mut lines: Vec<Cow<[f64]>> = Vec::with_capacity(m.n_act());
         let mut actuator = Vec::with_capacity(m.n_act());
-        let of = |a: usize| {
-            effects
-                .iter()
-                .zip(&self.index)
-                .filter(move |(_, &(i, _))| i == a)
-                .map(|(e, _)| e)
-        };
-        for (a, spec) in m.actuators.iter().enumerate() {
-            let mine: Vec<&Effect> = of(a)
-                .filter(|e| e.form.insertion() != super::effect::Insertion::Sensor)
-                .collect();
-            // On the held-input footing of the sampling convention (filters.rs).
-            let mut u = held(&sig.cmd[a]);
-            // The drive's own range and resolution (nominal, from its params).
-            if let Some([lo, hi]) = spec.limits {
-                u.iter_mut().for_each(|v| *v = v.clamp(lo, hi));
-            }
-            if spec.quantum > 0.0 {
-                let q = spec.quantum;
-                u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
-            }
-            // A current drive on a line with a mode in the record's band limits its output
-            // after the back-EMF term, inside the mode; else at the command.
-            let in_mode = spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / dt;
-            let drive = spec.drive.filter(|_| in_mode);
-            let mut drive_limit = drive.map(|d| d.limit);
-            for e in &mine {
-                match &e.form {
-                    Form::Delay => u = fractional_delay(&u, e.params[0], dt),
-                    Form::Saturation => u.iter_mut().for_each(|v| *v = v.min(e.params[0])),
-                    Form::SymmetricSaturation if drive.is_some() => {
-                        drive_limit = drive_limit.map(|l| l.min(e.params[0].abs()));
-                    }
-                    Form::SymmetricSaturation => {
-                        let l = e.params[0].abs();
-                        u.iter_mut().for_each(|v| *v = v.clamp(-l, l));
-                    }
-                    Form::Quantization => {
-                        let q = e.params[0];
-                        if !(q > 0.0 && q.is_finite()) {
-                            return None;
-                        }
-                        u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
-                    }
-                    _ => {}
+        for a in 0..m.n_act() {
+            let key = self.line_key(effects, a);
+            let n = sig.time.len();
+            match reuse
+                .and_then(|r| r.0.get(a))
+                .filter(|l| l.key == key && l.line.len() == n)
+            {
+                Some(l) => {
+                    actuator.push(l.actuator.clone());
+                    lines.push(Cow::Borrowed(&l.line[..]));
+                }
+                None => {
+                    let l = self.line(a, &key, sig)?;
+                    actuator.push(l.actuator);
+                    lines.push(Cow::Owned(l.line));
                 }
             }
-            let mut x: Vec<f64> = u.iter().map(|v| v * spec.gain).collect();
-            for e in &mine {
-                match &e.form {
-                    Form::PlayHysteresis { thresholds_m } => {
-                        let base = x.clone();
-                        for (w, &r) in e.params.iter().zip(thresholds_m) {
-                            let f = play(&base, r);
-                            for (xi, (fi, bi)) in x.iter_mut().zip(f.iter().zip(&base)) {
-                                *xi += w * (fi - bi);
-                            }
-                        }
-                    }
-                    Form::TruthPreisach { lo_m, hi_m } => {
-                        let (hmax, r0, spread) = (e.params[0], e.params[1], e.params[2]);
-                        let mid = 0.5 * (lo_m + hi_m);
-                        let w = |r: f64, c: f64| {
-                            (-r / r0).exp() * (-(c - mid).powi(2) / (2.0 * spread * spread)).exp()
-                        };
-                        let n = 24;
-                        let total = preisach(&[*lo_m], *lo_m, *hi_m, n, |r, c| w(r, c))[0].abs();
-                        let h = preisach(&x, *lo_m, *hi_m, n, |r, c| hmax * w(r, c) / total);
-                        // Remove the major loop's mean slope 2h_max/(hi − lo): the nominal gain
-                        // is the loop's mean slope (how actuator gains are specified).
-                        let k = 2.0 * hmax / (hi_m - lo_m).max(1e-300);
-                        x.iter_mut()
-                            .zip(&h)
-                            .for_each(|(xi, hi)| *xi -= hi - k * (*xi - mid));
-                    }
-                    _ => {}
-                }
-            }
-            for e in &mine {
-                if let Form::KvCreep { taus_s } = &e.form {
-                    let base = x.clone();
-                    for (g, &tau) in e.params.iter().zip(taus_s) {
-                        let z = first_order_lag(&base, tau, dt);
-                        for (xi, zi) in x.iter_mut().zip(&z) {
-                            *xi += g * zi;
-                        }
-                    }
-                }
-            }
-            // A line with a mode in the record's band carries friction and stiffening as
-            // forces on its moving part (inside the mode), a quasi-static line on the
-            // displacement itself.
-            let mut forces = ModeForces {
-                drive_limit: drive
-                    .zip(drive_limit)
-                    .map(|(d, l)| (l * spec.gain.abs(), d.back_emf_zeta)),
-                ..ModeForces::default()
-            };
-            for e in &mine {
-                if !in_mode {
-                    break;
-                }
-                match &e.form {
-                    Form::Friction { v_s_m_per_s } => {
-                        forces.friction = Some((e.params[0], *v_s_m_per_s))
-                    }
-                    Form::CubicStiffness { x_ref_m } | Form::TruthStiffening { x_ref_m } => {
-                        forces.cubic_per_m2 += e.params[0] / (x_ref_m * x_ref_m)
-                    }
-                    _ => {}
-                }
-            }
-            for e in mine.iter().filter(|_| !in_mode) {
-                match &e.form {
-                    Form::Friction { v_s_m_per_s } => {
-                        let base = x.clone();
-                        for n in 1..x.len() {
-                            let v = (base[n] - base[n - 1]) / dt;
-                            x[n] -= e.params[0] * (v / v_s_m_per_s).tanh();
-                        }
-                    }
-                    Form::CubicStiffness { x_ref_m } => {
-                        let k = e.params[0] / (x_ref_m * x_ref_m);
-                        x.iter_mut().for_each(|v| *v += k * *v * *v * *v);
-                    }
-                    Form::TruthStiffening { x_ref_m } => {
-                        let k = e.params[0] / (x_ref_m * x_ref_m);
-                        for v in x.iter_mut() {
-                            let target = *v;
-                            let mut s = target;
-                            for _ in 0..4 {
-                                s -= (s + k * s * s * s - target) / (1.0 + 3.0 * k * s * s);
-                            }
-                            *v = s;
-                        }
-                    }
-                    _ => {}
-                }
-            }
-            actuator.push(x.clone());
-            for e in &mine {
-                if let Form::GainLoss = e.form {
-                    x.iter_mut().for_each(|v| *v *= 1.0 - e.params[0]);
-                }
-            }
-            let zeta = mine
-                .iter()
-                .rev()
-                .find(|e| matches!(e.form, Form::Damping))
-                .map_or(spec.mode_zeta, |e| e.params[0]);
-            let line = if spec.mode_hz > 0.0 {
-                if !(zeta > 0.0) {
-                    return None;
-                }
-                Some(Mode {
-                    freq_hz: spec.mode_hz,
-                    zeta,
-                })
-            } else {
-                None
-            };
-            let mut added = Vec::new();
-            for e in &mine {
-                let (f, z, w) = (e.params.first(), e.params.get(1), e.params.get(2));
-                let (f, z, w) = match (&e.form, f, z, w) {
-                    (
-                        Form::Resonance | Form::TruthTwoModes { .. },
-                        Some(&f),
-                        Some(&z),
-                        Some(&w),
-                    ) => (f, z, w),
-                    _ => continue,
-                };
-                if !(f > 0.0 && z > 0.0) {
-                    return None;
-                }
-                match e.form {
-                    Form::TruthTwoModes { split } => {
-                        for f in [f, f * split] {
-                            added.push(AddedMode {
-                                mode: Mode {
-                                    freq_hz: f,
-                                    zeta: z,
-                                },
-                                weight: w / 2.0,
-                            });
-                        }
-                    }
-                    _ => added.push(AddedMode {
-                        mode: Mode {
-                            freq_hz: f,
-                            zeta: z,
-                        },
-                        weight: w,
-                    }),
-                }
-            }
-            x = match line {
-                Some(m) if forces != ModeForces::default() => {
-                    // The added modes then see the mode's response as held per sample: an
-                    // approximation only when both are present.
-                    let q = nonlinear_mode(&x, m, forces, dt)?;
-                    line_response(&q, None, &added, dt)?
-                }
-                _ => line_response(&x, line, &added, dt)?,
-            };
-            lines.push(x);
         }
-        let base = lines.clone();
-        for (e, &(i, j)) in effects.iter().zip(&self.index) {
-            if let Form::Coupling { .. } = e.form {
-                for (xi, xj) in lines[i].iter_mut().zip(&base[j]) {
-                    *xi += e.params[0] * xj;
+        let coupled = effects
+            .iter()
+            .any(|e| matches!(e.form, Form::Coupling { .. }));
+        if coupled {
+            let base: Vec<Vec<f64>> = lines.iter().map(|l| l.to_vec()).collect();
+            for (e, &(i, j)) in effects.iter().zip(&self.index) {
+                if let Form::Coupling { .. } = e.form {
+                    for (xi, xj) in lines[i].to_mut().iter_mut().zip(&base[j]) {
+                        *xi += e.params[0] * xj;
+                    }
                 }
             }
         }
@@ -330,7 +174,9 @@ impl<'a> Compiled<'a> {
             for (a, line) in lines.iter().enumerate() {
                 let c = mk[(s, a)] + mis[s] * mp[(s, a)];
                 if c != 0.0 {
-                    row.iter_mut().zip(line).for_each(|(y, x)| *y += c * x);
+                    row.iter_mut()
+                        .zip(line.iter())
+                        .for_each(|(y, x)| *y += c * x);
                 }
             }
         }
@@ -357,6 +203,256 @@ impl<'a> Compiled<'a> {
         }
         Some(Sim { meas, actuator })
     }
+
+    /// The effects of `effects` that act on actuator `a`'s line itself (its command path and
+    /// mechanics, not coupling into it nor the geometry): what its replay depends on.
+    fn line_key(&self, effects: &[Effect], a: usize) -> Vec<Effect> {
+        effects
+            .iter()
+            .zip(&self.index)
+            .filter(|(e, &(i, _))| {
+                i == a
+                    && e.form.insertion() != super::effect::Insertion::Sensor
+                    && !matches!(e.form, Form::Coupling { .. } | Form::GeometryError)
+            })
+            .map(|(e, _)| e.clone())
+            .collect()
+    }
+
+    /// The lines of every actuator under `effects` over `sig`, for [`Compiled::run_reusing`].
+    pub fn lines(&self, effects: &[Effect], sig: &Signals) -> Option<Lines> {
+        if self.model.closed_loop.is_some() {
+            return Some(Lines(Vec::new()));
+        }
+        (0..self.model.n_act())
+            .map(|a| self.line(a, &self.line_key(effects, a), sig))
+            .collect::<Option<Vec<_>>>()
+            .map(Lines)
+    }
+
+    /// Actuator `a`'s line under its own effects `key` (see [`Compiled::line_key`]).
+    fn line(&self, a: usize, key: &[Effect], sig: &Signals) -> Option<Line> {
+        let spec = &self.model.actuators[a];
+        let dt = sig.dt_s;
+        let mine: Vec<&Effect> = key.iter().collect();
+        let (u, drive, drive_limit) = command_path(spec, &mine, &sig.cmd[a], dt)?;
+        let in_mode = drive_in_band(spec, dt);
+        let mut x: Vec<f64> = u.iter().map(|v| v * spec.gain).collect();
+        for e in &mine {
+            match &e.form {
+                Form::PlayHysteresis { thresholds_m } => {
+                    let base = x.clone();
+                    for (w, &r) in e.params.iter().zip(thresholds_m) {
+                        let f = play(&base, r);
+                        for (xi, (fi, bi)) in x.iter_mut().zip(f.iter().zip(&base)) {
+                            *xi += w * (fi - bi);
+                        }
+                    }
+                }
+                Form::TruthPreisach { lo_m, hi_m } => {
+                    let (hmax, r0, spread) = (e.params[0], e.params[1], e.params[2]);
+                    let mid = 0.5 * (lo_m + hi_m);
+                    let w = |r: f64, c: f64| {
+                        (-r / r0).exp() * (-(c - mid).powi(2) / (2.0 * spread * spread)).exp()
+                    };
+                    let n = 24;
+                    let total = preisach(&[*lo_m], *lo_m, *hi_m, n, |r, c| w(r, c))[0].abs();
+                    let h = preisach(&x, *lo_m, *hi_m, n, |r, c| hmax * w(r, c) / total);
+                    // Remove the major loop's mean slope 2h_max/(hi − lo): the nominal gain
+                    // is the loop's mean slope (how actuator gains are specified).
+                    let k = 2.0 * hmax / (hi_m - lo_m).max(1e-300);
+                    x.iter_mut()
+                        .zip(&h)
+                        .for_each(|(xi, hi)| *xi -= hi - k * (*xi - mid));
+                }
+                _ => {}
+            }
+        }
+        for e in &mine {
+            if let Form::KvCreep { taus_s } = &e.form {
+                let base = x.clone();
+                for (g, &tau) in e.params.iter().zip(taus_s) {
+                    let z = first_order_lag(&base, tau, dt);
+                    for (xi, zi) in x.iter_mut().zip(&z) {
+                        *xi += g * zi;
+                    }
+                }
+            }
+        }
+        // A line with a mode in the record's band carries friction and stiffening as
+        // forces on its moving part (inside the mode), a quasi-static line on the
+        // displacement itself.
+        let mut forces = ModeForces {
+            drive_limit: drive
+                .zip(drive_limit)
+                .map(|(d, l)| (l * spec.gain.abs(), d.back_emf_zeta)),
+            ..ModeForces::default()
+        };
+        for e in &mine {
+            if !in_mode {
+                break;
+            }
+            match &e.form {
+                Form::Friction { v_s_m_per_s } => {
+                    forces.friction = Some((e.params[0], *v_s_m_per_s))
+                }
+                Form::CubicStiffness { x_ref_m } | Form::TruthStiffening { x_ref_m } => {
+                    forces.cubic_per_m2 += e.params[0] / (x_ref_m * x_ref_m)
+                }
+                _ => {}
+            }
+        }
+        for e in mine.iter().filter(|_| !in_mode) {
+            match &e.form {
+                Form::Friction { v_s_m_per_s } => {
+                    let base = x.clone();
+                    for n in 1..x.len() {
+                        let v = (base[n] - base[n - 1]) / dt;
+                        x[n] -= e.params[0] * (v / v_s_m_per_s).tanh();
+                    }
+                }
+                Form::CubicStiffness { x_ref_m } => {
+                    let k = e.params[0] / (x_ref_m * x_ref_m);
+                    x.iter_mut().for_each(|v| *v += k * *v * *v * *v);
+                }
+                Form::TruthStiffening { x_ref_m } => {
+                    let k = e.params[0] / (x_ref_m * x_ref_m);
+                    for v in x.iter_mut() {
+                        let target = *v;
+                        let mut s = target;
+                        for _ in 0..4 {
+                            s -= (s + k * s * s * s - target) / (1.0 + 3.0 * k * s * s);
+                        }
+                        *v = s;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let actuator = x.clone();
+        for e in &mine {
+            if let Form::GainLoss = e.form {
+                x.iter_mut().for_each(|v| *v *= 1.0 - e.params[0]);
+            }
+        }
+        let zeta = mine
+            .iter()
+            .rev()
+            .find(|e| matches!(e.form, Form::Damping))
+            .map_or(spec.mode_zeta, |e| e.params[0]);
+        let line = if spec.mode_hz > 0.0 {
+            if !(zeta > 0.0) {
+                return None;
+            }
+            Some(Mode {
+                freq_hz: spec.mode_hz,
+                zeta,
+            })
+        } else {
+            None
+        };
+        let mut added = Vec::new();
+        for e in &mine {
+            let (f, z, w) = (e.params.first(), e.params.get(1), e.params.get(2));
+            let (f, z, w) = match (&e.form, f, z, w) {
+                (Form::Resonance | Form::TruthTwoModes { .. }, Some(&f), Some(&z), Some(&w)) => {
+                    (f, z, w)
+                }
+                _ => continue,
+            };
+            if !(f > 0.0 && z > 0.0) {
+                return None;
+            }
+            match e.form {
+                Form::TruthTwoModes { split } => {
+                    for f in [f, f * split] {
+                        added.push(AddedMode {
+                            mode: Mode {
+                                freq_hz: f,
+                                zeta: z,
+                            },
+                            weight: w / 2.0,
+                        });
+                    }
+                }
+                _ => added.push(AddedMode {
+                    mode: Mode {
+                        freq_hz: f,
+                        zeta: z,
+                    },
+                    weight: w,
+                }),
+            }
+        }
+        x = match line {
+            Some(m) if forces != ModeForces::default() => {
+                // The added modes then see the mode's response as held per sample: an
+                // approximation only when both are present.
+                let q = nonlinear_mode(&x, m, forces, dt)?;
+                line_response(&q, None, &added, dt)?
+            }
+            _ => line_response(&x, line, &added, dt)?,
+        };
+        Some(Line {
+            key: key.to_vec(),
+            actuator,
+            line: x,
+        })
+    }
+}
+
+/// Whether a line's mode is inside the record's band (below Nyquist at `dt_s` [s]): then a
+/// current drive's limit, friction and stiffening act inside the mode.
+fn drive_in_band(spec: &ActuatorSpec, dt_s: f64) -> bool {
+    spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / dt_s
+}
+
+/// The command path of one actuator: the recorded command `cmd` [SI cmd unit] on the held
+/// footing, the drive's nominal range and resolution, then the line's delay, saturation and
+/// quantisation effects. Returns the command, the current drive acting inside the mode (if
+/// any) and its limit [SI cmd unit]; `None` for an invalid quantum.
+fn command_path(
+    spec: &ActuatorSpec,
+    mine: &[&Effect],
+    cmd: &[f64],
+    dt: f64,
+) -> Option<(Vec<f64>, Option<CurrentDrive>, Option<f64>)> {
+    // On the held-input footing of the sampling convention (filters.rs).
+    let mut u = held(cmd);
+    // The drive's own range and resolution (nominal, from its params).
+    if let Some([lo, hi]) = spec.limits {
+        u.iter_mut().for_each(|v| *v = v.clamp(lo, hi));
+    }
+    if spec.quantum > 0.0 {
+        let q = spec.quantum;
+        u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
+    }
+    // A current drive on a line with a mode in the record's band limits its output
+    // after the back-EMF term, inside the mode; else at the command.
+    let drive = spec.drive.filter(|_| drive_in_band(spec, dt));
+    let mut drive_limit = drive.map(|d| d.limit);
+    for e in mine {
+        match &e.form {
+            Form::Delay => u = fractional_delay(&u, e.params[0], dt),
+            Form::Saturation => u.iter_mut().for_each(|v| *v = v.min(e.params[0])),
+            Form::SymmetricSaturation if drive.is_some() => {
+                drive_limit = drive_limit.map(|l| l.min(e.params[0].abs()));
+            }
+            Form::SymmetricSaturation => {
+                let l = e.params[0].abs();
+                u.iter_mut().for_each(|v| *v = v.clamp(-l, l));
+            }
+            Form::Quantization => {
+                let q = e.params[0];
+                if !(q > 0.0 && q.is_finite()) {
+                    return None;
+                }
+                u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
+            }
+            _ => {}
+        }
+    }
+    Some((u, drive, drive_limit))
 }
 
 /// One-shot: resolve and run.

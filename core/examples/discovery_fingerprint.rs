@@ -1,0 +1,34 @@
+//! Prints every figure of a small fixed-seed discovery suite on both truths (found causes,
+//! parameter error, held-out excess reduction, to 17 digits), so two builds can be diffed:
+//! a change meant to be only faster must print the same lines.
+//! `cargo run --release -p flexstage-core --example discovery_fingerprint -- 12`
+use flexstage_core::discovery::eval::{independent_cases, random_cases, run_case_with, Truth};
+use flexstage_core::discovery::nominal::StageFiles;
+
+fn main() {
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(12);
+    let files = StageFiles {
+        planar_urdf: include_str!("../../urdf/planar_3dof.urdf"),
+        planar_params: include_str!("../../params/planar_3dof.yaml"),
+        tripod_urdf: include_str!("../../urdf/tripod_3axis.urdf"),
+        dfm_urdf: include_str!("../../urdf/dfm_1dof.urdf"),
+        dfm_params: include_str!("../../params/dfm_1dof.yaml"),
+    };
+    for (truth, cases) in [
+        (Truth::Replay, random_cases(n, 3)),
+        (Truth::Independent, independent_cases(n, 3)),
+    ] {
+        for (model, ids, seed) in &cases {
+            match run_case_with(truth, &files, model, ids, *seed) {
+                Ok(r) => println!(
+                    "{model} {ids:?} {seed}: found {:?} fd {} param {:?} excess {:.17e}",
+                    r.found, r.false_discoveries, r.param_rel_err, r.excess_reduction
+                ),
+                Err(e) => println!("{model} {ids:?} {seed}: error {e}"),
+            }
+        }
+    }
+}
