@@ -325,11 +325,12 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
     let back_emf_zeta = chain.electrical_damping() / (2.0 * (k * m_eff).sqrt());
     let zeta = params.stage_sim.mechanical_damping_ratio + back_emf_zeta;
     let f = w / (2.0 * std::f64::consts::PI);
+    let secondary = secondary_mode(&model, &params, w)?;
     let dac_limit = chain.dac_range / chain.dac_gain;
     let current_limit = chain.current_limit / (chain.amplifier_gain * chain.dac_gain);
     Ok(ReplayModel {
         id: id.into(),
-        description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping; the DAC's code step and range on the command, the amplifier's current limit after its back-EMF term; encoder quantisation as noise".into(),
+        description: "DFM: VCM force per GUI volt (VcmChain) over the head's static stiffness k1k2/(k1+k2), the primary mode of (K, M) with the params' mechanical + back-EMF damping, the secondary stage's mode as a fixed resonance; the DAC's code step and range on the command, the amplifier's current limit after its back-EMF term; encoder quantisation as noise".into(),
         actuators: vec![ActuatorSpec {
             // The node suite's actuator_command is the coil current: force_constant per A.
             alt_cmd: vec![AltCommand {
@@ -354,9 +355,49 @@ fn dfm(files: &StageFiles, id: &str) -> Result<ReplayModel, DiscoveryError> {
         geometry_parameter: String::new(),
         misalignment_rows: vec![],
         sensor_zero: vec![],
-        effects: vec![],
+        effects: vec![secondary],
         closed_loop: None,
     })
+}
+
+/// The two-mass chain's secondary mode at the motion head, as the replay's added mode on the
+/// primary line mode (ω₁ [rad/s]): frequency ω₂/2π [Hz] of (K, M), damping ratio of its pole
+/// with the params' mechanical damping and the amplifier's back-EMF damping on the head [-],
+/// and the weight w = r₂·(1 − ω₂²/ω₁²) that gives the added mode in series the modal sum's
+/// static gain and its high-frequency asymptote, r₂ = k·φ_p,₂²/ω₂² being the mode's share of
+/// the head's static compliance (≈ 0.1 % on the paper's geometry).
+fn secondary_mode(
+    model: &DfmModel,
+    params: &DfmParams,
+    w1: f64,
+) -> Result<super::effect::Effect, DiscoveryError> {
+    let bad = |what: &str| DiscoveryError::Model {
+        model: "dfm_1dof".into(),
+        what: format!("the URDF's two-mass chain {what}"),
+    };
+    let modes = model.modes().map_err(|e| bad(&e.to_string()))?;
+    let w2 = modes.omega[1];
+    let phi_p = modes.shapes[(1, 1)];
+    let r2 = model.static_stiffness() * phi_p * phi_p / (w2 * w2);
+    let c_e = params.vcm_driver.chain().electrical_damping();
+    let c = model
+        .total_damping(params.stage_sim.mechanical_damping_ratio, c_e)
+        .map_err(|e| bad(&e.to_string()))?;
+    let pole = *model
+        .poles(&c)
+        .get(1)
+        .ok_or_else(|| bad("has no secondary mode"))?;
+    let zeta2 = -pole.re / pole.norm();
+    let weight = r2 * (1.0 - (w2 / w1).powi(2));
+    if !(w2 > w1 && zeta2 > 0.0 && weight.is_finite()) {
+        return Err(bad("gives no damped secondary mode above the primary"));
+    }
+    Ok(super::effect::Effect::new(
+        "resonance",
+        "vcm",
+        super::effect::Form::Resonance,
+        vec![w2 / (2.0 * std::f64::consts::PI), zeta2, weight],
+    ))
 }
 
 fn single(id: &str) -> ReplayModel {

@@ -1,11 +1,9 @@
 //! The DFM (paper 003) in continuous time: GUI volts (or, for the node suite's `vcm`, the coil
 //! current) → DAC → LCAM current amplifier with its output resistance (back-EMF damping) and
 //! ± current limit → VCM force on the motion head → the mechanics → the 0.5 µm encoder. The
-//! mechanics are, for a clean record, the single primary mode the nominal model states (the
-//! two-mass chain's static stiffness k₁k₂/(k₁+k₂), the primary mode's effective mass, the
-//! params' mechanical damping ratio); with [`Injection::SecondMass`] the full two-mass chain
-//! of the URDF (M, K and the modal damping of `DfmModel`), whose secondary stage the replay
-//! does not have (0.2–2.4 × the encoder's noise on 200 µm records, largest on a sweep).
+//! mechanics are the URDF's full two-mass chain (M, K and the modal damping of `DfmModel`);
+//! the replay has its primary mode and the secondary one as an added mode in series, which
+//! matches the modal sum at DC and at high frequency only.
 //! A mode of the frame carrying the encoder ([`Injection::Mode`]) is the hidden "resonance".
 //! Integrated by RK4 in substeps; forces of the hidden effects (Coulomb
 //! friction of a guide or cable, cubic flexure stiffening, extra damping) act on the head.
@@ -101,7 +99,6 @@ impl Dfm {
         if n == 0 {
             return vec![];
         }
-        let two = inj.iter().any(|e| matches!(e, Injection::SecondMass));
         let delay = delay_of(inj);
         let c = &self.chain;
         let i_lim = inj
@@ -130,7 +127,7 @@ impl Dfm {
         let [ms, mp] = self.masses;
         let [k1, k2] = self.springs;
         let cc = self.c2;
-        let (k, m_eff, c1) = (self.k, self.m_eff, self.c1);
+        let k = self.k;
         let head_force = |x: f64, v: f64, demand: f64| {
             let i = (demand - c.back_emf_constant * v / c.output_resistance).clamp(-i_lim, i_lim);
             c.force_constant * i - f_c * (v / v_s).tanh() - k3 * x * x * x - c_extra * v
@@ -145,14 +142,10 @@ impl Dfm {
             } => Some((2.0 * std::f64::consts::PI * freq_hz, *zeta, *weight)),
             _ => None,
         });
-        // State: one mass [x_p, v_p] or two [x_s, x_p, v_s, v_p], then the frame [q, q̇].
+        // State: the two masses [x_s, x_p, v_s, v_p], then the frame [q, q̇].
         let f0 = c.force_constant * self.demand(condition(cmd[0], inj)).clamp(-i_lim, i_lim);
-        let mut s: Vec<f64> = if two {
-            vec![f0 / k1, f0 / k, 0.0, 0.0]
-        } else {
-            vec![f0 / k, 0.0]
-        };
-        let (ip, iq) = (if two { 1 } else { 0 }, s.len());
+        let mut s: Vec<f64> = vec![f0 / k1, f0 / k, 0.0, 0.0];
+        let (ip, iq) = (1, s.len());
         // With stiffening the rest position solves k x + k₃x³ = F (Newton).
         if k3 != 0.0 {
             let mut x = f0 / k;
@@ -160,9 +153,7 @@ impl Dfm {
                 x -= (k * x + k3 * x * x * x - f0) / (k + 3.0 * k3 * x * x);
             }
             s[ip] = x;
-            if two {
-                s[0] = x * k2 / (k1 + k2);
-            }
+            s[0] = x * k2 / (k1 + k2);
         }
         if frame.is_some() {
             s.extend([s[ip], 0.0]);
@@ -177,19 +168,13 @@ impl Dfm {
             for (dur, u) in pieces(cmd, i, dt_s, delay) {
                 let demand = self.demand(condition(u, inj));
                 let mut rhs = |x: &[f64], d: &mut [f64]| {
-                    if two {
-                        let fh = head_force(x[1], x[3], demand);
-                        let fs = -(k1 + k2) * x[0] + k2 * x[1] - cc[0][0] * x[2] - cc[0][1] * x[3];
-                        let fp = k2 * x[0] - k2 * x[1] - cc[1][0] * x[2] - cc[1][1] * x[3] + fh;
-                        d[0] = x[2];
-                        d[1] = x[3];
-                        d[2] = fs / ms;
-                        d[3] = fp / mp;
-                    } else {
-                        let f = head_force(x[0], x[1], demand) - k * x[0] - c1 * x[1];
-                        d[0] = x[1];
-                        d[1] = f / m_eff;
-                    }
+                    let fh = head_force(x[1], x[3], demand);
+                    let fs = -(k1 + k2) * x[0] + k2 * x[1] - cc[0][0] * x[2] - cc[0][1] * x[3];
+                    let fp = k2 * x[0] - k2 * x[1] - cc[1][0] * x[2] - cc[1][1] * x[3] + fh;
+                    d[0] = x[2];
+                    d[1] = x[3];
+                    d[2] = fs / ms;
+                    d[3] = fp / mp;
                     if let Some((w, z, _)) = frame {
                         d[iq] = x[iq + 1];
                         d[iq + 1] = w * w * (x[ip] - x[iq]) - 2.0 * z * w * x[iq + 1];

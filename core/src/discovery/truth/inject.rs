@@ -51,9 +51,6 @@ pub enum Injection {
     Delay(f64),
     /// Total damping ratio of the line's mode (extra damping in the mechanism) [-].
     Damping(f64),
-    /// The DFM's secondary stage moving on its own (two-mass chain instead of the single
-    /// primary mode the replay has).
-    SecondMass,
     /// A mode of the mechanism on the line's output: y = x + w·(H x − x), H a second-order
     /// low-pass [Hz, -, -].
     Mode {
