@@ -52,6 +52,22 @@ controller:
     ki: 0.0
     kd: 0.0
     stale_periods: 20
+    # Limits (docs/limits.md): set-points beyond max_offset_m [m] (never raised live), outside
+    # soft_min..soft_max [m] or within stroke_margin_m [m] of the ±travel stroke are refused;
+    # the reference slews at slew_rate [m/s]; on target within on_target_window [m] for
+    # settle_time_s [s]; a tracking error above divergence_error [m] for divergence_periods
+    # trips to the safe state (coil current zero); live gains need min_gain_margin [-] in the
+    # loop model with assumed_delay_periods of delay.
+    max_offset_m: 10.0e-3
+    stroke_margin_m: 0.25e-3
+    slew_rate: 0.05
+    soft_min: -10.0e-3
+    soft_max: 10.0e-3
+    on_target_window: 2.0e-6
+    settle_time_s: 0.02
+    divergence_error: 1.0e-3
+    divergence_periods: 50
+    min_gain_margin: 1.2
 
 sensor_fusion:
   ros__parameters:

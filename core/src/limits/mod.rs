@@ -3,11 +3,15 @@
 //! limits and slew-rate limits, a divergence guard and the on-target status. Pure functions and
 //! small state machines; the node shells call them on every set-point, parameter and period.
 
+pub mod dfm_loop;
 pub mod divergence;
 pub mod motion;
 pub mod on_target;
 pub mod planar_loop;
 pub mod reach;
+pub mod sampled_loop;
+pub mod setpoint;
 pub mod slew;
 pub mod soft;
 pub mod stability;
+pub mod state_space;

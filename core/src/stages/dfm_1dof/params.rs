@@ -144,6 +144,27 @@ pub struct ControllerParams {
     pub kd: f64,
     /// Node set only: periods without a new pose after which the controller holds [-].
     pub stale_periods: u32,
+    /// Node set only, hard limit: set-points with |x| above this are refused; may be lowered
+    /// live, never raised above the params file's value [m].
+    pub max_offset_m: f64,
+    /// Node set only: set-points must leave this much of the ±travel stroke [m].
+    pub stroke_margin_m: f64,
+    /// Node set only: reference slew-rate limit [m/s].
+    pub slew_rate: f64,
+    /// Node set only: soft limits, lower [m] (inside ±max_offset_m).
+    pub soft_min: f64,
+    /// Node set only: soft limits, upper [m].
+    pub soft_max: f64,
+    /// Node set only: on target once |error| stays within this [m] ...
+    pub on_target_window: f64,
+    /// ... for this long [s].
+    pub settle_time_s: f64,
+    /// Node set only, divergence guard: a tracking error above this [m] ...
+    pub divergence_error: f64,
+    /// ... for this many periods in a row trips to the safe state (coil current zero) [-].
+    pub divergence_periods: u32,
+    /// Node set only: live gains need this gain margin in the loop model [-].
+    pub min_gain_margin: f64,
 }
 
 impl Default for ControllerParams {
@@ -158,6 +179,16 @@ impl Default for ControllerParams {
             ki: 0.0,
             kd: 0.0,
             stale_periods: 20,
+            max_offset_m: 10.0e-3,
+            stroke_margin_m: 0.25e-3,
+            slew_rate: 0.05,
+            soft_min: -10.0e-3,
+            soft_max: 10.0e-3,
+            on_target_window: 2.0e-6,
+            settle_time_s: 0.02,
+            divergence_error: 1.0e-3,
+            divergence_periods: 50,
+            min_gain_margin: 1.2,
         }
     }
 }
@@ -368,6 +399,46 @@ impl DfmParams {
             c.assumed_delay_periods.into(),
             Rule::closed(0.0, 20.0),
             "periods",
+        )?;
+        n.check_all(
+            Rule::Positive,
+            "m",
+            &[
+                ("max_offset_m", c.max_offset_m),
+                ("on_target_window", c.on_target_window),
+                ("divergence_error", c.divergence_error),
+            ],
+        )?;
+        n.check("stroke_margin_m", c.stroke_margin_m, Rule::NonNegative, "m")?;
+        n.check("slew_rate", c.slew_rate, Rule::Positive, "m/s")?;
+        n.check(
+            "settle_time_s",
+            c.settle_time_s,
+            Rule::closed(0.0, 10.0),
+            "s",
+        )?;
+        n.check(
+            "min_gain_margin",
+            c.min_gain_margin,
+            Rule::closed(1.0, 1e6),
+            "",
+        )?;
+        n.require(
+            (1..=100_000).contains(&c.divergence_periods),
+            "divergence_periods",
+            c.divergence_periods,
+            "must be in 1..=100000",
+        )?;
+        let soft = c.soft_min.is_finite()
+            && c.soft_max.is_finite()
+            && c.soft_min < c.soft_max
+            && c.soft_min >= -c.max_offset_m
+            && c.soft_max <= c.max_offset_m;
+        n.require(
+            soft,
+            "soft_min",
+            c.soft_min,
+            "soft_min < soft_max, both inside ±max_offset_m",
         )?;
         self.identification.validate(f, c.sample_time)?;
         Ok(())

@@ -1,0 +1,119 @@
+//! The order in which a stage's set-point is checked, the same for every stage: finite, inside
+//! the hard workspace, inside the soft limits, reachable by the actuators (the stage's own
+//! kinematics, passed in). A refusal carries its kind — counted per kind on /diagnostics — and
+//! the reason. Also the live rule on hard limits: never raised above the params file's values.
+
+use super::soft::SoftLimits;
+
+/// Why a set-point was refused: the kind (`non_finite`, `workspace`, `soft_limit`,
+/// `unreachable`) and the reason.
+pub type Refusal = (&'static str, String);
+
+/// A stage's set-point limits per task axis (m or rad).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetpointLimits {
+    /// Hard workspace, lower bound per axis.
+    pub hard_lo: Vec<f64>,
+    /// Hard workspace, upper bound per axis.
+    pub hard_hi: Vec<f64>,
+    /// Soft limits (inside the hard ones).
+    pub soft: SoftLimits,
+}
+
+impl SetpointLimits {
+    /// Check `v` in order; `reach` maps it through the stage's inverse kinematics and checks
+    /// the actuator strokes.
+    pub fn check(
+        &self,
+        v: &[f64],
+        reach: impl FnOnce(&[f64]) -> Result<(), String>,
+    ) -> Result<(), Refusal> {
+        let n = self.soft.axes.len();
+        if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+            return Err((
+                "non_finite",
+                format!("set-point rejected: {v:?} needs {n} finite values; holding"),
+            ));
+        }
+        for i in 0..n {
+            let (lo, hi) = (self.hard_lo[i], self.hard_hi[i]);
+            if !(lo..=hi).contains(&v[i]) {
+                return Err((
+                    "workspace",
+                    format!(
+                        "set-point rejected: {} = {:.4e} is outside the workspace [{lo:.3e}, {hi:.3e}]; holding",
+                        self.soft.axes[i], v[i]
+                    ),
+                ));
+            }
+        }
+        self.soft
+            .check(v)
+            .map_err(|e| ("soft_limit", format!("set-point rejected: {e}; holding")))?;
+        reach(v).map_err(|e| {
+            (
+                "unreachable",
+                format!("set-point rejected: {v:.4?}: {e}; holding"),
+            )
+        })
+    }
+}
+
+/// The live rule on hard limits: each `(name, new, file)` may be lowered, never raised above
+/// the params file's value.
+pub fn not_raised(limits: &[(&str, f64, f64)]) -> Result<(), String> {
+    for &(name, new, file) in limits {
+        if !(new <= file) {
+            return Err(format!(
+                "hard limit {name} {new:.3e} may not exceed the params file's {file:.3e}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The live rule on safety settings: each `(name, new, file)` may be raised, never lowered
+/// below the params file's value.
+pub fn not_lowered(settings: &[(&str, f64, f64)]) -> Result<(), String> {
+    for &(name, new, file) in settings {
+        if !(new >= file) {
+            return Err(format!(
+                "{name} {new} may not be lowered below the params file's {file}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refusals_come_in_order_with_their_kind() {
+        let l = SetpointLimits {
+            hard_lo: vec![-10e-3],
+            hard_hi: vec![10e-3],
+            soft: SoftLimits::new(&["x"], &[-5e-3], &[8e-3], &[10e-3]).unwrap(),
+        };
+        let stroke = |v: &[f64]| {
+            if v[0].abs() <= 7e-3 {
+                Ok(())
+            } else {
+                Err("beyond the stroke".to_string())
+            }
+        };
+        assert!(l.check(&[1e-3], stroke).is_ok());
+        assert_eq!(l.check(&[f64::NAN], stroke).unwrap_err().0, "non_finite");
+        assert_eq!(l.check(&[11e-3], stroke).unwrap_err().0, "workspace");
+        assert_eq!(l.check(&[-6e-3], stroke).unwrap_err().0, "soft_limit");
+        let (kind, why) = l.check(&[7.5e-3], stroke).unwrap_err();
+        assert!(kind == "unreachable" && why.contains("stroke"), "{why}");
+        assert!(not_raised(&[("max_offset_m", 1.0, 10e-3)])
+            .unwrap_err()
+            .contains("max_offset_m"));
+        assert!(not_raised(&[("max_offset_m", 5e-3, 10e-3)]).is_ok());
+        assert!(not_raised(&[("max_offset_m", f64::NAN, 10e-3)]).is_err());
+        assert!(not_lowered(&[("min_gain_margin", 1.0, 1.2)]).is_err());
+    }
+}
