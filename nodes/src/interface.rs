@@ -275,6 +275,15 @@ pub const DFM: StageInterface = StageInterface {
             qos: Qos::Reliable,
         },
         Topic {
+            name: "on_target",
+            ty: ty::<DiagnosticArray>(),
+            content: "axis x: on_target, error, target, inside_s (window + settle time)",
+            publishers: &["controller"],
+            subscribers: &[USER],
+            rate: "100 Hz",
+            qos: Qos::Reliable,
+        },
+        Topic {
             name: "actuator_command",
             ty: ty::<ActuatorCommand>(),
             content: "vcm coil current [A]",

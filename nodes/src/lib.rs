@@ -14,6 +14,7 @@ pub mod interface_doc;
 pub mod lockstep;
 pub mod loop_stats;
 pub mod messages;
+pub mod on_target_status;
 pub mod params;
 pub mod planar;
 pub mod pose_axes;

@@ -1,10 +1,63 @@
-//! Set-point checks shared by the tripod and hexapod controllers: a PoseStamped with any
-//! non-finite field, or outside the stage's workspace box on its task axes, is refused with the
-//! reason (the stage then holds its previous set-point).
+//! Set-point checks shared by the stages' controllers: a PoseStamped with any non-finite
+//! field, or outside the stage's workspace box on its task axes, is refused with the reason
+//! (the stage then holds its previous set-point). [`guarded`] adds the soft limits and the
+//! actuator reach of `flexstage_core::limits::setpoint`, and [`take_all`] checks every waiting
+//! message (none overwritten, each refusal counted).
 
+use flexstage_core::limits::motion::Motion;
+use flexstage_core::limits::setpoint::{Refusal, SetpointLimits};
 use flexstage_msgs::PoseStamped;
+use ros2_client::Subscription;
 
 use crate::pose_axes::{from_pose, Axis};
+use crate::refusals::Refusals;
+use crate::shell::Shell;
+
+/// Task values of `raw` on `axes` if every field of the message is finite and the values pass
+/// `limits` and `reach` (the stage's inverse kinematics against its strokes); else the kind and
+/// the reason.
+pub fn guarded(
+    raw: &PoseStamped,
+    axes: &[Axis],
+    limits: &SetpointLimits,
+    reach: impl FnOnce(&[f64]) -> Result<(), String>,
+) -> Result<Vec<f64>, Refusal> {
+    let (p, q) = (&raw.pose.position, &raw.pose.orientation);
+    let all = [p.x, p.y, p.z, q.x, q.y, q.z, q.w];
+    if all.iter().any(|v| !v.is_finite()) {
+        return Err((
+            "non_finite",
+            format!("set-point rejected: non-finite value in {all:?}; holding"),
+        ));
+    }
+    let v = from_pose(axes, &raw.pose);
+    limits.check(&v, reach)?;
+    Ok(v)
+}
+
+/// Check every waiting set-point with `check`, counting each refusal; the last accepted one
+/// becomes `m`'s target (its on-target timer restarts). Returns whether one was accepted.
+pub fn take_all(
+    sub: &Subscription<PoseStamped>,
+    mut check: impl FnMut(&PoseStamped) -> Result<Vec<f64>, Refusal>,
+    refusals: &mut Refusals,
+    m: &mut Motion,
+) -> bool {
+    let mut accepted = false;
+    while let Ok(Some((raw, _))) = sub.take() {
+        match check(&raw) {
+            Ok(v) => {
+                m.target = v;
+                accepted = true;
+            }
+            Err((kind, why)) => refusals.note(kind, &why),
+        }
+    }
+    if accepted {
+        m.on_target.restart();
+    }
+    accepted
+}
 
 /// Task values of `raw` on `axes` if every field is finite and each value lies in
 /// [`lo[i]`, `hi[i]`] (m or rad); else the reason, for /diagnostics.
@@ -26,6 +79,26 @@ pub fn check(raw: &PoseStamped, axes: &[Axis], lo: &[f64], hi: &[f64]) -> Result
         }
     }
     Ok(v)
+}
+
+/// [`take_all`], and when a set-point is accepted while the divergence guard is tripped,
+/// re-arm it with the reference at `home` and say so on /diagnostics (node time `t` [s]).
+/// Returns whether it re-armed: the caller then starts its control law afresh.
+pub fn take_and_rearm(
+    sh: &Shell,
+    t: f64,
+    sub: &Subscription<PoseStamped>,
+    check: impl FnMut(&PoseStamped) -> Result<Vec<f64>, Refusal>,
+    refusals: &mut Refusals,
+    (m, home): (&mut Motion, &[f64]),
+) -> bool {
+    if !(take_all(sub, check, refusals, m) && m.guard.tripped().is_some()) {
+        return false;
+    }
+    m.rearm_at(home);
+    let msg = "divergence guard re-armed by a new set-point";
+    sh.diagnose(t, flexstage_msgs::DiagnosticStatus::OK, msg, &[]);
+    true
 }
 
 #[cfg(test)]

@@ -35,15 +35,8 @@ fn rclpy_peer_drives_the_dfm_node_set() {
         a.extend(["--params-file".into(), file.to_str().unwrap().into()]);
         a
     };
-    let roles = [
-        "stage_sim",
-        "vcm_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
-    let mut nodes = start(&dom, &roles, dfm_args);
-    peer(&dom, "dfm_peer.py", &expected_graph("dfm_1dof", &roles));
+    let mut nodes = start(&dom, &DFM, dfm_args);
+    peer(&dom, "dfm_peer.py", &expected_graph("dfm_1dof", &DFM));
     assert_alive(&mut nodes, "");
 }
 

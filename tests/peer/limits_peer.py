@@ -7,7 +7,6 @@ figures; the script records every failed check and exits non-zero at the end (so
 all the figures, before and after a change).
 """
 import math
-import os
 import random
 import sys
 import time
@@ -15,17 +14,16 @@ import time
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
-from diagnostic_msgs.msg import DiagnosticArray
 from flexstage_msgs.msg import SensorReadings
-from rcl_interfaces.msg import Parameter, ParameterValue, ParameterType
-from rcl_interfaces.srv import SetParameters
+
+from limits_common import LimitsPeer
 
 NS = "/planar_3dof"
 MAX_R, MAX_TH = 90e-6, 3.0e-3           # the params file's hard limits
-rclpy.init()
-node = rclpy.create_node("flexstage_limits_peer")
-poses, sensors, refusals, status = [], [], [], {}
-failed = []
+P = LimitsPeer(NS, "flexstage_limits_peer")
+node, status, spin, check, set_double, refused = P.node, P.status, P.spin, P.check, P.set_double, P.refused
+sp_pub, setp = P.sp_pub, P.setp
+poses, sensors = [], []
 
 
 def on_pose(m):
@@ -34,38 +32,12 @@ def on_pose(m):
     poses.append((time.time(), m.pose.position.x, m.pose.position.y, yaw))
 
 
-def on_diag(a):
-    for s in a.status:
-        if s.name == NS + "/controller" and s.message.startswith("refused"):
-            refusals.append({kv.key: kv.value for kv in s.values})
-
-
-def on_status(a):
-    for s in a.status:
-        status[s.name.rsplit("/", 1)[1]] = {kv.key: kv.value for kv in s.values}
-
-
 node.create_subscription(PoseStamped, NS + "/pose", on_pose, qos_profile_sensor_data)
 # Readings are kept by their header stamp (ROS time of stage_sim), with a deep queue: a gap
 # is then one in what stage_sim published, not in how often this script spins.
 SENSORS_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.BEST_EFFORT)
 node.create_subscription(SensorReadings, NS + "/sensors", lambda m: sensors.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, list(m.value))), SENSORS_QOS)
-node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 1000)
-node.create_subscription(DiagnosticArray, NS + "/on_target", on_status, 10)
-sp_pub = node.create_publisher(PoseStamped, NS + "/setpoint", 10)
-setp = node.create_client(SetParameters, NS + "/controller/set_parameters")
-
-
-def spin(seconds):
-    end = time.time() + seconds
-    while time.time() < end:
-        rclpy.spin_once(node, timeout_sec=0.002)
-
-
-def check(ok, what):
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failed.append(what)
+P.follow()
 
 
 def pose_msg(x, y, yaw):
@@ -97,33 +69,8 @@ def probes_in_range(n_from):
     return finite and gap < 0.1, len(sel)
 
 
-def set_double(name, v):
-    p = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v))
-    fut = setp.call_async(SetParameters.Request(parameters=[p]))
-    end = time.time() + 10
-    while not fut.done() and time.time() < end:
-        spin(0.01)
-    if not fut.done():
-        check(False, f"set {name}: no answer")
-        return None
-    return fut.result().results[0]
-
-
-def refused(kind):
-    return int(refusals[-1].get("refused_" + kind, 0)) if refusals else 0
-
-
 def move_and_wait(x, y, yaw, timeout):
-    """The documented pattern: publish the target, then wait until every axis reports on
-    target *for this target* (the status carries the target it refers to)."""
-    t0 = time.time()
-    sp_pub.publish(pose_msg(x, y, yaw))
-    want = {"x": x, "y": y, "theta_z": yaw}
-    while time.time() - t0 < timeout:
-        spin(0.005)
-        if all(a in status and abs(float(status[a]["target"]) - v) < 1e-12 and status[a]["on_target"] == "true" for a, v in want.items()):
-            return time.time() - t0
-    return None
+    return P.move_and_wait(pose_msg(x, y, yaw), {"x": x, "y": y, "theta_z": yaw}, timeout)
 
 
 deadline = time.time() + 30
@@ -139,7 +86,7 @@ wait_end = time.time() + 10
 while len(status) < 3 and time.time() < wait_end:
     spin(0.05)
 spin(1.0)
-T0 = time.time()
+P.t0 = time.time()
 
 # move and wait until on target
 t_on = move_and_wait(20e-6, -10e-6, 0.0, 3.0)
@@ -175,7 +122,7 @@ check(rmax <= MAX_R and thmax <= MAX_TH, f"(63, 63) um, 2.9 mrad: pose r max {rm
 # 10 000 set-points at 11 kHz, random inside the radius guard
 random.seed(16)
 t0, n0 = time.time(), len(sensors)
-before = sum(int(v) for k, v in (refusals[-1] if refusals else {}).items() if k.startswith("refused_") and k not in ("refused_total", "refused_since_last_report", "refused_parameter"))
+before = sum(int(v) for k, v in (P.refusals[-1] if P.refusals else {}).items() if k.startswith("refused_") and k not in ("refused_total", "refused_since_last_report", "refused_parameter"))
 n = 10000
 start = time.perf_counter()
 for i in range(n):
@@ -209,9 +156,4 @@ check(refused("parameter") >= 3, f"parameter refusals on /diagnostics: {refused(
 t_on = move_and_wait(-10e-6, 5e-6, 0.0, 3.0)
 check(t_on is not None, f"after the hostile cases: move (-10, 5) um on target after {t_on if t_on is None else round(t_on, 3)} s")
 
-print(f"peer ran {time.time() - T0:.1f} s", flush=True)
-rclpy.shutdown()
-if failed:
-    print(f"{len(failed)} checks failed", flush=True)
-    sys.exit(1)
-print("peer: all checks passed")
+P.finish()

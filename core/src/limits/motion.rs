@@ -52,6 +52,13 @@ impl Motion {
         })
     }
 
+    /// Re-arm a tripped guard with the reference restarting at `home` (the safe state's
+    /// position), as a new accepted set-point does.
+    pub fn rearm_at(&mut self, home: &[f64]) {
+        self.guard.rearm();
+        self.slew.reset(home);
+    }
+
     /// Take new settings; the reference and a trip are kept (a trip until the next accepted
     /// set-point re-arms it).
     pub fn retune(&mut self, l: &MotionLimits) -> Result<(), String> {

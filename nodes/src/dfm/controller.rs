@@ -1,24 +1,103 @@
 //! `controller`: PID on the encoder pose, from `setpoint` (position.x) and `pose` to
 //! `task_command` (force on x [N]). Gains: Ziegler–Nichols on the simulated loop at this node's
 //! rate and assumed loop delay, found at start-up (paper 003's procedure), or given `kp/ki/kd`.
-//! Set-points beyond the ±10 mm travel or NaN are rejected (the stage holds); stale pose → hold.
+//! Every set-point is checked (`super::limits`: finite, ±`max_offset_m`, soft limits, the
+//! stroke); the accepted target is approached at `slew_rate`; live gains need the loop model's
+//! margin; a divergence guard trips to the safe state (force zero: the coil current off, the
+//! flexures return the head home; PID reset). Stale pose → hold. On-target status on
+//! `on_target` and /diagnostics; every refusal counted on /diagnostics.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::control::pid::PidGains;
+use flexstage_core::limits::motion::{Motion, MotionLimits};
 use flexstage_core::stages::dfm_1dof::controller::{DfmController, Step};
 use flexstage_core::stages::dfm_1dof::params::ControllerParams;
 use flexstage_core::stages::dfm_1dof::ziegler_nichols::{classic_pid, find_ultimate_gain};
-use flexstage_msgs::{DiagnosticStatus, PoseStamped, TaskCommand};
+use flexstage_core::stages::dfm_1dof::DfmSetup;
+use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, PoseStamped, TaskCommand};
 
+use super::limits::DfmLimits;
 use crate::lockstep::next_input;
+use crate::on_target_status::statuses;
 use crate::pose_axes::{from_pose, Axis};
-use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, take_last, Rate, Shell};
+use crate::refusals::Refusals;
+use crate::setpoint_guard::take_and_rearm;
+use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, Rate, Shell};
 use crate::NodeError;
 
 fn validate(p: &ControllerParams) -> Result<(), String> {
     super::check_section(|all| all.controller = p.clone())
+}
+
+fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
+    MotionLimits {
+        slew_rate: std::slice::from_ref(&p.slew_rate),
+        window: std::slice::from_ref(&p.on_target_window),
+        settle_time_s: p.settle_time_s,
+        divergence_error: std::slice::from_ref(&p.divergence_error),
+        divergence_periods: p.divergence_periods,
+    }
+}
+
+/// The start-up gains: the file's, or Ziegler–Nichols on the simulated loop as this node will
+/// run it (its rate and the assumed DDS delay) when the file gives none.
+fn start_gains(sh: &Shell, s: &DfmSetup, p: &ControllerParams) -> Result<PidGains, NodeError> {
+    if !(p.kp == 0.0 && p.ki == 0.0 && p.kd == 0.0) {
+        return Ok(PidGains {
+            kp: p.kp,
+            ki: p.ki,
+            kd: p.kd,
+            derivative_filter_s: 0.0,
+        });
+    }
+    let mut s = s.clone();
+    s.params.controller = p.clone();
+    s.params.controller.sample_time = 1.0 / p.rate_hz;
+    s.params.controller.loop_delay_samples = p.assumed_delay_periods;
+    let u = find_ultimate_gain(&s, 0)?;
+    let g = classic_pid(&u, s.params.controller.derivative_filter_ratio);
+    sh.diagnose(0.0, DiagnosticStatus::OK, &format!("Ziegler–Nichols at {} Hz, delay {} periods: K_u {:.0} N/m, T_u {:.4} s → kp {:.0} ki {:.0} kd {:.2}", p.rate_hz, p.assumed_delay_periods, u.ku, u.tu, g.kp, g.ki, g.kd), &[]);
+    Ok(g)
+}
+
+/// The loop's law and what it needs to rebuild it (a retune, a trip).
+struct Law {
+    limits: DfmLimits,
+    ts: f64,
+    max_force: f64,
+    travel: f64,
+}
+
+impl Law {
+    fn pid(&self, p: &ControllerParams) -> DfmController {
+        DfmController::pid(self.limits.gains(p), self.ts, self.max_force, self.travel)
+    }
+}
+
+/// One period's force command [N]: zero while tripped (the safe state), else the PID on the
+/// slewed reference; None on a stale pose (hold).
+fn command(
+    sh: &Shell,
+    law: &Law,
+    p: &ControllerParams,
+    (t, y): (f64, Option<f64>),
+    m: &mut Motion,
+    ctrl: &mut DfmController,
+) -> Option<f64> {
+    let r = m.slew.step(&m.target, law.ts)[0];
+    if m.guard.tripped().is_some() {
+        return Some(0.0);
+    }
+    let y = y?;
+    m.error[0] = m.target[0] - y;
+    if let Some(why) = m.guard.update(&[r - y], DfmLimits::outside(p, y)) {
+        sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: force zero, PID reset; a new set-point re-arms"), &[]);
+        *ctrl = law.pid(p);
+        return Some(0.0);
+    }
+    Some(ctrl.update(t, &Step(r), y))
 }
 
 /// Run until `stop`.
@@ -27,66 +106,48 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
     sh.manage()?;
     let (mut p, mut version) = params.get();
-    let mut s = super::setup()?;
-    // ZN on the simulated loop as this node will run it: its rate and the assumed DDS delay.
-    let ts = 1.0 / p.rate_hz;
-    s.params.controller = p.clone();
-    s.params.controller.sample_time = ts;
-    s.params.controller.loop_delay_samples = p.assumed_delay_periods;
-    let gains = if p.kp == 0.0 && p.ki == 0.0 && p.kd == 0.0 {
-        let u = find_ultimate_gain(&s, 0)?;
-        let g = classic_pid(&u, s.params.controller.derivative_filter_ratio);
-        sh.diagnose(0.0, DiagnosticStatus::OK, &format!("Ziegler–Nichols at {} Hz, delay {} periods: K_u {:.0} N/m, T_u {:.4} s → kp {:.0} ki {:.0} kd {:.2}", p.rate_hz, p.assumed_delay_periods, u.ku, u.tu, g.kp, g.ki, g.kd), &[]);
-        g
-    } else {
-        PidGains {
-            kp: p.kp,
-            ki: p.ki,
-            kd: p.kd,
-            derivative_filter_s: 0.0,
-        }
+    let s = super::setup()?;
+    let limits = DfmLimits::new(&s, &p, start_gains(&sh, &s, &p)?)?;
+    params.set_rule(limits.rule(&p));
+    let law = Law {
+        limits,
+        ts: 1.0 / p.rate_hz,
+        max_force: s.chain().max_force(),
+        travel: s.model.travel,
     };
-    let chain = s.chain();
-    let travel = s.model.travel;
-    let mut ctrl = DfmController::pid(gains, ts, chain.max_force(), travel);
+    let ts = law.ts;
+    let mut ctrl = law.pid(&p);
+    let mut m = Motion::new(&motion_limits(&p)).map_err(NodeError::Core)?;
+    let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let cmd = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
-    let (mut setpoint, mut y, mut since, mut last) = (0.0, None::<f64>, 0u32, 0.0);
+    let status = sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?;
+    let (mut y, mut since, mut last) = (None::<f64>, 0u32, 0.0);
     let mut rate = Rate::new(p.rate_hz);
     let mut k = 0u64;
     while !sh.stopping() {
         let t = k as f64 * ts;
         let (np, nv) = params.get();
         if nv != version {
-            ctrl = DfmController::pid(
-                PidGains {
-                    kp: np.kp,
-                    ki: np.ki,
-                    kd: np.kd,
-                    derivative_filter_s: 0.0,
-                },
-                ts,
-                chain.max_force(),
-                travel,
+            ctrl = law.pid(&np);
+            m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
+            let gm = law.limits.margin(&np);
+            let g = law.limits.gains(&np);
+            let msg = format!(
+                "gains now kp {} ki {} kd {} (gain margin {gm:.3})",
+                g.kp, g.ki, g.kd
             );
+            sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
             (p, version) = (np, nv);
         }
-        if let Some(m) = take_last(&sp_sub) {
-            let x = m.pose.position.x;
-            if !x.is_finite() {
-                sh.diagnose(
-                    t,
-                    DiagnosticStatus::WARN,
-                    "set-point rejected: non-finite position.x; holding",
-                    &[],
-                );
-            } else if x.abs() > travel {
-                sh.diagnose(t, DiagnosticStatus::WARN, &format!("set-point rejected: x = {:.3} mm is outside the ±{:.1} mm travel (outside the workspace); holding", x * 1e3, travel * 1e3), &[]);
-            } else {
-                setpoint = x;
-            }
+        let check = |raw: &PoseStamped| law.limits.setpoint(&p, raw).map(|x| vec![x]);
+        let arm = (&mut m, &[0.0][..]);
+        if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, arm) {
+            ctrl = law.pid(&p);
         }
+        refusals.note_params(params.refused());
+        refusals.report(&sh, t);
         let (pose_msg, _) = next_input(&sh, &pose_sub, &mut rate);
         // Not active (lifecycle): no pose taken (the loop holds), no command sent.
         let active = sh.active();
@@ -97,21 +158,41 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             _ => t,
         };
         match pose_msg {
-            Some(m) => {
-                y = Some(from_pose(&[Axis::X], &m.pose)[0]);
+            Some(msg) => {
+                y = Some(from_pose(&[Axis::X], &msg.pose)[0]);
                 since = 0;
             }
             None => since += 1,
         }
-        if let (Some(yy), true) = (y, since < p.stale_periods) {
-            last = ctrl.update(t, &Step(setpoint), yy);
+        let fresh = y.filter(|_| since < p.stale_periods);
+        if let Some(f) = command(&sh, &law, &p, (t, fresh), &mut m, &mut ctrl) {
+            last = f;
         }
+        let ok = fresh.is_some() && m.guard.tripped().is_none();
+        m.flags = match ok {
+            true => m.on_target.update(&m.error, m.slew.arrived(&m.target), ts),
+            false => m.on_target.update(&[f64::NAN], false, ts),
+        };
         if active && y.is_some() {
             sh.sent(cmd.publish(TaskCommand {
                 header: header(stamp, "home"),
                 axis: vec!["x".into()],
                 value: vec![last],
             }));
+        }
+        if k % 20 == 0 {
+            sh.sent(status.publish(DiagnosticArray {
+                header: header(stamp, "home"),
+                status: statuses(&sh.namespace, &["x"], &m),
+            }));
+        }
+        if k % (p.rate_hz as u64 / 2).max(1) == 0 {
+            let values = [
+                ("on_target", m.flags[0].to_string()),
+                ("refused_total", refusals.count().to_string()),
+                ("tripped", m.guard.tripped().is_some().to_string()),
+            ];
+            sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
         }
         k += 1;
     }

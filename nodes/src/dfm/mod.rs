@@ -19,6 +19,7 @@
 
 pub mod controller;
 pub mod kinematics;
+pub mod limits;
 pub mod sensor_fusion;
 pub mod stage_sim;
 pub mod vcm_driver;

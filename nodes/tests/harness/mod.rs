@@ -81,6 +81,15 @@ pub const PLANAR: [&str; 5] = [
     "controller",
 ];
 
+/// The DFM node set (without the trajectory node).
+pub const DFM: [&str; 5] = [
+    "stage_sim",
+    "vcm_driver",
+    "sensor_fusion",
+    "kinematics",
+    "controller",
+];
+
 /// Start `roles` on domain `dom`, each with the arguments `args(role)`.
 pub fn start(dom: &str, roles: &[&str], args: impl Fn(&str) -> Vec<String>) -> Nodes {
     let mut nodes = Nodes(Vec::new());

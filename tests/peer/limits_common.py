@@ -1,0 +1,85 @@
+"""What the limits peers share (tests/peer/limits_peer.py for the planar stage,
+tests/peer/limits_peer_stage.py for the others): a node that follows a stage controller's
+refusal totals on /diagnostics and its per-axis `on_target` status, publishes set-points, sets
+parameters through the controller's service, records every failed check and ends the run."""
+import sys
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from rcl_interfaces.msg import Parameter, ParameterValue, ParameterType
+from rcl_interfaces.srv import SetParameters
+
+
+class LimitsPeer:
+    def __init__(self, ns, name):
+        rclpy.init()
+        self.ns = ns
+        self.node = rclpy.create_node(name)
+        self.refusals, self.status, self.failed = [], {}, []
+        self.sp_pub = self.node.create_publisher(PoseStamped, ns + "/setpoint", 10)
+        self.setp = self.node.create_client(SetParameters, ns + "/controller/set_parameters")
+        self.t0 = time.time()
+
+    def follow(self):
+        """Subscribe to /diagnostics and `on_target`. Called after the script's own
+        subscriptions: rclpy serves ready subscriptions in creation order, and the script's
+        deep sensor queues must not wait behind a diagnostics flood."""
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 1000)
+        self.node.create_subscription(DiagnosticArray, self.ns + "/on_target", self._on_status, 10)
+
+    def _on_diag(self, a):
+        for s in a.status:
+            if s.name == self.ns + "/controller" and s.message.startswith("refused"):
+                self.refusals.append({kv.key: kv.value for kv in s.values})
+
+    def _on_status(self, a):
+        for s in a.status:
+            self.status[s.name.rsplit("/", 1)[1]] = {kv.key: kv.value for kv in s.values}
+
+    def spin(self, seconds):
+        end = time.time() + seconds
+        while time.time() < end:
+            rclpy.spin_once(self.node, timeout_sec=0.002)
+
+    def check(self, ok, what):
+        print(("ok: " if ok else "FAIL: ") + what, flush=True)
+        if not ok:
+            self.failed.append(what)
+
+    def set_double(self, name, v):
+        """The SetParameters result of `name` = `v`, or None (recorded as failed) if no answer."""
+        p = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v))
+        fut = self.setp.call_async(SetParameters.Request(parameters=[p]))
+        end = time.time() + 10
+        while not fut.done() and time.time() < end:
+            self.spin(0.01)
+        if not fut.done():
+            self.check(False, f"set {name}: no answer")
+            return None
+        return fut.result().results[0]
+
+    def refused(self, kind):
+        """The controller's running total of refusals of `kind` (last report)."""
+        return int(self.refusals[-1].get("refused_" + kind, 0)) if self.refusals else 0
+
+    def move_and_wait(self, msg, want, timeout):
+        """docs/limits.md's pattern: publish `msg`, then wait until every axis of `want`
+        ({axis: target}) reports on target *for this target*. Seconds taken, or None."""
+        t0 = time.time()
+        self.sp_pub.publish(msg)
+        while time.time() - t0 < timeout:
+            self.spin(0.005)
+            if all(a in self.status and abs(float(self.status[a]["target"]) - v) < 1e-12
+                   and self.status[a]["on_target"] == "true" for a, v in want.items()):
+                return time.time() - t0
+        return None
+
+    def finish(self):
+        print(f"peer ran {time.time() - self.t0:.1f} s", flush=True)
+        rclpy.shutdown()
+        if self.failed:
+            print(f"{len(self.failed)} checks failed", flush=True)
+            sys.exit(1)
+        print("peer: all checks passed")

@@ -1,0 +1,151 @@
+"""Hostile input against a stage's node set other than the planar one (issue 16's "Why" as
+rclpy cases; tests/peer/limits_peer.py is the planar original): huge gains and a raised hard
+limit set live, an unreachable set-point, 10 000 set-points at 11 kHz and 1000 NaN set-points.
+The stage must stay inside its limits, every refusal must be counted on /diagnostics, and the
+stage must still move and settle on target afterwards.
+
+Run by nodes/tests/limits_peer_stages.rs with the node set already launched and FLEXSTAGE_STAGE
+naming the stage. Each case prints its figures; every failed check is recorded and the script
+exits non-zero at the end (so one run gives all the figures, before and after a change).
+"""
+import math
+import os
+import random
+import sys
+import time
+
+import rclpy
+from rclpy.qos import qos_profile_sensor_data
+from geometry_msgs.msg import PoseStamped
+
+from limits_common import LimitsPeer
+
+# Per stage: task axes (names as on `on_target`), the params file's hard limit per axis
+# (the stage must stay inside ±limit), the live changes that must be refused (name, value, word
+# in the reason), the hard-limit case, an unreachable set-point inside the hard limits, one
+# beyond them, two ordinary moves, the box the flood is drawn from.
+STAGES = {
+    "dfm_1dof": dict(
+        axes=["x"], limit=[10e-3],
+        gains=[("kp", 1e9, "unstable"), ("ki", 1e9, "unstable")],
+        hard=("max_offset_m", 1.0, "may not exceed"),
+        unreachable=[9.9e-3], beyond=[15e-3],
+        moves=[[1e-3], [-2e-3]], flood=[10e-3],
+    ),
+}
+STAGE = os.environ.get("FLEXSTAGE_STAGE", "dfm_1dof")
+C = STAGES[STAGE]
+NS = "/" + STAGE
+AXES = C["axes"]
+P = LimitsPeer(NS, "flexstage_limits_peer_stage")
+spin, check, set_double, refused = P.spin, P.check, P.set_double, P.refused
+poses = []
+
+
+def axis_values(p):
+    q, o = p.orientation, p.position
+    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    all_ = {"x": o.x, "y": o.y, "z": o.z, "theta_x": roll, "theta_y": pitch, "theta_z": yaw}
+    return [all_[a] for a in AXES]
+
+
+def pose_msg(v):
+    m = PoseStamped()
+    d = dict(zip(AXES, v))
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = d.get("x", 0.0), d.get("y", 0.0), d.get("z", 0.0)
+    r, p, y = d.get("theta_x", 0.0), d.get("theta_y", 0.0), d.get("theta_z", 0.0)
+    cr, sr, cp, sp, cy, sy = math.cos(r / 2), math.sin(r / 2), math.cos(p / 2), math.sin(p / 2), math.cos(y / 2), math.sin(y / 2)
+    m.pose.orientation.w = cr * cp * cy + sr * sp * sy
+    m.pose.orientation.x = sr * cp * cy - cr * sp * sy
+    m.pose.orientation.y = cr * sp * cy + sr * cp * sy
+    m.pose.orientation.z = cr * cp * sy - sr * sp * cy
+    return m
+
+
+P.node.create_subscription(PoseStamped, NS + "/pose", lambda m: poses.append((time.time(), axis_values(m.pose))), qos_profile_sensor_data)
+P.follow()
+
+
+def worst(since):
+    """Largest |axis| / limit over the poses since `since` (≤ 1: inside), and the count."""
+    sel = [v for t, v in poses if t >= since]
+    w = max((abs(x) / l for v in sel for x, l in zip(v, C["limit"])), default=float("nan"))
+    return w, len(sel)
+
+
+def move_and_wait(v, timeout):
+    return P.move_and_wait(pose_msg(v), dict(zip(AXES, v)), timeout)
+
+
+def fmt(v):
+    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+
+
+deadline = time.time() + 30
+while not poses and time.time() < deadline:
+    spin(0.1)
+if not poses or not P.setp.wait_for_service(timeout_sec=10):
+    print("FAIL: no pose or no controller parameter services within 30 s", flush=True)
+    sys.exit(1)
+spin(1.0)
+P.t0 = time.time()
+
+target = C["moves"][0]
+t_on = move_and_wait(target, 3.0)
+check(t_on is not None, f"{STAGE}: move to {fmt(target)} and wait: on target after {t_on if t_on is None else round(t_on, 3)} s")
+
+for name, v, word in C["gains"] + [C["hard"]]:
+    t0 = time.time()
+    r = set_double(name, v)
+    spin(1.5)
+    w, n = worst(t0)
+    check(r is not None and not r.successful and word in r.reason, f"{name} = {v:g} live: refused ({r.reason[:100] if r else 'no answer'})")
+    check(w <= 1.0, f"{name} = {v:g}: worst |axis|/limit {w:.3f} over {n} poses (inside: <= 1)")
+
+n0 = refused("workspace")
+P.sp_pub.publish(pose_msg(C["beyond"]))
+spin(0.3)
+check(refused("workspace") == n0 + 1, f"{fmt(C['beyond'])} after {C['hard'][0]} = {C['hard'][1]:g}: refused as outside the workspace ({refused('workspace') - n0})")
+
+t0, n0 = time.time(), refused("unreachable")
+P.sp_pub.publish(pose_msg(C["unreachable"]))
+spin(1.0)
+w, _ = worst(t0)
+check(refused("unreachable") == n0 + 1, f"{fmt(C['unreachable'])}: refused as unreachable ({refused('unreachable') - n0})")
+check(w <= 1.0 and abs(poses[-1][1][0] - target[0]) < 0.01 * C["limit"][0], f"{fmt(C['unreachable'])}: stage held at {fmt(poses[-1][1])}, worst |axis|/limit {w:.3f}")
+
+random.seed(16)
+t0 = time.time()
+n = 10000
+start = time.perf_counter()
+for i in range(n):
+    P.sp_pub.publish(pose_msg([random.uniform(-b, b) for b in C["flood"]]))
+    while time.perf_counter() < start + (i + 1) / 11000.0:
+        pass
+    if i % 200 == 0:
+        for _ in range(10):
+            rclpy.spin_once(P.node, timeout_sec=0)
+rate = n / (time.perf_counter() - start)
+spin(2.0)
+w, npose = worst(t0)
+check(w <= 1.0, f"10000 set-points at {rate/1e3:.1f} kHz: worst |axis|/limit {w:.3f} over {npose} poses (inside: <= 1)")
+
+n_nan = refused("non_finite")
+m = pose_msg([0.0] * len(AXES))
+m.pose.position.x = float("nan")
+start = time.perf_counter()
+for i in range(1000):
+    P.sp_pub.publish(m)
+rate = 1000 / (time.perf_counter() - start)
+spin(1.5)
+got = refused("non_finite") - n_nan
+check(got == 1000, f"1000 NaN set-points at {rate/1e3:.0f} kHz: {got} refusals counted on /diagnostics")
+check(refused("parameter") >= 3, f"parameter refusals on /diagnostics: {refused('parameter')} (3 sent)")
+
+target = C["moves"][1]
+t_on = move_and_wait(target, 3.0)
+check(t_on is not None, f"after the hostile cases: move to {fmt(target)} on target after {t_on if t_on is None else round(t_on, 3)} s")
+
+P.finish()
