@@ -14,4 +14,6 @@ pub mod setpoint;
 pub mod slew;
 pub mod soft;
 pub mod stability;
+pub mod state_feedback;
 pub mod state_space;
+pub mod tripod_loop;

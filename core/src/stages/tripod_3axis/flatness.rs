@@ -215,6 +215,39 @@ pub fn error_dynamics_roots(
     Ok(r)
 }
 
+/// The law of Eq. 33 with r = 0 as a state feedback V = F·(x, ẋ, q, ξ) (3×12; ξ = ∫e, e = −x),
+/// with ÿ = −H1x − H2ẋ + H3q measured exactly [V per state unit].
+pub fn feedback_matrix(
+    model: &ElectromechModel,
+    gains: &FlatnessGains,
+    k_fl: [f64; 3],
+) -> SMatrix<f64, 3, 12> {
+    let h = &model.h;
+    let kf = Matrix3::from_diagonal(&Vector3::from(k_fl));
+    let [k1, k2, k3, k4] = gains.km;
+    // V = −K_m1K_fl·ẍ − K_m2K_fl·ẋ − K_m3K_fl·x + K_m4K_fl·ξ, ẍ = −H1x − H2ẋ + H3q.
+    let mut f = SMatrix::<f64, 3, 12>::zeros();
+    f.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(k1 * kf * h[1] - k3 * kf));
+    f.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(k1 * kf * h[2] - k2 * kf));
+    f.fixed_view_mut::<3, 3>(0, 6).copy_from(&(-k1 * kf * h[3]));
+    f.fixed_view_mut::<3, 3>(0, 9).copy_from(&(k4 * kf));
+    f
+}
+
+/// The open loop of [`feedback_matrix`]'s state (x, ẋ, q, ξ): (27) and ξ̇ = −x (12×12), and
+/// its voltage input (12×3).
+pub fn open_loop_matrices(model: &ElectromechModel) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 3>) {
+    let mut a = SMatrix::<f64, 12, 12>::zeros();
+    a.fixed_view_mut::<9, 9>(0, 0).copy_from(&model.a_ss);
+    a.fixed_view_mut::<3, 3>(9, 0)
+        .copy_from(&(-Matrix3::identity()));
+    let mut b = SMatrix::<f64, 12, 3>::zeros();
+    b.fixed_view_mut::<9, 3>(0, 0).copy_from(&model.b_v);
+    (a, b)
+}
+
 /// State matrix of the nominal closed loop with r = 0, state (x, ẋ, q, ∫e) (12×12): the law
 /// of Eq. 33 with ÿ = −H1x − H2ẋ + H3q measured exactly.
 pub fn closed_loop_matrix(
@@ -222,28 +255,8 @@ pub fn closed_loop_matrix(
     gains: &FlatnessGains,
     k_fl: [f64; 3],
 ) -> SMatrix<f64, 12, 12> {
-    let h = &model.h;
-    let kf = Matrix3::from_diagonal(&Vector3::from(k_fl));
-    let [k1, k2, k3, k4] = gains.km;
-    let mut a = SMatrix::<f64, 12, 12>::zeros();
-    a.fixed_view_mut::<9, 9>(0, 0).copy_from(&model.a_ss);
-    // V = −K_m1K_fl·ẍ − K_m2K_fl·ẋ − K_m3K_fl·x + K_m4K_fl·ξ, ẍ = −H1x − H2ẋ + H3q.
-    let vx = k1 * kf * h[1] - k3 * kf;
-    let vxd = k1 * kf * h[2] - k2 * kf;
-    let vq = -k1 * kf * h[3];
-    let vxi = k4 * kf;
-    let h7 = h[7];
-    let mut add = |col: usize, m: Matrix3<f64>| {
-        let mut v = a.fixed_view_mut::<3, 3>(6, col);
-        v += h7 * m;
-    };
-    add(0, vx);
-    add(3, vxd);
-    add(6, vq);
-    add(9, vxi);
-    a.fixed_view_mut::<3, 3>(9, 0)
-        .copy_from(&(-Matrix3::identity()));
-    a
+    let (a, b) = open_loop_matrices(model);
+    a + b * feedback_matrix(model, gains, k_fl)
 }
 
 #[cfg(test)]
