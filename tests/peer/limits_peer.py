@@ -34,8 +34,10 @@ def on_pose(m):
 
 node.create_subscription(PoseStamped, NS + "/pose", on_pose, qos_profile_sensor_data)
 # Readings are kept by their header stamp (ROS time of stage_sim), with a deep queue: a gap
-# is then one in what stage_sim published, not in how often this script spins.
-SENSORS_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.BEST_EFFORT)
+# is then one in what stage_sim published, not in how often this script spins. The flood
+# below spins little; on a loaded machine it lasts 4-8 s (1240 readings/s), so the queue holds
+# 16 s.
+SENSORS_QOS = QoSProfile(depth=20000, reliability=ReliabilityPolicy.BEST_EFFORT)
 node.create_subscription(SensorReadings, NS + "/sensors", lambda m: sensors.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, list(m.value))), SENSORS_QOS)
 P.follow()
 
