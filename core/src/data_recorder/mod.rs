@@ -9,12 +9,14 @@
 //! then the record is complete and holds still until re-armed. Samples offered after that
 //! are counted, never silently dropped.
 
+pub mod params;
 pub mod trigger;
 
 use std::collections::VecDeque;
 
 use thiserror::Error;
 
+pub use params::RecorderParams;
 pub use trigger::Trigger;
 
 use crate::timeseries::{Channel, ChannelKind, TimeSeries};

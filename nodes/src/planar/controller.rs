@@ -18,6 +18,7 @@ use flexstage_core::stages::planar_3dof::setup::ControllerParams;
 use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue, PoseStamped, TaskCommand};
 use ros2_client::{Publisher, Subscription};
 
+use super::data_recorder::{self, Period, PlanarRecorder};
 use super::limits::{PlanarLimits, AXES};
 use crate::lockstep::next_input;
 use crate::refusals::Refusals;
@@ -171,6 +172,25 @@ fn report(sh: &Shell, t: f64, dt: f64, late: (u64, f64), m: &Motion, refusals: &
     );
 }
 
+/// A new accepted set-point re-arms a tripped loop, from home.
+fn rearm_if_tripped(
+    sh: &Shell,
+    t: f64,
+    p: &ControllerParams,
+    dt: f64,
+    ctrl: &mut TaskController,
+    m: &mut Motion,
+) -> Result<(), NodeError> {
+    if m.guard.tripped().is_some() {
+        m.guard.rearm();
+        *ctrl = controller(p, dt)?;
+        m.slew.reset(&[0.0; 3]);
+        let why = "divergence guard re-armed by a new set-point";
+        sh.diagnose(t, DiagnosticStatus::OK, why, &[]);
+    }
+    Ok(())
+}
+
 /// What the run loop publishes with.
 struct Outputs {
     cmd: Publisher<TaskCommand>,
@@ -208,7 +228,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let limits = PlanarLimits::new(&p)?;
-    params.set_rule(limits.rule(&p));
+    let limits_rule = limits.rule(&p);
+    params.set_rule(Box::new(move |q| {
+        limits_rule(q).and_then(|_| data_recorder::check(q))
+    }));
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = controller(&p, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
@@ -219,6 +242,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     };
     let mut m = Motion::new(&motion_limits(&p)).map_err(core_err)?;
     let mut refusals = Refusals::default();
+    let mut rec = PlanarRecorder::new(&mut sh, &p.recorder)?;
     let (mut pose, mut since_pose): (Option<[f64; 3]>, u32) = (None, 0);
     let (mut last_cmd, mut stale_reported) = ([0.0; 3], false);
     let mut rate = Rate::new(p.rate_hz);
@@ -236,22 +260,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             retune(&sh, t, &mut ctrl, &mut m, &limits, &p, &np)?;
+            rec.retune(&sh, t, &np.recorder)?;
             (p, version) = (np, nv);
         }
-        if take_setpoints(&sp_sub, &limits, &p, &mut refusals, &mut m)
-            && m.guard.tripped().is_some()
-        {
-            // A new accepted set-point re-arms a tripped loop, from home.
-            m.guard.rearm();
-            ctrl = controller(&p, dt)?;
-            m.slew.reset(&[0.0; 3]);
-            sh.diagnose(
-                t,
-                DiagnosticStatus::OK,
-                "divergence guard re-armed by a new set-point",
-                &[],
-            );
+        if take_setpoints(&sp_sub, &limits, &p, &mut refusals, &mut m) {
+            rearm_if_tripped(&sh, t, &p, dt, &mut ctrl, &mut m)?;
         }
+        rec.take_inputs();
         refusals.note_params(params.refused());
         refusals.report(&sh, t);
         match pose_msg {
@@ -303,6 +318,16 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         };
         if let Some(c) = cmd {
             last_cmd = c;
+        }
+        if let (Some(y), 0) = (pose, since_pose) {
+            let s = Period {
+                setpoint: [m.target[0], m.target[1], m.target[2]],
+                reference,
+                pose: y,
+                error: [m.error[0], m.error[1], m.error[2]],
+                command: last_cmd,
+            };
+            rec.sample(t, &s);
         }
         let send_cmd = active && (pose.is_some() || p.mode == "semi_closed");
         out.publish(&sh, t, send_cmd.then_some(last_cmd), k % 10 == 0, &m);

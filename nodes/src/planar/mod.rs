@@ -16,6 +16,7 @@
 //! yaw of the orientation = θz in rad.
 
 pub mod controller;
+pub mod data_recorder;
 pub mod kinematics;
 pub mod limits;
 pub mod ppca_driver;

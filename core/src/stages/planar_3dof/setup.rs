@@ -15,6 +15,7 @@ use super::static_calibration::{measure_gain, StaticCalibration};
 use crate::actuator::ppca::PpcaParams;
 use crate::control::pid::PidGains;
 use crate::control::servo_filter::{ServoFilterParams, ServoFilters};
+use crate::data_recorder::RecorderParams;
 use crate::params::{node_params, ParamsError};
 use crate::sensor::capacitive::CapacitiveParams;
 
@@ -109,6 +110,8 @@ pub struct ControllerParams {
     pub command_margin_m: f64,
     /// Servo filters on x, y, θ (notches on the output, low-pass on the pose); off by default.
     pub servo: ServoFilterParams,
+    /// Data recorder (docs/servo.md); off by default.
+    pub recorder: RecorderParams,
 }
 
 impl Default for ControllerParams {
@@ -136,6 +139,7 @@ impl Default for ControllerParams {
             stroke_margin_m: 0.5e-6,
             command_margin_m: 5.0e-6,
             servo: ServoFilterParams::default(),
+            recorder: RecorderParams::default(),
         }
     }
 }

@@ -1,0 +1,226 @@
+//! The planar `controller`'s data recorder (issue 17 part 4, docs/servo.md): the `recorder.*`
+//! parameters choose signals from [`catalogue`] (set-point, reference, pose, error, task
+//! command, PPCA commands, probe readings), sampled once per pose (the servo rate) into the
+//! core ring with its trigger; `wave` triggers on the trajectory node's `wave_trigger`
+//! cycle starts. Setting `recorder.dump_path` writes the record there as the CSV
+//! `flexstage discover --data` reads. Changing any other `recorder.*` parameter re-arms.
+
+use flexstage_core::data_recorder::{DataRecorder, RecorderParams, Signal, State};
+use flexstage_core::discovery::csv;
+use flexstage_core::stages::planar_3dof::setup::ControllerParams;
+use flexstage_core::timeseries::ChannelKind;
+use flexstage_msgs::{ActuatorCommand, DiagnosticArray, DiagnosticStatus, SensorReadings};
+use ros2_client::Subscription;
+
+use crate::shell::{reliable_qos, sensor_qos, Shell};
+use crate::NodeError;
+
+/// What the controller knows in one period, in catalogue order: set-point, slewed
+/// reference, fused pose, error (set-point − pose), task command (x, y [m], θz [rad] each).
+pub struct Period {
+    /// Accepted set-point x, y [m], θz [rad].
+    pub setpoint: [f64; 3],
+    /// Slew-limited reference [m, m, rad].
+    pub reference: [f64; 3],
+    /// Fused pose [m, m, rad].
+    pub pose: [f64; 3],
+    /// Set-point − pose [m, m, rad].
+    pub error: [f64; 3],
+    /// Task command sent [m, m, rad].
+    pub command: [f64; 3],
+}
+
+/// Every signal the planar controller can record (name, kind, SI unit).
+pub fn catalogue() -> Vec<Signal> {
+    let mut out = Vec::new();
+    let axes = [("x", "m"), ("y", "m"), ("theta", "rad")];
+    for (group, kind) in [
+        ("setpoint", ChannelKind::Aux),
+        ("reference", ChannelKind::Aux),
+        ("pose", ChannelKind::Measurement),
+        ("error", ChannelKind::Aux),
+        ("command", ChannelKind::Aux),
+    ] {
+        for (a, unit) in axes {
+            out.push(Signal {
+                kind,
+                name: format!("{group}_{a}"),
+                unit: unit.into(),
+            });
+        }
+    }
+    for (prefix, kind) in [
+        ("ppca", ChannelKind::Command),
+        ("probe", ChannelKind::Measurement),
+    ] {
+        for i in 1..=3 {
+            out.push(Signal {
+                kind,
+                name: format!("{prefix}_{i}"),
+                unit: "m".into(),
+            });
+        }
+    }
+    out
+}
+
+/// The live-parameter check of `recorder.*` (the signal names against the catalogue).
+pub fn check(p: &ControllerParams) -> Result<(), String> {
+    p.recorder.build(&catalogue()).map(|_| ())
+}
+
+/// The recorder with its inputs beyond the controller's own.
+pub struct PlanarRecorder {
+    rec: Option<DataRecorder>,
+    params: RecorderParams,
+    catalogue: Vec<Signal>,
+    ppca: [f64; 3],
+    probe: [f64; 3],
+    actuator_sub: Subscription<ActuatorCommand>,
+    sensors_sub: Subscription<SensorReadings>,
+    wave_sub: Subscription<DiagnosticArray>,
+}
+
+/// Values of `names` found in (`name`, `value`) pairs, into `out` (others left as they were).
+fn latest(out: &mut [f64; 3], prefix: &str, name: &[String], value: &[f64]) {
+    for (n, v) in name.iter().zip(value) {
+        let i = n
+            .strip_prefix(prefix)
+            .and_then(|s| s.parse::<usize>().ok())
+            .filter(|i| (1..=3).contains(i));
+        if let Some(i) = i {
+            out[i - 1] = *v;
+        }
+    }
+}
+
+impl PlanarRecorder {
+    /// Subscribe to `actuator_command`, `sensors` and `wave_trigger`; build from `p`.
+    pub fn new(sh: &mut Shell, p: &RecorderParams) -> Result<Self, NodeError> {
+        let catalogue = catalogue();
+        Ok(PlanarRecorder {
+            rec: p.build(&catalogue).map_err(NodeError::Core)?,
+            params: p.clone(),
+            catalogue,
+            ppca: [0.0; 3],
+            probe: [0.0; 3],
+            actuator_sub: sh.subscription("actuator_command", &reliable_qos())?,
+            sensors_sub: sh.subscription("sensors", &sensor_qos())?,
+            wave_sub: sh.subscription("wave_trigger", &reliable_qos())?,
+        })
+    }
+
+    /// Apply `np`: a changed record re-arms (a fresh ring); a new dump path writes.
+    pub fn retune(&mut self, sh: &Shell, t: f64, np: &RecorderParams) -> Result<(), NodeError> {
+        if !np.same_record(&self.params) {
+            self.rec = np.build(&self.catalogue).map_err(NodeError::Core)?;
+            let what = match &self.rec {
+                Some(r) => format!(
+                    "data recorder armed: {} signals, trigger {}",
+                    r.signals().len(),
+                    np.trigger
+                ),
+                None => "data recorder off".into(),
+            };
+            sh.diagnose(t, DiagnosticStatus::OK, &what, &[]);
+        }
+        if !np.dump_path.is_empty() && np.dump_path != self.params.dump_path {
+            self.dump(sh, t, &np.dump_path);
+        }
+        self.params = np.clone();
+        Ok(())
+    }
+
+    /// Take the latest PPCA commands and probe readings; fire on a wave cycle start.
+    pub fn take_inputs(&mut self) {
+        while let Ok(Some((m, _))) = self.actuator_sub.take() {
+            latest(&mut self.ppca, "ppca_", &m.name, &m.setpoint);
+        }
+        while let Ok(Some((m, _))) = self.sensors_sub.take() {
+            latest(&mut self.probe, "probe_", &m.name, &m.value);
+        }
+        while let Ok(Some((m, _))) = self.wave_sub.take() {
+            if m.status.iter().any(|s| s.message == "cycle_start") {
+                if let Some(r) = &mut self.rec {
+                    r.fire();
+                }
+            }
+        }
+    }
+
+    /// Offer the period's sample at `t` [s] (a refused one is counted by the recorder).
+    pub fn sample(&mut self, t: f64, s: &Period) {
+        let Some(r) = &mut self.rec else { return };
+        let all: Vec<f64> = [
+            s.setpoint,
+            s.reference,
+            s.pose,
+            s.error,
+            s.command,
+            self.ppca,
+            self.probe,
+        ]
+        .concat();
+        let values: Vec<f64> = r
+            .signals()
+            .iter()
+            .map(|sig| {
+                let i = self.catalogue.iter().position(|c| c.name == sig.name);
+                i.map_or(f64::NAN, |i| all[i])
+            })
+            .collect();
+        let _refused_and_counted = r.push(t, &values);
+    }
+
+    /// Write the record to `path` as CSV (through a temporary file, so a reader never sees
+    /// half of it); the outcome on /diagnostics.
+    fn dump(&self, sh: &Shell, t: f64, path: &str) {
+        let Some(r) = &self.rec else {
+            sh.diagnose(
+                t,
+                DiagnosticStatus::WARN,
+                &format!("data recorder off: nothing dumped to {path}"),
+                &[],
+            );
+            return;
+        };
+        let state = match r.state() {
+            State::Armed => "armed",
+            State::Recording => "recording",
+            State::Complete => "complete",
+        };
+        let trig = r
+            .trigger_time()
+            .map_or("none".into(), |t| format!("{t:.9}"));
+        let text = format!(
+            "# flexstage data recorder, {}/controller: {} samples, trigger {} at t = {trig} s, state {state}, {} samples offered after completion, {} refused\n{}",
+            sh.namespace.trim_end_matches('/'),
+            r.len(),
+            self.params.trigger,
+            r.not_recorded,
+            r.refused,
+            csv::write(&r.dump())
+        );
+        let tmp = format!("{path}.part");
+        let done = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
+        let values = [
+            ("samples", r.len().to_string()),
+            ("trigger_time_s", trig),
+            ("state", state.to_string()),
+        ];
+        match done {
+            Ok(()) => sh.diagnose(
+                t,
+                DiagnosticStatus::OK,
+                &format!("data recorder dumped to {path}"),
+                &values,
+            ),
+            Err(e) => sh.diagnose(
+                t,
+                DiagnosticStatus::ERROR,
+                &format!("data recorder: writing {path} failed: {e}"),
+                &values,
+            ),
+        }
+    }
+}
