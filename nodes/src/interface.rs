@@ -160,13 +160,13 @@ const fn setpoint(content: &'static str) -> Topic {
     }
 }
 
-const fn wave_trigger() -> Topic {
+const fn wave_trigger(subscribers: &'static [&'static str]) -> Topic {
     Topic {
         name: "wave_trigger",
         ty: ty::<DiagnosticArray>(),
         content: "wave generator trigger events (cycle_start, point, end; cycle, tick), stamped like their tick's set-point",
         publishers: &["trajectory"],
-        subscribers: &[USER],
+        subscribers,
         rate: "on demand",
         qos: Qos::Reliable,
     }
@@ -186,7 +186,7 @@ pub const PLANAR: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("x, y [m], yaw = θz [rad], relative to home; each one checked and counted"),
-        wave_trigger(),
+        wave_trigger(&["controller", USER]),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -219,7 +219,7 @@ pub const PLANAR: StageInterface = StageInterface {
             ty: ty::<ActuatorCommand>(),
             content: "ppca_1..3 nominal displacement [m]",
             publishers: &["kinematics"],
-            subscribers: &["ppca_driver"],
+            subscribers: &["ppca_driver", "controller"],
             rate: "1.24 kHz",
             qos: Qos::Reliable,
         },
@@ -237,7 +237,7 @@ pub const PLANAR: StageInterface = StageInterface {
             ty: ty::<SensorReadings>(),
             content: "probe_1..3 [m]",
             publishers: &["stage_sim"],
-            subscribers: &["sensor_fusion"],
+            subscribers: &["sensor_fusion", "controller"],
             rate: "1.24 kHz",
             qos: Qos::Sensor,
         },
@@ -269,7 +269,7 @@ pub const DFM: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("position.x [m]"),
-        wave_trigger(),
+        wave_trigger(&[USER]),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -352,7 +352,7 @@ pub const TRIPOD: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("z [m], roll = θx, pitch = θy [rad], relative to rest"),
-        wave_trigger(),
+        wave_trigger(&[USER]),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),
@@ -436,7 +436,7 @@ pub const HEXAPOD: StageInterface = StageInterface {
     ],
     topics: &[
         setpoint("x, y, z [m], roll, pitch, yaw [rad], relative to home"),
-        wave_trigger(),
+        wave_trigger(&[USER]),
         Topic {
             name: "pose",
             ty: ty::<PoseStamped>(),

@@ -7,6 +7,7 @@ mod harness;
 
 use std::process::Command;
 
+use flexstage_core::discovery::report::DiscoveryReport;
 use harness::*;
 
 /// The `flexstage` CLI of the same build (target/<profile>/flexstage, beside this test's
@@ -56,9 +57,30 @@ fn the_recorder_dumps_a_triggered_record_that_discover_reads() {
     );
     println!("flexstage discover on the dump:\n{text}");
     assert!(out.status.success(), "discover failed on the dump:\n{text}");
-    let report = std::fs::read_to_string(&json).expect("discover's JSON report");
-    for probe in ["probe_1", "probe_2", "probe_3"] {
-        assert!(report.contains(probe), "{probe} not in the report:\n{report}");
+    // JSON is YAML: the nodes crate reads the report with the YAML parser it already has.
+    let text = std::fs::read_to_string(&json).expect("discover's JSON report");
+    let report: DiscoveryReport = serde_yaml::from_str(&text).expect("discover's JSON report");
+    assert_eq!(report.model, "planar_3dof");
+    // The dump's probe columns are the simulator's probes: their noise, estimated from the
+    // record, is the 40 nm of the stage's params (within a factor of 2).
+    let probes: Vec<&str> = report.noise.iter().map(|n| n.sensor.as_str()).collect();
+    assert_eq!(probes, ["probe_1", "probe_2", "probe_3"], "{text}");
+    for n in &report.noise {
+        assert!(
+            (20e-9..80e-9).contains(&n.data_rms),
+            "{}: noise {:.3e} m from the dump",
+            n.sensor,
+            n.data_rms
+        );
     }
+    // The nominal replay driven by the dump's cmd:ppca_* explains its meas:probe_* to within
+    // 5 % of the 5 um step (commands and readings belong together, row by row).
+    let before = report.residual_before.heldout_rms;
+    println!("nominal replay residual on the dump: {before:.3e} m (step 5e-6 m)");
+    assert!(
+        before < 0.05 * 5e-6,
+        "nominal replay residual {before:.3e} m"
+    );
+    assert!(report.residual_after.heldout_rms <= before);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -15,12 +15,16 @@ use flexstage_core::control::pid::PidGains;
 use flexstage_core::limits::motion::{Motion, MotionLimits};
 use flexstage_core::stages::planar_3dof::controller::TaskController;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
-use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue, PoseStamped, TaskCommand};
+use flexstage_msgs::{
+    ActuatorCommand, DiagnosticArray, DiagnosticStatus, KeyValue, PoseStamped, SensorReadings,
+    TaskCommand,
+};
 use ros2_client::{Publisher, Subscription};
 
-use super::data_recorder::{self, Period, PlanarRecorder};
+use super::data_recorder::{self, Inputs, Period, PlanarRecorder};
 use super::limits::{PlanarLimits, AXES};
 use crate::lockstep::next_input;
+use crate::params::LiveParams;
 use crate::refusals::Refusals;
 use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, Rate, Shell};
 use crate::NodeError;
@@ -172,6 +176,37 @@ fn report(sh: &Shell, t: f64, dt: f64, late: (u64, f64), m: &Motion, refusals: &
     );
 }
 
+/// The data recorder on its inputs; its live check joins the limits' rule.
+fn recorder(
+    sh: &mut Shell,
+    params: &LiveParams<ControllerParams>,
+    limits: &PlanarLimits,
+    p: &ControllerParams,
+) -> Result<PlanarRecorder, NodeError> {
+    let limits_rule = limits.rule(p);
+    params.set_rule(Box::new(move |q| {
+        limits_rule(q).and_then(|_| data_recorder::check(q))
+    }));
+    let inputs = Inputs {
+        actuator: sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos())?,
+        sensors: sh.subscription::<SensorReadings>("sensors", &sensor_qos())?,
+        wave: sh.subscription::<DiagnosticArray>("wave_trigger", &reliable_qos())?,
+    };
+    PlanarRecorder::new(inputs, &p.recorder)
+}
+
+/// What the recorder samples of a period: set-point, reference `r`, pose `y`, error,
+/// command `c` (x, y [m], θz [rad] each).
+fn period(m: &Motion, r: [f64; 3], y: [f64; 3], c: [f64; 3]) -> Period {
+    Period {
+        setpoint: [m.target[0], m.target[1], m.target[2]],
+        reference: r,
+        pose: y,
+        error: [m.error[0], m.error[1], m.error[2]],
+        command: c,
+    }
+}
+
 /// A new accepted set-point re-arms a tripped loop, from home.
 fn rearm_if_tripped(
     sh: &Shell,
@@ -228,10 +263,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let limits = PlanarLimits::new(&p)?;
-    let limits_rule = limits.rule(&p);
-    params.set_rule(Box::new(move |q| {
-        limits_rule(q).and_then(|_| data_recorder::check(q))
-    }));
+    let mut rec = recorder(&mut sh, &params, &limits, &p)?;
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = controller(&p, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
@@ -242,7 +274,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     };
     let mut m = Motion::new(&motion_limits(&p)).map_err(core_err)?;
     let mut refusals = Refusals::default();
-    let mut rec = PlanarRecorder::new(&mut sh, &p.recorder)?;
     let (mut pose, mut since_pose): (Option<[f64; 3]>, u32) = (None, 0);
     let (mut last_cmd, mut stale_reported) = ([0.0; 3], false);
     let mut rate = Rate::new(p.rate_hz);
@@ -320,14 +351,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             last_cmd = c;
         }
         if let (Some(y), 0) = (pose, since_pose) {
-            let s = Period {
-                setpoint: [m.target[0], m.target[1], m.target[2]],
-                reference,
-                pose: y,
-                error: [m.error[0], m.error[1], m.error[2]],
-                command: last_cmd,
-            };
-            rec.sample(t, &s);
+            rec.sample(t, &period(&m, reference, y, last_cmd));
         }
         let send_cmd = active && (pose.is_some() || p.mode == "semi_closed");
         out.publish(&sh, t, send_cmd.then_some(last_cmd), k % 10 == 0, &m);

@@ -12,7 +12,7 @@ use flexstage_core::timeseries::ChannelKind;
 use flexstage_msgs::{ActuatorCommand, DiagnosticArray, DiagnosticStatus, SensorReadings};
 use ros2_client::Subscription;
 
-use crate::shell::{reliable_qos, sensor_qos, Shell};
+use crate::shell::Shell;
 use crate::NodeError;
 
 /// What the controller knows in one period, in catalogue order: set-point, slewed
@@ -69,6 +69,17 @@ pub fn check(p: &ControllerParams) -> Result<(), String> {
     p.recorder.build(&catalogue()).map(|_| ())
 }
 
+/// The subscriptions the recorder reads beyond the controller's own (declared by the
+/// controller: `actuator_command`, `sensors`, `wave_trigger`).
+pub struct Inputs {
+    /// PPCA commands (kinematics' output).
+    pub actuator: Subscription<ActuatorCommand>,
+    /// Probe readings (stage_sim's output).
+    pub sensors: Subscription<SensorReadings>,
+    /// The trajectory node's wave trigger events.
+    pub wave: Subscription<DiagnosticArray>,
+}
+
 /// The recorder with its inputs beyond the controller's own.
 pub struct PlanarRecorder {
     rec: Option<DataRecorder>,
@@ -76,9 +87,7 @@ pub struct PlanarRecorder {
     catalogue: Vec<Signal>,
     ppca: [f64; 3],
     probe: [f64; 3],
-    actuator_sub: Subscription<ActuatorCommand>,
-    sensors_sub: Subscription<SensorReadings>,
-    wave_sub: Subscription<DiagnosticArray>,
+    inputs: Inputs,
 }
 
 /// Values of `names` found in (`name`, `value`) pairs, into `out` (others left as they were).
@@ -95,8 +104,8 @@ fn latest(out: &mut [f64; 3], prefix: &str, name: &[String], value: &[f64]) {
 }
 
 impl PlanarRecorder {
-    /// Subscribe to `actuator_command`, `sensors` and `wave_trigger`; build from `p`.
-    pub fn new(sh: &mut Shell, p: &RecorderParams) -> Result<Self, NodeError> {
+    /// The recorder of `p` reading `inputs`.
+    pub fn new(inputs: Inputs, p: &RecorderParams) -> Result<Self, NodeError> {
         let catalogue = catalogue();
         Ok(PlanarRecorder {
             rec: p.build(&catalogue).map_err(NodeError::Core)?,
@@ -104,9 +113,7 @@ impl PlanarRecorder {
             catalogue,
             ppca: [0.0; 3],
             probe: [0.0; 3],
-            actuator_sub: sh.subscription("actuator_command", &reliable_qos())?,
-            sensors_sub: sh.subscription("sensors", &sensor_qos())?,
-            wave_sub: sh.subscription("wave_trigger", &reliable_qos())?,
+            inputs,
         })
     }
 
@@ -133,13 +140,13 @@ impl PlanarRecorder {
 
     /// Take the latest PPCA commands and probe readings; fire on a wave cycle start.
     pub fn take_inputs(&mut self) {
-        while let Ok(Some((m, _))) = self.actuator_sub.take() {
+        while let Ok(Some((m, _))) = self.inputs.actuator.take() {
             latest(&mut self.ppca, "ppca_", &m.name, &m.setpoint);
         }
-        while let Ok(Some((m, _))) = self.sensors_sub.take() {
+        while let Ok(Some((m, _))) = self.inputs.sensors.take() {
             latest(&mut self.probe, "probe_", &m.name, &m.value);
         }
-        while let Ok(Some((m, _))) = self.wave_sub.take() {
+        while let Ok(Some((m, _))) = self.inputs.wave.take() {
             if m.status.iter().any(|s| s.message == "cycle_start") {
                 if let Some(r) = &mut self.rec {
                     r.fire();
