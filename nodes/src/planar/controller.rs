@@ -6,7 +6,9 @@
 //! divergence guard trips to the safe state (home, PID reset). Holds on stale pose data.
 //! Per-axis on-target status on `on_target` and /diagnostics; refusals counted on /diagnostics.
 //! The `servo.*` filters (notches on the command, a low-pass on the pose; docs/servo.md) are
-//! applied per axis and rebuilt live without a bump.
+//! applied per axis and rebuilt live without a bump. The `recorder.*` data recorder samples
+//! each period (`super::data_recorder`; it also reads `actuator_command`, `sensors` and
+//! `wave_trigger`).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
