@@ -183,3 +183,69 @@ fn the_dump_is_the_csv_discover_reads() {
         .zip(want)
         .all(|(a, b)| (a - b).abs() <= 1e-12 * b.abs().max(1e-12)));
 }
+
+/// `recorder.*` parameters pick signals from a catalogue by name; the trigger watches the
+/// named signal at its place in the chosen list (here probe_1 first, then setpoint_x).
+#[test]
+fn parameters_pick_signals_by_name_and_name_what_they_refuse() {
+    use flexstage_core::data_recorder::RecorderParams;
+    let catalogue = two();
+    let off = RecorderParams::default();
+    assert!(off.build(&catalogue).unwrap().is_none());
+    let p = RecorderParams {
+        enabled: true,
+        signals: vec!["probe_1".into(), "setpoint_x".into()],
+        points: 10,
+        pre_trigger: 3,
+        trigger: "threshold".into(),
+        trigger_signal: "setpoint_x".into(),
+        trigger_level: 0.5,
+        trigger_rising: true,
+        dump_path: String::new(),
+    };
+    let mut r = p.build(&catalogue).unwrap().expect("on");
+    let names: Vec<&str> = r.signals().iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["probe_1", "setpoint_x"]);
+    // probe_1 crosses 0.5 first (sample 2) but only setpoint_x (crossing at sample 6) counts.
+    for i in 0..20 {
+        let t = i as f64 * DT;
+        r.push(
+            t,
+            &[
+                if i >= 2 { 1.0 } else { 0.0 },
+                if i >= 6 { 1.0 } else { 0.0 },
+            ],
+        )
+        .unwrap();
+    }
+    assert_eq!(indices(&r), (3..13).collect::<Vec<_>>());
+    let bad = |q: RecorderParams| q.build(&catalogue).unwrap_err();
+    let e = bad(RecorderParams {
+        signals: vec!["nonsense".into()],
+        ..p.clone()
+    });
+    assert!(
+        e.contains("recorder.signals") && e.contains("nonsense"),
+        "{e}"
+    );
+    let e = bad(RecorderParams {
+        signals: vec!["probe_1".into()],
+        ..p.clone()
+    });
+    assert!(e.contains("recorder.trigger_signal"), "{e}");
+    let e = bad(RecorderParams {
+        trigger: "sometimes".into(),
+        ..p.clone()
+    });
+    assert!(e.contains("recorder.trigger"), "{e}");
+    let e = bad(RecorderParams {
+        points: 300_000,
+        ..p.clone()
+    });
+    assert!(e.contains("recorder.points"), "{e}");
+    let e = bad(RecorderParams {
+        pre_trigger: 10,
+        ..p
+    });
+    assert!(e.contains("pre_trigger"), "{e}");
+}
