@@ -6,9 +6,9 @@
 //! run one at a time (the lockstep's pace and the polling sets' jitter depend on the load).
 //!
 //! What each asserts (measured levels in docs/discovery.md, "Node-suite bags"):
-//! - DFM, clean: any cause named is the two-mass chain's secondary mode that the reduced replay
-//!   lacks (`resonance` within 10 % of the URDF chain's second natural frequency); on a record
-//!   without lockstep misses it is named and the extended replay is quiet (≤ 1.1 × the floor).
+//! - DFM, clean: the replay has the two-mass chain's secondary mode (a fixed resonance in the
+//!   nominal model), so nothing is named and the record replays to ≤ 1.1 × its noise floor
+//!   (on a record without lockstep misses).
 //! - DFM, `stage_sim` `guide_friction_n` (an injected Coulomb friction): `friction` named at
 //!   the VCM line (its size printed; see docs/discovery.md for the measured spread).
 //! - tripod: the fused pose replaces the platform coordinates, jittered stamps are resampled
@@ -157,35 +157,29 @@ fn dfm_setup() -> flexstage_core::stages::dfm_1dof::DfmSetup {
     .unwrap()
 }
 
-/// The second natural frequency of the URDF's two-mass chain [Hz].
-fn dfm_secondary_hz() -> f64 {
-    dfm_setup().model.modes().unwrap().omega[1] / (2.0 * std::f64::consts::PI)
-}
-
 #[test]
-fn dfm_clean_bag_names_only_the_secondary_mode_the_replay_lacks() {
+fn dfm_clean_bag_is_quiet() {
     let dir = scratch("dfm");
     let over = overrides(&dir, "", 50e-6);
     let bag = record("dfm_1dof", &dir, &over, 12, 101, DFM_REGEX);
     let (r, err) = discover("dfm_1dof", &bag);
     let (before, after) = over_noise(&r);
-    let f2 = dfm_secondary_hz();
-    // Whatever is named is the chain's secondary mode: no other cause on a clean bag.
-    for c in &r.causes {
-        let f = c.parameters.get("freq_hz").map_or(f64::NAN, |p| p.value);
+    eprintln!(
+        "DFM clean bag: held-out {before:.3} → {after:.3} × the noise floor, causes {:?}",
+        r.causes.iter().map(|c| &c.id).collect::<Vec<_>>()
+    );
+    // A lockstep miss under a heavily loaded machine repeats a command stamp, which the
+    // conversion drops and reports: the record is then not whole, and only bounded.
+    if err.contains("samples dropped") {
         assert!(
-            c.id == "resonance" && (f / f2 - 1.0).abs() < 0.10,
-            "{} at {f} Hz on a clean bag; the chain's second mode is {f2:.2} Hz",
-            c.id
+            before <= 3.0,
+            "DFM bag with drops: {before:.2} × the noise floor"
         );
-    }
-    // Quiet once it is named, on a record the lockstep kept whole (a lockstep miss under a
-    // heavily loaded machine repeats a command stamp, which the conversion drops and reports).
-    if !err.contains("samples dropped") {
-        assert_eq!(r.causes.len(), 1, "{:?}", r.causes);
+    } else {
+        assert!(r.causes.is_empty(), "{:?}", r.causes);
         assert!(
-            after <= 1.1,
-            "DFM bag: held-out {before:.2} → {after:.2} × the noise floor"
+            before <= 1.1,
+            "DFM clean bag: {before:.3} × the noise floor"
         );
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -127,15 +127,16 @@ fn independent_hidden_effects_are_named_with_component_parameters_and_gain() {
     }
     eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}");
     // Issue 13 targets on independent truth: right ≥ 95 %, params within 10 % ≥ 95 %, excess
-    // reduced ≥ 90 % in 90 %, false discoveries ≤ 15 %. NOT MET: measured 44/56, 39/44, 48/56,
-    // 13/60 with the current limit after the back-EMF term inside the mode (before it: 40/56,
-    // 35/42, 44/56, 9/55; before friction and stiffening acted inside a line's mode: 32/56,
-    // 30/34, 39/56, 11/49; on the Tustin replay 21/56, 27/33, 39/56, 68/108). Left: the DAC
-    // step's size on DFM/VCM (named a saturation and a resonance instead), the PI fit of a
-    // Preisach loop (with a drift beside it), the APA's DAC step, hydraulic seal friction.
+    // reduced ≥ 90 % in 90 %, false discoveries ≤ 15 %. NOT MET: measured 48/56, 41/46, 49/56,
+    // 10/61 with the DFM's secondary stage in the replay, a discovered DAC step replacing the
+    // nominal one and the DFM's DAC records on a long stroke (before: 44/56, 39/44, 48/56,
+    // 13/60; before the current limit acted after the back-EMF term: 40/56, 35/42, 44/56,
+    // 9/55; on the Tustin replay 21/56, 27/33, 39/56, 68/108). Left: the PI fit of a Preisach
+    // loop (with a drift beside it), the APA's DAC step (its staircase is taken for sensor
+    // noise by the noise estimate), hydraulic seal friction.
     // Guarded at the measured level so that a regression fails.
     assert!(
-        rate(right, n) >= 0.75,
+        rate(right, n) >= 0.82,
         "right cause and component in {right}/{n}"
     );
     assert!(
@@ -147,7 +148,7 @@ fn independent_hidden_effects_are_named_with_component_parameters_and_gain() {
         "held-out excess reduced >= 90 % in {reduced}/{n}"
     );
     assert!(
-        rate(false_found, found) <= 0.25,
+        rate(false_found, found) <= 0.20,
         "false discoveries {false_found}/{found}"
     );
 }

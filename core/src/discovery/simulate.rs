@@ -423,7 +423,11 @@ fn command_path(
     if let Some([lo, hi]) = spec.limits {
         u.iter_mut().for_each(|v| *v = v.clamp(lo, hi));
     }
-    if spec.quantum > 0.0 {
+    // A discovered code step is the DAC's real one: it replaces the nominal step rather than
+    // rounding after it (rounding twice moves every value within half a fine step of a coarse
+    // midpoint to the upper code).
+    let discovered_step = mine.iter().any(|e| matches!(e.form, Form::Quantization));
+    if spec.quantum > 0.0 && !discovered_step {
         let q = spec.quantum;
         u.iter_mut().for_each(|v| *v = (*v / q).round() * q);
     }

@@ -314,15 +314,16 @@ fn drive(
             // An output DAC of b bits over the drive's range: the DS1104's ±10 V through the
             // GUI scaling, a current DAC over ± the amplifier's limit, a 0–170 V piezo
             // amplifier's input DAC; bits drawn so the steps are visible on this motion.
-            // The DFM's DAC has fewer bits than its params' 16 (12–14): its code step is then
-            // 4–16 × the nominal one, in command units.
+            // The DFM's DAC has fewer bits than its params' 16 (13–15): its code step is then
+            // 2–8 × the nominal one, in command units, 8–50 codes over the long-stroke motion
+            // of its quantisation records (TruthPlant::for_classes).
             let step = match dfm {
                 Some(d) if d.current_cmd => {
                     2.0 * d.chain.dac_range * d.chain.amplifier_gain
-                        / 2f64.powi(rng.gen_range(12..=14))
+                        / 2f64.powi(rng.gen_range(13..=15))
                 }
                 Some(d) => {
-                    2.0 * d.chain.dac_range / d.chain.dac_gain / 2f64.powi(rng.gen_range(12..=14))
+                    2.0 * d.chain.dac_range / d.chain.dac_gain / 2f64.powi(rng.gen_range(13..=15))
                 }
                 None => 170.0 / 2f64.powi(rng.gen_range(11..=13)),
             };

@@ -90,7 +90,9 @@ pub fn generate(
     n: usize,
 ) -> Result<Generated, DiscoveryError> {
     let model = build(model_id, files)?;
-    let plant = TruthPlant::new(model_id, files).map_err(|e| model_err(model_id, e))?;
+    let plant = TruthPlant::new(model_id, files)
+        .map_err(|e| model_err(model_id, e))?
+        .for_classes(ids);
     for id in ids {
         if !draw::physical(model_id).contains(id) {
             return Err(model_err(

@@ -42,6 +42,18 @@ pub struct TruthPlant {
 }
 
 impl TruthPlant {
+    /// The plant as the record of the hidden classes `ids` drives it: a coarse DAC is only
+    /// visible, and only told from a clipped drive, on a motion spanning many of its codes.
+    /// The DFM's 16-bit code step is already ≈ 64 µm at the head (42 mN over k), so its
+    /// quantisation records use a long-stroke motion of 3 mm (≈ 30 % of the travel the params
+    /// state: 6.5 N) instead of 200 µm.
+    pub fn for_classes(mut self, ids: &[&str]) -> Self {
+        if matches!(self.plant, Plant::Dfm(_)) && ids.contains(&"quantization") {
+            self.amplitude.0 = 3e-3;
+        }
+        self
+    }
+
     /// The truth simulator of `id` (one of [`TRUTH_MODELS`]).
     pub fn new(id: &str, files: &StageFiles) -> Result<Self, String> {
         let s = |a: &str, b: &str| (a.to_string(), b.to_string());
