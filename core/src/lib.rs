@@ -23,6 +23,7 @@ pub mod linear_dynamics;
 pub mod material;
 pub mod metrics;
 pub mod modal;
+pub mod numeric;
 pub mod params;
 pub mod reproduce;
 pub mod reproduction;

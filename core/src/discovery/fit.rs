@@ -1,8 +1,10 @@
-//! Levenberg–Marquardt on a residual function with a forward-difference Jacobian, bounds by
-//! clamping, and 95 % intervals from the covariance σ²(JᵀJ)⁻¹ inflated for correlated
+//! Discovery's fits: [`crate::numeric::levenberg_marquardt`] with a forward-difference
+//! Jacobian and bounds by clamping, and 95 % intervals from the covariance σ²(JᵀJ)⁻¹ inflated for correlated
 //! residuals by n/n_eff, n_eff = n(1 − ρ₁)/(1 + ρ₁) from the lag-1 autocorrelation ρ₁.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
+
+use crate::numeric::levenberg_marquardt as lm;
 
 /// A residual function: parameters → stacked weighted residuals, `None` if not simulable.
 pub type ResidualFn<'a> = dyn Fn(&[f64]) -> Option<Vec<f64>> + 'a;
@@ -48,9 +50,21 @@ pub fn n_eff(r: &[f64]) -> f64 {
     (r.len() as f64 * (1.0 - rho) / (1.0 + rho)).max(2.0)
 }
 
-fn sse(r: &[f64]) -> f64 {
-    r.iter().map(|v| v * v).sum()
-}
+/// Discovery's tuning: forward differences of 10⁻⁴·scale that turn back at an upper bound, a
+/// failed evaluation zeroes its column, and the covariance uses the Jacobian of the last
+/// significant step.
+const OPTIONS: lm::Options = lm::Options {
+    max_iterations: 0,
+    max_tries: 8,
+    damping_floor: lm::DampingFloor::Added(1e-12),
+    lambda_down: 5.0,
+    lambda_min: 1e-9,
+    lambda_up: 10.0,
+    tolerance: 1e-7,
+    difference: lm::Difference::Forward(lm::Step::Scaled(1e-4)),
+    on_failed_evaluation: lm::OnFailedEvaluation::ZeroColumn,
+    final_jacobian: lm::FinalJacobian::LastSignificant,
+};
 
 /// Minimise ‖f(p)‖² from `p0`. `scale` is each parameter's typical size (the Jacobian step is
 /// 1e-4·scale); `bounds` clamp each parameter. Returns `None` if `f(p0)` fails.
@@ -61,91 +75,26 @@ pub fn levenberg_marquardt(
     bounds: &[(f64, f64)],
     max_iter: usize,
 ) -> Option<Fit> {
+    let options = lm::Options {
+        max_iterations: max_iter,
+        ..OPTIONS
+    };
+    let m = lm::minimise(f, p0, scale, Some(bounds), &options).ok()?;
     let np = p0.len();
-    let clamp = |p: &mut Vec<f64>| {
-        for (v, &(lo, hi)) in p.iter_mut().zip(bounds) {
-            *v = v.clamp(lo, hi);
-        }
-    };
-    let mut p = p0.to_vec();
-    clamp(&mut p);
-    let mut r = f(&p)?;
-    let mut s = sse(&r);
-    let mut lambda = 1e-3;
-    let mut jac = DMatrix::zeros(r.len(), np);
-    let jacobian = |p: &[f64], r: &[f64], jac: &mut DMatrix<f64>| {
-        for k in 0..np {
-            let mut q = p.to_vec();
-            let mut h = 1e-4 * scale[k];
-            if q[k] + h > bounds[k].1 {
-                h = -h;
-            }
-            q[k] += h;
-            match f(&q) {
-                Some(rq) => {
-                    for (i, (a, b)) in rq.iter().zip(r).enumerate() {
-                        jac[(i, k)] = (a - b) / h * scale[k];
-                    }
-                }
-                None => jac.column_mut(k).fill(0.0),
-            }
-        }
-    };
-    jacobian(&p, &r, &mut jac);
-    for _ in 0..max_iter {
-        let jtj = jac.transpose() * &jac;
-        let g = jac.transpose() * DVector::from_column_slice(&r);
-        let mut improved = false;
-        for _ in 0..8 {
-            let mut a = jtj.clone();
-            for k in 0..np {
-                a[(k, k)] += lambda * (jtj[(k, k)] + 1e-12);
-            }
-            let Some(step) = a.lu().solve(&(-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let mut q: Vec<f64> = p
-                .iter()
-                .zip(step.iter())
-                .zip(scale)
-                .map(|((v, d), sc)| v + d * sc)
-                .collect();
-            clamp(&mut q);
-            if let Some(rq) = f(&q) {
-                let sq = sse(&rq);
-                if sq < s {
-                    let rel = (s - sq) / s.max(1e-300);
-                    p = q;
-                    r = rq;
-                    s = sq;
-                    lambda = (lambda / 5.0).max(1e-9);
-                    improved = rel > 1e-7;
-                    break;
-                }
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            break;
-        }
-        jacobian(&p, &r, &mut jac);
-    }
     // Covariance in scaled coordinates, then back.
-    let n = r.len() as f64;
+    let n = m.residuals.len() as f64;
     let dof = (n - np as f64).max(1.0);
-    let sigma2 = s / dof * (n / n_eff(&r));
-    let jtj = jac.transpose() * &jac;
-    let cov = jtj
-        .try_inverse()
+    let sigma2 = m.sse / dof * (n / n_eff(&m.residuals));
+    let cov = m
+        .inverse_jtj()
         .map(|c| DMatrix::from_fn(np, np, |i, j| c[(i, j)] * sigma2 * scale[i] * scale[j]));
     let ci_half = match &cov {
         Some(c) => (0..np).map(|k| 1.96 * c[(k, k)].max(0.0).sqrt()).collect(),
         None => vec![f64::INFINITY; np],
     };
     Some(Fit {
-        params: p,
-        sse: s,
+        params: m.params,
+        sse: m.sse,
         ci_half,
         cov,
     })

@@ -1,12 +1,11 @@
-//! The fitting machinery of the summary-data mode: weighted residuals, a central-difference
-//! Jacobian, Levenberg–Marquardt in scaled coordinates, and one candidate's fit with its
+//! The fitting machinery of the summary-data mode: weighted residuals, Levenberg–Marquardt
+//! (central-difference Jacobian) in scaled coordinates, and one candidate's fit with its
 //! intervals and admissibility (physical range, identifiability).
 
 use std::collections::BTreeMap;
 
-use nalgebra::{DMatrix, DVector};
-
 use super::{CandidateFit, Noise, SummaryProblem};
+use crate::numeric::levenberg_marquardt as lm;
 
 pub(super) struct Ctx<'p, 'a> {
     pub(super) p: &'p SummaryProblem<'a>,
@@ -53,62 +52,26 @@ fn residual_at(c: &Ctx, base: &[f64], free: &[usize], x: &[f64]) -> Option<Vec<f
     Some(c.normalised(&y, &c.train))
 }
 
-fn jacobian(c: &Ctx, base: &[f64], free: &[usize], x: &[f64]) -> Option<DMatrix<f64>> {
-    let h = 1e-4;
-    let mut j = DMatrix::zeros(c.train.len(), free.len());
-    for k in 0..free.len() {
-        let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
-        xp[k] += h;
-        xm[k] -= h;
-        let (rp, rm) = (
-            residual_at(c, base, free, &xp)?,
-            residual_at(c, base, free, &xm)?,
-        );
-        for i in 0..rp.len() {
-            j[(i, k)] = (rp[i] - rm[i]) / (2.0 * h);
-        }
-    }
-    Some(j)
-}
+/// The summary fits' tuning: central differences of 10⁻⁴ in x, a failed evaluation fails the
+/// fit, and the covariance uses a Jacobian evaluated afresh at the optimum.
+const OPTIONS: lm::Options = lm::Options {
+    max_iterations: 100,
+    max_tries: 20,
+    damping_floor: lm::DampingFloor::AtLeast(1e-9),
+    lambda_down: 3.0,
+    lambda_min: 1e-9,
+    lambda_up: 4.0,
+    tolerance: 1e-12,
+    difference: lm::Difference::Central(lm::Step::Scaled(1e-4)),
+    on_failed_evaluation: lm::OnFailedEvaluation::Abort,
+    final_jacobian: lm::FinalJacobian::AtOptimum,
+};
 
-/// Levenberg–Marquardt from x = 0 (the base parameters); returns x and χ² at the optimum.
-fn minimise(c: &Ctx, base: &[f64], free: &[usize]) -> Option<(Vec<f64>, f64)> {
-    let mut x = vec![0.0; free.len()];
-    let mut r = residual_at(c, base, free, &x)?;
-    let mut chi2: f64 = r.iter().map(|v| v * v).sum();
-    let mut lambda = 1e-3;
-    for _ in 0..100 {
-        let j = jacobian(c, base, free, &x)?;
-        let jtj = j.transpose() * &j;
-        let g = j.transpose() * DVector::from_column_slice(&r);
-        let mut improved = false;
-        for _ in 0..20 {
-            let mut a = jtj.clone();
-            for d in 0..free.len() {
-                a[(d, d)] += lambda * jtj[(d, d)].max(1e-9);
-            }
-            let Some(step) = a.lu().solve(&(-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let xq: Vec<f64> = x.iter().zip(step.iter()).map(|(a, s)| a + s).collect();
-            if let Some(rq) = residual_at(c, base, free, &xq) {
-                let chi2_q: f64 = rq.iter().map(|v| v * v).sum();
-                if chi2_q < chi2 {
-                    let rel = (chi2 - chi2_q) / chi2.max(1e-300);
-                    (x, r, chi2) = (xq, rq, chi2_q);
-                    lambda = (lambda / 3.0).max(1e-9);
-                    improved = rel > 1e-12;
-                    break;
-                }
-            }
-            lambda *= 4.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    Some((x, chi2))
+/// Levenberg–Marquardt from x = 0 (the base parameters) in the scaled coordinates x.
+fn minimise(c: &Ctx, base: &[f64], free: &[usize]) -> Option<lm::Minimum> {
+    let f = |x: &[f64]| residual_at(c, base, free, x);
+    let unit = vec![1.0; free.len()];
+    lm::minimise(&f, &vec![0.0; free.len()], &unit, None, &OPTIONS).ok()
 }
 
 pub(super) fn fit_candidate(
@@ -135,10 +98,11 @@ pub(super) fn fit_candidate(
         rms_heldout: None,
         ruled_out: None,
     };
-    let Some((x, chi2)) = minimise(c, base, &free) else {
+    let Some(m) = minimise(c, base, &free) else {
         out.ruled_out = Some("the model cannot be evaluated along the fit".into());
         return out;
     };
+    let (x, chi2) = (&m.params, m.sse);
     for (k, &i) in free.iter().enumerate() {
         out.params[i] = base[i] + x[k] * c.p.parameters[i].scale;
     }
@@ -153,7 +117,7 @@ pub(super) fn fit_candidate(
     }
     // Covariance of x from the whitened Jacobian; inflated by the Birge ratio when the fit is
     // worse than its stated σ (and always scaled under a common unknown σ).
-    let cov = jacobian(c, base, &free, &x).and_then(|j| (j.transpose() * j).try_inverse());
+    let cov = m.inverse_jtj();
     let dof = n.saturating_sub(free.len()).max(1) as f64;
     let birge = match c.p.noise {
         Noise::Stated => (chi2 / dof).max(1.0),

@@ -1,13 +1,12 @@
-//! Small dense nonlinear least squares (Levenberg–Marquardt with a forward-difference
-//! Jacobian), for the few-parameter fits of this stage: the valve step fit and the model
+//! Small dense nonlinear least squares ([`crate::numeric::levenberg_marquardt`] with a
+//! forward-difference Jacobian), for the few-parameter fits of this stage: the valve step fit and the model
 //! extensions fitted to the paper's identified transfer matrix.
 //!
 //! Standard errors are the usual linearised ones, σ̂·√diag((JᵀJ)⁻¹) with σ̂² = RSS/(n − k);
 //! the AIC is n·ln(RSS/n) + 2k, for comparing models fitted to the same data.
 
-use nalgebra::{DMatrix, DVector};
-
 use super::HexapodError;
+use crate::numeric::levenberg_marquardt as lm;
 
 /// Result of a fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,23 +36,23 @@ impl LsqFit {
     }
 }
 
-fn rss_of(r: &[f64]) -> f64 {
-    r.iter().map(|x| x * x).sum()
-}
-
-fn jacobian<F: Fn(&[f64]) -> Vec<f64>>(f: &F, p: &[f64], r0: &[f64]) -> DMatrix<f64> {
-    let mut j = DMatrix::zeros(r0.len(), p.len());
-    for k in 0..p.len() {
-        let h = 1e-7 * p[k].abs().max(1e-3);
-        let mut q = p.to_vec();
-        q[k] += h;
-        let r = f(&q);
-        for (i, (a, b)) in r.iter().zip(r0).enumerate() {
-            j[(i, k)] = (a - b) / h;
-        }
-    }
-    j
-}
+/// This stage's tuning: forward differences of 10⁻⁷ relative to each parameter (10⁻³ at the
+/// least), and the standard errors from a Jacobian evaluated afresh at the optimum.
+const OPTIONS: lm::Options = lm::Options {
+    max_iterations: 0,
+    max_tries: 30,
+    damping_floor: lm::DampingFloor::AtLeast(1e-12),
+    lambda_down: 3.0,
+    lambda_min: 1e-12,
+    lambda_up: 4.0,
+    tolerance: 1e-14,
+    difference: lm::Difference::Forward(lm::Step::Relative {
+        factor: 1e-7,
+        floor: 1e-3,
+    }),
+    on_failed_evaluation: lm::OnFailedEvaluation::ZeroColumn,
+    final_jacobian: lm::FinalJacobian::AtOptimum,
+};
 
 /// Minimise Σ r_i(p)² from `p0`; `what` names the fit in errors. Fails if a residual is not
 /// finite at the start or there are fewer residuals than parameters.
@@ -63,9 +62,8 @@ pub fn levenberg_marquardt<F: Fn(&[f64]) -> Vec<f64>>(
     p0: &[f64],
     max_iterations: usize,
 ) -> Result<LsqFit, HexapodError> {
-    let mut p = p0.to_vec();
-    let mut r = residuals(&p);
-    let (n, k) = (r.len(), p.len());
+    let r0 = residuals(p0);
+    let (n, k) = (r0.len(), p0.len());
     let fail = |message: String| HexapodError::Estimation {
         what: what.into(),
         message,
@@ -73,51 +71,20 @@ pub fn levenberg_marquardt<F: Fn(&[f64]) -> Vec<f64>>(
     if n < k {
         return Err(fail(format!("{n} residuals for {k} parameters")));
     }
-    if r.iter().any(|x| !x.is_finite()) {
+    if r0.iter().any(|x| !x.is_finite()) {
         return Err(fail(
             "a residual is not finite at the starting point".into(),
         ));
     }
-    let mut rss = rss_of(&r);
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    for it in 0..max_iterations {
-        iterations = it + 1;
-        let j = jacobian(&residuals, &p, &r);
-        let jtj = j.transpose() * &j;
-        let g = j.transpose() * DVector::from_column_slice(&r);
-        let mut improved = false;
-        for _ in 0..30 {
-            let mut a = jtj.clone();
-            for d in 0..k {
-                a[(d, d)] += lambda * jtj[(d, d)].max(1e-12);
-            }
-            let Some(step) = a.lu().solve(&(-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let q: Vec<f64> = p.iter().zip(step.iter()).map(|(x, s)| x + s).collect();
-            let rq = residuals(&q);
-            let rss_q = rss_of(&rq);
-            if rss_q.is_finite() && rss_q < rss {
-                let gain = (rss - rss_q) / rss.max(1e-300);
-                p = q;
-                r = rq;
-                rss = rss_q;
-                lambda = (lambda / 3.0).max(1e-12);
-                improved = gain > 1e-14;
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    let j = jacobian(&residuals, &p, &r);
-    let cov = (j.transpose() * &j).try_inverse();
+    let options = lm::Options {
+        max_iterations,
+        ..OPTIONS
+    };
+    let f = |p: &[f64]| Some(residuals(p));
+    let m = lm::minimise(&f, p0, &vec![1.0; k], None, &options).map_err(|e| fail(e.to_string()))?;
+    let cov = m.inverse_jtj();
     let sigma2 = if n > k {
-        rss / (n - k) as f64
+        m.sse / (n - k) as f64
     } else {
         f64::NAN
     };
@@ -128,11 +95,11 @@ pub fn levenberg_marquardt<F: Fn(&[f64]) -> Vec<f64>>(
         })
         .collect();
     Ok(LsqFit {
-        params: p,
+        params: m.params,
         std_errors,
-        rss,
+        rss: m.sse,
         n,
-        iterations,
+        iterations: m.iterations,
     })
 }
 
