@@ -46,6 +46,8 @@ pub mod plucker;
 pub mod prediction;
 pub mod probes;
 pub mod reproduce;
+mod rows_experiments;
+mod rows_model;
 pub mod rtr_real;
 pub mod setup;
 pub mod stage;

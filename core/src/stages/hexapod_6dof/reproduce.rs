@@ -14,23 +14,22 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::accuracy::{positioning_accuracy, Accuracy};
 use super::cnc::CncCoarseAxis;
-use super::fine_feed::{run_fine_feed, Correction, ErrorMap, FineFeedBlocks, FineFeedConfig};
+use super::fine_feed::{
+    run_fine_feed, Correction, ErrorMap, FineFeedBlocks, FineFeedConfig, FineFeedRun,
+};
 use super::identification::{identify, Identification, Staircase};
-use super::influence::{InfluenceFactors, PAPER_FE};
+use super::influence::InfluenceFactors;
 use super::leg_control::LegLoopMode;
 use super::plucker::{from_mm_moments, PAPER_RD_28_MM};
 use super::prediction::{run_prediction_test, PredictionTest};
-use super::probes::PAPER_RM_29_PRINTED_MM;
 use super::rtr_real::{compare, fit_extensions, paper_rtr_real, ExtensionFit, MatrixComparison};
 use super::setup::{HexapodSetup, ValveLoop};
 use super::valve::{
-    fit_step_least_squares, s_min_m, s_min_paper_mm, step_metrics, SecondOrderLink, StepMetrics,
-    PAPER_STEP,
+    fit_step_least_squares, step_metrics, SecondOrderLink, StepMetrics, PAPER_STEP,
 };
 use super::HexapodError;
-use crate::actuator::hydraulic_leg::PA_PER_BAR;
 use crate::metrics::roundness::{harmonic, roundness, Roundness};
-use crate::reproduce::Row;
+use crate::reproduce::{Row, Rows};
 use crate::trajectory::ellipse::{EllipticalDistortion, ProgrammedPath};
 use crate::trajectory::Trajectory;
 
@@ -132,18 +131,71 @@ pub const RUNS: [&str; 6] = [
 
 /// Run everything.
 pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
-    let p = &setup.params;
     let (rd, rm) = (setup.rd(), setup.rm());
-    let paper_rd = from_mm_moments(&PAPER_RD_28_MM);
-    let rd_max_rel = (0..6)
-        .flat_map(|i| (0..6).map(move |j| (i, j)))
-        .map(|(i, j)| (rd[(i, j)] - paper_rd[(i, j)]).abs() / paper_rd.row(i).abs().max())
-        .fold(0.0, f64::max);
     let mech = setup.model.mechanics(&setup.model.geometry)?;
     let welded_influence = InfluenceFactors::from_matrix(&mech.influence_matrix()?)?;
     let natural_frequencies = mech.natural_frequencies()?;
+    let valve = valve_and_loop(setup)?;
+    let rig = identification_and_prediction(setup, &rm)?;
+    // The paper's own matrix (30).
+    let paper30 = compare(&paper_rtr_real(), &setup.rtr()?);
+    let extensions = fit_extensions(&setup.model.geometry, &paper_rtr_real())?;
+    let accuracy = static_accuracy(setup, &rig.pose_to_legs)?;
+    let milling = milling(setup, &rig.pose_to_legs, valve.fast.0)?;
+    Ok(HexapodReport {
+        rd,
+        rd_max_rel: rd_max_rel(&rd),
+        rm,
+        rtr_nominal: setup.rtr()?,
+        kp_eq1: setup.model.cylinders[0].transfer_factor(),
+        welded_influence,
+        natural_frequencies,
+        step_phi0: valve.step_phi0,
+        link: valve.link,
+        step_w1: valve.step_w1,
+        w1_rms: valve.w1_rms,
+        link_ls: valve.link_ls,
+        margins: valve.margins,
+        w_max: valve.w_max,
+        fast: valve.fast,
+        identification: rig.identification,
+        rtr_true: rig.rtr_true,
+        prediction: rig.prediction,
+        paper30,
+        extensions,
+        accuracy,
+        milling: milling.runs,
+        ideal_floor_m: milling.ideal_floor_m,
+        distortion: milling.distortion,
+        distortion_harmonic: milling.distortion_harmonic,
+    })
+}
 
-    // Valve (Figs. 12–13).
+/// Largest relative difference of R_d from the paper's matrix (28), per row's largest entry.
+fn rd_max_rel(rd: &Matrix6<f64>) -> f64 {
+    let paper_rd = from_mm_moments(&PAPER_RD_28_MM);
+    (0..6)
+        .flat_map(|i| (0..6).map(move |j| (i, j)))
+        .map(|(i, j)| (rd[(i, j)] - paper_rd[(i, j)]).abs() / paper_rd.row(i).abs().max())
+        .fold(0.0, f64::max)
+}
+
+/// The valve step and leg loop results (the report's fields of the same names).
+struct ValveResults {
+    step_phi0: StepMetrics,
+    link: SecondOrderLink,
+    step_w1: StepMetrics,
+    w1_rms: f64,
+    link_ls: (SecondOrderLink, f64),
+    margins: (f64, f64),
+    w_max: f64,
+    fast: (ValveLoop, f64),
+}
+
+/// The valve (Figs. 12–13): W1 against the paper's step Φ0, the bare least-squares step fit,
+/// the paper's leg-loop margins and w_max, and the faster valve loop.
+fn valve_and_loop(setup: &HexapodSetup) -> Result<ValveResults, HexapodError> {
+    let p = &setup.params;
     let dt_fit = 1e-3;
     let t: Vec<f64> = (0..=3000).map(|k| k as f64 * dt_fit).collect();
     let phi: Vec<f64> = t.iter().map(|&x| PAPER_STEP.phi0(x)).collect();
@@ -171,9 +223,33 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
     let fast_wmax =
         fast.design
             .omega_max(&fast.link, setup.dt_s(), p.controller.w_max_tracking_error)?;
+    Ok(ValveResults {
+        step_phi0: step_metrics(&t, &phi),
+        link,
+        step_w1: step_metrics(&t, &w1),
+        w1_rms,
+        link_ls,
+        margins,
+        w_max,
+        fast: (fast, fast_wmax),
+    })
+}
 
-    // Identification and prediction (Figs. 15–16) on one simulated rig.
-    let i = &p.identification;
+/// What the simulated rig gave: identification, prediction test, its true R_tr, and the
+/// pose → leg map from the identified R_tr.
+struct RigResults {
+    identification: Identification,
+    prediction: PredictionTest,
+    rtr_true: Matrix6<f64>,
+    pose_to_legs: Matrix6<f64>,
+}
+
+/// Identification and prediction (Figs. 15–16) on one simulated rig.
+fn identification_and_prediction(
+    setup: &HexapodSetup,
+    rm: &Matrix6<f64>,
+) -> Result<RigResults, HexapodError> {
+    let i = &setup.params.identification;
     let mut plant = setup.plant(1)?;
     let stairs =
         Staircase::up_and_down(i.max_pressure_pa, i.levels, i.ramp_s, i.hold_s, i.average_s);
@@ -197,12 +273,19 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
             what: "identified R_tr,real".into(),
         })?
         * rm;
+    Ok(RigResults {
+        identification,
+        prediction,
+        rtr_true,
+        pose_to_legs,
+    })
+}
 
-    // The paper's own matrix (30).
-    let paper30 = compare(&paper_rtr_real(), &setup.rtr()?);
-    let extensions = fit_extensions(&setup.model.geometry, &paper_rtr_real())?;
-
-    // Static accuracy.
+/// Static accuracy at a few poses of a few µm.
+fn static_accuracy(
+    setup: &HexapodSetup,
+    pose_to_legs: &Matrix6<f64>,
+) -> Result<Accuracy, HexapodError> {
     let um = 1e-6;
     let targets = [
         Vector6::new(5.0 * um, 0.0, 0.0, 0.0, 0.0, 0.0),
@@ -212,11 +295,28 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
         Vector6::new(3.0 * um, -4.0 * um, 2.0 * um, 0.0, 0.0, 0.0),
         Vector6::zeros(),
     ];
-    let accuracy = positioning_accuracy(setup, &pose_to_legs, &targets, 10.0, i.average_s, 2)?;
+    let average_s = setup.params.identification.average_s;
+    positioning_accuracy(setup, pose_to_legs, &targets, 10.0, average_s, 2)
+}
 
-    // Milling (Figs. 17–18).
-    let f = &p.fine_feed;
-    let dt = setup.dt_s();
+/// The milling runs and what is read off them (the report's fields of the same names).
+struct MillingResults {
+    runs: Vec<MillingRun>,
+    ideal_floor_m: f64,
+    distortion: EllipticalDistortion,
+    distortion_harmonic: (f64, f64),
+}
+
+/// One milling run's correction, valve loop, whether the legs feed forward, and distortion.
+type Plan = (Correction, ValveLoop, bool, Option<EllipticalDistortion>);
+
+/// Milling (Figs. 17–18): the runs of [`RUNS`] on one programmed circle.
+fn milling(
+    setup: &HexapodSetup,
+    pose_to_legs: &Matrix6<f64>,
+    fast: ValveLoop,
+) -> Result<MillingResults, HexapodError> {
+    let (p, f, dt) = (&setup.params, &setup.params.fine_feed, setup.dt_s());
     let path = ProgrammedPath::circle(
         [0.0; 3],
         f.radius_m,
@@ -238,7 +338,7 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
     let distortion =
         EllipticalDistortion::new(f.radius_m, f.distortion_delta, f.distortion_phi0_rad)?;
     let paper_loop = setup.paper_loop;
-    let plan: [(Correction, ValveLoop, bool, Option<EllipticalDistortion>); 6] = [
+    let plan: [Plan; 6] = [
         (Correction::Off, paper_loop, false, None),
         (Correction::MeasuredError, paper_loop, false, None),
         (Correction::MeasuredError, fast, false, None),
@@ -256,38 +356,15 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
             Some(distortion),
         ),
     ];
-    let mut milling = Vec::with_capacity(RUNS.len());
-    let mut ideal_floor_m = 0.0;
-    let mut distortion_harmonic = (0.0, 0.0);
-    for (k, ((correction, lp, ff, dist), name)) in plan.into_iter().zip(RUNS).enumerate() {
-        let mut plant = setup.plant_with(&lp, 10 + k as u64)?;
-        let mut legs = setup.leg_controller(LegLoopMode::Closed, &lp, ff);
-        // Every run cuts the same program on the same machine: the coarse axis' own noise
-        // stream 0 (the calibration pass above used stream 1).
-        let mut cnc = CncCoarseAxis::new(path.clone(), &p.cnc, dt, 0)?;
-        let cfg = FineFeedConfig {
-            correction,
-            distortion: dist,
-            centre: [0.0, 0.0],
-            workpiece_point: Vector3::from(f.workpiece_point_m),
-            warmup_s: f.warmup_s,
-            bias_pressure_pa: p.controller.bias_pressure_pa,
-            travel_margin_pa: p.controller.travel_margin_pa,
-            record_every: f.record_every,
-        };
-        let run = run_fine_feed(
-            FineFeedBlocks {
-                plant: &mut plant,
-                legs: &mut legs,
-                driver: &setup.driver,
-                cnc: &mut cnc,
-                pose_to_legs,
-                leg: &p.valve_driver.leg,
-                p_max_pa: setup.p_max_pa(),
-            },
-            &cfg,
-            steps,
-        )?;
+    let mut out = MillingResults {
+        runs: Vec::with_capacity(RUNS.len()),
+        ideal_floor_m: 0.0,
+        distortion,
+        distortion_harmonic: (0.0, 0.0),
+    };
+    for (k, (plan, name)) in plan.into_iter().zip(RUNS).enumerate() {
+        let dist = plan.3;
+        let run = cut(setup, pose_to_legs, &path, plan, k, steps)?;
         let pts = run.cut_xy(t0, f64::INFINITY);
         let r = roundness(&pts, f.roundness_bins, Some(f.roundness_cutoff_upr))?;
         let unfiltered_m = roundness(&pts, f.roundness_bins, None)?.peak_to_valley_m;
@@ -301,13 +378,13 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
                     std::array::from_fn(|a| s.programmed[a] + s.error[a] - s.measured_error[a])
                 })
                 .collect();
-            ideal_floor_m =
+            out.ideal_floor_m =
                 roundness(&ideal, f.roundness_bins, Some(f.roundness_cutoff_upr))?.peak_to_valley_m;
         }
         if dist.is_some() {
-            distortion_harmonic = harmonic(&r.profile, 2);
+            out.distortion_harmonic = harmonic(&r.profile, 2);
         }
-        milling.push(MillingRun {
+        out.runs.push(MillingRun {
             name,
             roundness: r,
             unfiltered_m,
@@ -316,540 +393,53 @@ pub fn run(setup: &HexapodSetup) -> Result<HexapodReport, HexapodError> {
             max_demand_pa: run.max_demand_pa,
         });
     }
-    Ok(HexapodReport {
-        rd,
-        rd_max_rel,
-        rm,
-        rtr_nominal: setup.rtr()?,
-        kp_eq1: setup.model.cylinders[0].transfer_factor(),
-        welded_influence,
-        natural_frequencies,
-        step_phi0: step_metrics(&t, &phi),
-        link,
-        step_w1: step_metrics(&t, &w1),
-        w1_rms,
-        link_ls,
-        margins,
-        w_max,
-        fast: (fast, fast_wmax),
-        identification,
-        rtr_true,
-        prediction,
-        paper30,
-        extensions,
-        accuracy,
-        milling,
-        ideal_floor_m,
-        distortion,
-        distortion_harmonic,
-    })
+    Ok(out)
+}
+
+/// Cut the program once as run `k` of [`RUNS`] (its plant's noise stream is 10 + k).
+fn cut(
+    setup: &HexapodSetup,
+    pose_to_legs: &Matrix6<f64>,
+    path: &ProgrammedPath,
+    (correction, lp, ff, dist): Plan,
+    k: usize,
+    steps: usize,
+) -> Result<FineFeedRun, HexapodError> {
+    let (p, f, dt) = (&setup.params, &setup.params.fine_feed, setup.dt_s());
+    let mut plant = setup.plant_with(&lp, 10 + k as u64)?;
+    let mut legs = setup.leg_controller(LegLoopMode::Closed, &lp, ff);
+    // Every run cuts the same program on the same machine: the coarse axis' own noise
+    // stream 0 (the calibration pass in `milling` used stream 1).
+    let mut cnc = CncCoarseAxis::new(path.clone(), &p.cnc, dt, 0)?;
+    let cfg = FineFeedConfig {
+        correction,
+        distortion: dist,
+        centre: [0.0, 0.0],
+        workpiece_point: Vector3::from(f.workpiece_point_m),
+        warmup_s: f.warmup_s,
+        bias_pressure_pa: p.controller.bias_pressure_pa,
+        travel_margin_pa: p.controller.travel_margin_pa,
+        record_every: f.record_every,
+    };
+    run_fine_feed(
+        FineFeedBlocks {
+            plant: &mut plant,
+            legs: &mut legs,
+            driver: &setup.driver,
+            cnc: &mut cnc,
+            pose_to_legs: *pose_to_legs,
+            leg: &p.valve_driver.leg,
+            p_max_pa: setup.p_max_pa(),
+        },
+        &cfg,
+        steps,
+    )
 }
 
 /// The report as reproduction rows (display units: mm, µm, µm/bar, rad/s, %, deg).
 pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
-    let mut v = Vec::new();
-    let mut row = |t: &str, q: &str, u: &str, paper: [Option<f64>; 3], ours: f64, note: &str| {
-        v.push(Row::new(t, q, u, paper, Some(ours), note));
-    };
-    let calc = |x: f64| [Some(x), None, None];
-    let sim = |x: f64| [None, Some(x), None];
-    let test = |x: f64| [None, None, Some(x)];
-    let none = [None, None, None];
-    let um_bar = 1e6 * PA_PER_BAR;
-
-    // Kinematics.
-    row(
-        "Table 1",
-        "y_M2 (printed 214 mm)",
-        "mm",
-        calc(214.0),
-        setup.model.geometry.leg_base[1].y * 1e3,
-        "derived: only 124 reproduces (28)",
-    );
-    for (name, i, j) in [
-        ("a_x1", 0, 0),
-        ("a_z1", 0, 2),
-        ("m_x1", 0, 3),
-        ("m_z1", 0, 5),
-        ("a_y3", 2, 1),
-        ("m_y3", 2, 4),
-        ("m_z4", 3, 5),
-    ] {
-        let scale = if j < 3 { 1.0 } else { 1e3 };
-        let unit = if j < 3 { "-" } else { "mm" };
-        row(
-            "(28) R_d",
-            name,
-            unit,
-            calc(PAPER_RD_28_MM[i][j]),
-            r.rd[(i, j)] * scale,
-            "derived from the URDF (Table 1)",
-        );
-    }
-    row(
-        "(28) R_d",
-        "largest relative deviation, 36 entries",
-        "%",
-        none,
-        100.0 * r.rd_max_rel,
-        "derived; issue asks ≤ 0.01 %",
-    );
-    row(
-        "(29) R_m",
-        "M_z1",
-        "mm",
-        calc(PAPER_RM_29_PRINTED_MM[0][5]),
-        r.rm[(0, 5)] * 1e3,
-        "derived from the URDF (Table 2)",
-    );
-    row(
-        "(29) R_m",
-        "M_x4 (printed 47.6313)",
-        "mm",
-        calc(PAPER_RM_29_PRINTED_MM[3][3]),
-        r.rm[(3, 3)] * 1e3,
-        "derived: Table 2 gives Y4 = −72.387 (misprint)",
-    );
-    row(
-        "(14) R_tr",
-        "probe 5 / leg 1 (nominal)",
-        "µm/µm",
-        none,
-        r.rtr_nominal[(4, 0)],
-        "derived: R_m·R_d⁻¹",
-    );
-    row(
-        "(14) R_tr",
-        "vertical-probe row sum (≈ 1/a_z)",
-        "µm/µm",
-        none,
-        r.rtr_nominal.row(4).sum(),
-        "derived: pure heave check",
-    );
-
-    // Eq. 1 and the legs.
-    row(
-        "Eq. 1",
-        "k_p from l_p, D_out, D_in, E",
-        "µm/bar",
-        [Some(0.09187), None, Some(0.1430)],
-        r.kp_eq1 * um_bar,
-        "derived: E = 210 GPa gives 0.0923; the paper's 0.09187 needs 211 GPa",
-    );
-    let l1 = &r.identification.legs[0];
-    row(
-        "Sec. 6",
-        "leg 1 rising slope",
-        "µm/bar",
-        [Some(0.09187), None, Some(0.1430)],
-        l1.rising.slope * um_bar,
-        "prediction: nominal model; the 1.56× test slope is left for the discovery issue",
-    );
-    row(
-        "Sec. 6",
-        "leg 1 rising intercept",
-        "µm",
-        test(-0.82),
-        l1.rising.intercept * 1e6,
-        "calibrated (leg 1's intercept is a model parameter)",
-    );
-    row(
-        "Sec. 6",
-        "leg 1 falling slope",
-        "µm/bar",
-        [Some(0.09187 * (1.0 - 0.0224)), None, Some(0.1398)],
-        l1.falling.slope * um_bar,
-        "prediction: nominal slope × (1 − 2.24 %)",
-    );
-    row(
-        "Sec. 6",
-        "leg 1 hysteresis (k_r − k_f)/k_r",
-        "%",
-        test(2.24),
-        100.0 * l1.hysteresis,
-        "calibrated model 2.24 %, identified from the simulated staircase",
-    );
-    let rmin = r
-        .identification
-        .legs
-        .iter()
-        .map(|l| l.rising.r.min(l.falling.r))
-        .fold(1.0, f64::min);
-    row(
-        "Sec. 6",
-        "leg linearity, worst correlation r",
-        "-",
-        test(0.997),
-        rmin,
-        "prediction: paper ≥ 0.997",
-    );
-
-    // Mechanics.
-    let (wi, spread) = r.welded_influence;
-    for (q, paper, ours, note) in [
-        (
-            "a = k12",
-            PAPER_FE.a,
-            wi.a,
-            "calibrated: weld bending stiffness",
-        ),
-        (
-            "b = k13",
-            PAPER_FE.b,
-            wi.b,
-            "prediction: welded-leg model, rigid plates",
-        ),
-        (
-            "c = k14",
-            PAPER_FE.c,
-            wi.c,
-            "prediction: welded-leg model, rigid plates",
-        ),
-        (
-            "d = k16",
-            PAPER_FE.d,
-            wi.d,
-            "prediction: plate bending (not modelled) dominates d",
-        ),
-    ] {
-        row("Eq. 17", q, "-", sim(paper), ours, note);
-    }
-    row(
-        "Eq. 17",
-        "largest deviation from the symmetric pattern",
-        "-",
-        none,
-        spread,
-        "derived: welded-leg K has Eq. 17's form",
-    );
-    let wn = &r.natural_frequencies;
-    row(
-        "Sec. 5",
-        "lowest platform natural frequency",
-        "rad/s",
-        calc(4e3),
-        wn[0],
-        "prediction: 15 kg platform on welded legs; paper: 4·10³–14·10³",
-    );
-    row(
-        "Sec. 5",
-        "highest platform natural frequency",
-        "rad/s",
-        calc(14e3),
-        wn[5],
-        "prediction",
-    );
-
-    // Valve and loop.
-    row(
-        "Fig. 12",
-        "step overshoot (fit formula Φ0)",
-        "%",
-        [Some(23.85), None, Some(20.0)],
-        100.0 * r.step_w1.overshoot,
-        "prediction: W1 pole fit; Φ0 has a zero W1 lacks",
-    );
-    row(
-        "Fig. 12",
-        "step 2 % settling",
-        "s",
-        [r.step_phi0.settling_s, None, Some(1.0)],
-        r.step_w1.settling_s.unwrap_or(f64::NAN),
-        "prediction: W1 pole fit",
-    );
-    row(
-        "Eq. 26",
-        "T1 (pole fit of Φ0)",
-        "s",
-        none,
-        r.link.t1_s,
-        "calibrated: Prony on Φ0 (docs/papers.md suggests 0.134)",
-    );
-    row(
-        "Eq. 26",
-        "T2 (pole fit of Φ0)",
-        "s",
-        none,
-        r.link.t2_s,
-        "calibrated: Prony on Φ0 (docs/papers.md suggests 0.144)",
-    );
-    row(
-        "Eq. 26",
-        "W1 step vs Φ0, rms",
-        "-",
-        none,
-        r.w1_rms,
-        "derived: why a bare W1 cannot match Φ0",
-    );
-    row(
-        "Eq. 26",
-        "ω_n of the bare least-squares step fit",
-        "rad/s",
-        none,
-        r.link_ls.0.omega_n(),
-        "derived, rejected: 4.6 % overshoot, no 11 rad/s Bode",
-    );
-    row(
-        "Fig. 13",
-        "leg loop gain crossover",
-        "rad/s",
-        calc(11.0),
-        r.margins.0,
-        "calibrated: PI design",
-    );
-    row(
-        "Fig. 13",
-        "phase margin",
-        "deg",
-        calc(50.0),
-        r.margins.1,
-        "calibrated: PI design",
-    );
-    row(
-        "Sec. 7",
-        "w_max (|S| = 0.5)",
-        "rad/s",
-        calc(8.0),
-        r.w_max,
-        "prediction from the leg loop",
-    );
-    row(
-        "Sec. 7",
-        "s_min = (π/30)·f/w_max at 100 mm/min, 8 rad/s",
-        "mm",
-        calc(1.3),
-        s_min_paper_mm(100.0, 8.0),
-        "derived: 1.309",
-    );
-    row(
-        "Sec. 7",
-        "s_min at 100 mm/min with our w_max",
-        "mm",
-        calc(1.3),
-        s_min_m(100e-3 / 60.0, r.w_max) * 1e3,
-        "prediction",
-    );
-
-    // Identification (Eqs. 19–22).
-    let id = &r.identification;
-    let err = (id.rtr - r.rtr_true).abs().max();
-    let sig = (id.rtr - r.rtr_true).component_div(&id.rtr_std).abs().max();
-    row(
-        "Eq. 21",
-        "identified vs simulator's true R_tr, largest |Δ|",
-        "µm/µm",
-        none,
-        err,
-        "derived: noise-limited",
-    );
-    row(
-        "Eq. 21",
-        "same, in standard errors of the regression",
-        "σ",
-        none,
-        sig,
-        "derived: largest of 36",
-    );
-    row(
-        "Eq. 21",
-        "true R_tr vs nominal, largest |Δ| (geometry error, K)",
-        "µm/µm",
-        none,
-        (r.rtr_true - r.rtr_nominal).abs().max(),
-        "derived: what identification corrects",
-    );
-    for (k, paper) in PAPER_FIG15_COLUMN5.iter().enumerate() {
-        row(
-            "Fig. 15",
-            &format!("probe {} per leg-5 elongation", k + 1),
-            "µm/µm",
-            test(*paper),
-            id.rtr[(k, 4)],
-            "prediction: nominal-gain simulator (paper's rig: 0.5–0.9× lower)",
-        );
-    }
-    let c = &r.paper30;
-    row(
-        "(30)",
-        "R_tr,real vs nominal: LS gain (rows 1–3, column 5)",
-        "-",
-        none,
-        c.ls_gain,
-        "derived from the paper's matrix",
-    );
-    row(
-        "(30)",
-        "R_tr,real vs nominal: correlation",
-        "-",
-        none,
-        c.correlation,
-        "derived",
-    );
-    row(
-        "(30)",
-        "row 1 correlation with nominal",
-        "-",
-        none,
-        c.row_correlation[0],
-        "derived",
-    );
-    for e in &r.extensions {
-        let params: Vec<String> = e
-            .params
-            .iter()
-            .map(|(n, v, s)| format!("{n} {v:.3}±{s:.3}"))
-            .collect();
-        row(
-            "(30)",
-            &format!("extension \"{}\": rms residual", e.name),
-            "µm/µm",
-            none,
-            e.rms,
-            &format!("fit, AIC {:.1}: {}", e.aic, params.join(", ")),
-        );
-    }
-
-    // Prediction (Fig. 16), accuracy.
-    row(
-        "Fig. 16",
-        "relative deviation, smallest",
-        "%",
-        test(PAPER_PREDICTION_BAND_PCT.0),
-        100.0 * r.prediction.band.0,
-        "prediction (valve characteristic calibrated)",
-    );
-    row(
-        "Fig. 16",
-        "relative deviation, largest",
-        "%",
-        test(PAPER_PREDICTION_BAND_PCT.1),
-        100.0 * r.prediction.band.1,
-        "calibrated: valve characteristic error 0.3 % rms",
-    );
-    row(
-        "Sec. 5",
-        "open-loop accuracy",
-        "µm",
-        test(0.2),
-        r.accuracy.open_loop_m * 1e6,
-        "prediction: paper \"no better than 0.2\"",
-    );
-    row(
-        "Sec. 8",
-        "closed-loop accuracy",
-        "µm",
-        test(0.1),
-        r.accuracy.closed_loop_m * 1e6,
-        "prediction: paper \"better than 0.1\"",
-    );
-
-    // Milling.
-    let get = |n: &str| {
-        r.milling(n)
-            .map(|m| m.roundness.peak_to_valley_m * 1e6)
-            .unwrap_or(f64::NAN)
-    };
-    row(
-        "Fig. 18a",
-        "out-of-roundness, no correction",
-        "µm",
-        test(PAPER_ROUNDNESS_UM.0),
-        get(RUNS[0]),
-        "calibrated: CNC error amplitudes, 1–50 UPR",
-    );
-    row(
-        "Fig. 18b",
-        "out-of-roundness, paper's correction",
-        "µm",
-        test(PAPER_ROUNDNESS_UM.1),
-        get(RUNS[1]),
-        "prediction: measured error, paper's valve loop",
-    );
-    row(
-        "beyond",
-        "out-of-roundness, 5× valve loop",
-        "µm",
-        none,
-        get(RUNS[2]),
-        "prediction: measured error, faster valve",
-    );
-    row(
-        "beyond",
-        "out-of-roundness, program feedforward",
-        "µm",
-        none,
-        get(RUNS[3]),
-        "prediction: learned map + inverse valve, paper's valve",
-    );
-    row(
-        "beyond",
-        "out-of-roundness, feedforward + 5× valve",
-        "µm",
-        none,
-        get(RUNS[4]),
-        "prediction",
-    );
-    row(
-        "beyond",
-        "floor: ideal stage on the measured error",
-        "µm",
-        none,
-        r.ideal_floor_m * 1e6,
-        "derived: scale noise + latency",
-    );
-    row(
-        "beyond",
-        "w_max of the 5× valve loop",
-        "rad/s",
-        none,
-        r.fast.1,
-        "derived",
-    );
-    row(
-        "Fig. 17",
-        "programmed distortion 2·R0·δ",
-        "µm",
-        none,
-        r.distortion.out_of_roundness_m() * 1e6,
-        "derived: δ = 1e-4 on R0 = 25 mm",
-    );
-    row(
-        "Fig. 17",
-        "distorted cut, out-of-roundness",
-        "µm",
-        none,
-        get(RUNS[5]),
-        "prediction: paper's correction + distortion",
-    );
-    row(
-        "Fig. 17",
-        "distorted cut, 2-UPR amplitude",
-        "µm",
-        none,
-        r.distortion_harmonic.0 * 1e6,
-        "prediction: programmed 2.5",
-    );
-    let events: usize = r.milling.iter().map(|m| m.travel_events).sum();
-    let pmax = r
-        .milling
-        .iter()
-        .map(|m| m.pressure_range_pa.1)
-        .fold(0.0, f64::max);
-    row(
-        "Sec. 7",
-        "leg-travel violations in the milling runs",
-        "-",
-        none,
-        events as f64,
-        "derived: diagnostics, none expected",
-    );
-    row(
-        "Sec. 2",
-        "highest leg pressure in the milling runs",
-        "bar",
-        none,
-        pmax / PA_PER_BAR,
-        "derived: the legs' range is 0–250 bar",
-    );
-    v
+    let mut v = Rows::default();
+    super::rows_model::add(&mut v, setup, r);
+    super::rows_experiments::add(&mut v, r);
+    v.take()
 }

@@ -2,7 +2,6 @@
 
 use nalgebra::DVector;
 
-use super::calibration::targets;
 use super::circle_run::{run_circle, CircleResult, LoopMode};
 use super::dlm::total_lever_loss;
 use super::dynamics;
@@ -75,9 +74,27 @@ pub fn circle_tables(
 
 /// All rows. `circles` = false skips Tables 7–8 (the time-domain runs, ≈ 20 s).
 pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError> {
-    let pct = |x: f64| 100.0 * x;
+    let mut rows = Vec::new();
+    tables_3_4(&mut rows, s);
+    table_5(&mut rows, s);
+    eqs_12_13(&mut rows, s)?;
+    table_6(&mut rows, s)?;
+    hinge_stress(&mut rows, s)?;
+    if circles {
+        tables_7_8(&mut rows, s)?;
+    }
+    Ok(rows)
+}
+
+/// Percent of a fraction.
+fn pct(x: f64) -> f64 {
+    100.0 * x
+}
+
+/// Tables 3–4: the levers' losses (r_l, pivot drift, bending) and the link between them.
+fn tables_3_4(rows: &mut Vec<Row>, s: &PlanarSetup) {
     let l = s.losses;
-    let mut rows = vec![
+    rows.extend([
         Row::new(
             "Table 3",
             "lever 1 r_l (mean)",
@@ -134,6 +151,13 @@ pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError
             Some(pct(1.0 - l.link_transfer)),
             "prediction",
         ),
+    ]);
+}
+
+/// Sec. 3.2 and Table 5: the platform input and preload stiffnesses and the DLMs.
+fn table_5(rows: &mut Vec<Row>, s: &PlanarSetup) {
+    let l = s.losses;
+    rows.extend([
         Row::new(
             "Sec. 3.2",
             "platform input stiffness k_k",
@@ -190,7 +214,11 @@ pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError
             Some(pct(total_lever_loss(&[l.lever1.r_l(), l.lever2.r_l()]))),
             "derived 1 − Π(1 − r_l)",
         ),
-    ];
+    ]);
+}
+
+/// Eqs. 12–13: lever 1's loss from the paper's formulas (λ from FE, as assumed, as printed).
+fn eqs_12_13(rows: &mut Vec<Row>, s: &PlanarSetup) -> Result<(), PlanarError> {
     let li = super::lever_model::lever1_inputs(&s.model, 0, 5e-6)?;
     let n1 = s.model.chains[0].ratio1;
     let loss = |ratio: f64| pct(1.0 - ratio / n1);
@@ -226,6 +254,11 @@ pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError
         Some(loss(li.eq13_derived())),
         "derived; equals Eq. 12",
     ));
+    Ok(())
+}
+
+/// Table 6 and Eq. 24: the workspace and the natural frequencies, full and condensed.
+fn table_6(rows: &mut Vec<Row>, s: &PlanarSetup) -> Result<(), PlanarError> {
     let w = s.kin.workspace(s.sim.ppca.closed_loop_stroke_m, 16)?;
     rows.push(Row::new(
         "Table 6",
@@ -293,6 +326,11 @@ pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError
         Some(f3dof[2]),
         "prediction (Guyan onto plate)",
     ));
+    Ok(())
+}
+
+/// Sec. 3.5: the largest hinge stress at full stroke.
+fn hinge_stress(rows: &mut Vec<Row>, s: &PlanarSetup) -> Result<(), PlanarError> {
     rows.push(Row::new(
         "Sec. 3.5",
         "max hinge stress σ_max (full stroke)",
@@ -301,41 +339,43 @@ pub fn reproduce(s: &PlanarSetup, circles: bool) -> Result<Vec<Row>, PlanarError
         Some(max_hinge_stress(s)? / 1e6),
         "prediction; allowable [σ] 228.79",
     ));
-    let _ = targets::F1;
-    if circles {
-        for (mode, v, r) in circle_tables(s, s.sim.seed)? {
-            let (table, paper) = match mode {
-                LoopMode::SemiClosed => ("Table 7", &TABLE7),
-                LoopMode::Closed => ("Table 8", &TABLE8),
-            };
-            let k = SPEEDS.iter().position(|x| *x == v).expect("speed");
-            let m = &r.metrics;
-            let vals = [
-                m.tracking_accuracy_m,
-                m.tracking_precision_m,
-                m.homing_accuracy_m,
-                r.first_dlm_variation,
-            ];
-            for (q, (name, val)) in [
-                "tracking accuracy",
-                "tracking precision",
-                "homing accuracy",
-                "1st DLM variation",
-            ]
-            .iter()
-            .zip(vals)
-            .enumerate()
-            {
-                rows.push(Row::new(
-                    table,
-                    &format!("{name} @ {} µm/s", v * 1e6),
-                    "nm",
-                    [None, None, Some(paper[q][k])],
-                    Some(val * 1e9),
-                    "prediction (seeded run)",
-                ));
-            }
+    Ok(())
+}
+
+/// Tables 7–8: the circle runs' metrics per loop mode and speed.
+fn tables_7_8(rows: &mut Vec<Row>, s: &PlanarSetup) -> Result<(), PlanarError> {
+    for (mode, v, r) in circle_tables(s, s.sim.seed)? {
+        let (table, paper) = match mode {
+            LoopMode::SemiClosed => ("Table 7", &TABLE7),
+            LoopMode::Closed => ("Table 8", &TABLE8),
+        };
+        let k = SPEEDS.iter().position(|x| *x == v).expect("speed");
+        let m = &r.metrics;
+        let vals = [
+            m.tracking_accuracy_m,
+            m.tracking_precision_m,
+            m.homing_accuracy_m,
+            r.first_dlm_variation,
+        ];
+        for (q, (name, val)) in [
+            "tracking accuracy",
+            "tracking precision",
+            "homing accuracy",
+            "1st DLM variation",
+        ]
+        .iter()
+        .zip(vals)
+        .enumerate()
+        {
+            rows.push(Row::new(
+                table,
+                &format!("{name} @ {} µm/s", v * 1e6),
+                "nm",
+                [None, None, Some(paper[q][k])],
+                Some(val * 1e9),
+                "prediction (seeded run)",
+            ));
         }
     }
-    Ok(rows)
+    Ok(())
 }
