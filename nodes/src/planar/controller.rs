@@ -108,7 +108,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         "controller",
         super::NAMESPACE,
         argv,
-        |p| p.validate(),
+        |p| p.validate().map_err(|e| e.to_string()),
         stop,
     )?;
     sh.manage()?;

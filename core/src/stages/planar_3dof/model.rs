@@ -29,6 +29,9 @@ pub enum PlanarError {
     /// A parameter out of range.
     #[error("planar_3dof: {0}")]
     Invalid(String),
+    /// A params-file value out of its range.
+    #[error("planar_3dof: {0}")]
+    Param(#[from] crate::rules::BadParam),
 }
 
 /// FE nodes of one actuation chain (paper 000's names, chain index i = 1..3).
@@ -88,7 +91,7 @@ impl PlanarModel {
             source_name: urdf.source_name.clone(),
             what,
         };
-        let node = |l: String, j: String| mech.node(&l, &j).map_err(|e| missing(e));
+        let node = |l: String, j: String| mech.node(&l, &j).map_err(|e| missing(e.to_string()));
         let mut chains = Vec::with_capacity(CHAINS);
         for i in 1..=CHAINS {
             let port = *mech

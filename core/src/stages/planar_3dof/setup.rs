@@ -16,6 +16,7 @@ use crate::actuator::ppca::PpcaParams;
 use crate::control::pid::PidGains;
 use crate::control::servo_filter::{ServoFilterParams, ServoFilters};
 use crate::params::{node_params, ParamsError};
+use crate::rules::Section;
 use crate::sensor::capacitive::CapacitiveParams;
 
 /// `stage_sim` parameters of params/planar_3dof.yaml.
@@ -147,84 +148,6 @@ impl ControllerParams {
             .map_err(|e| format!("controller parameter servo: {e}"))?;
         Ok(f.is_active().then_some(f))
     }
-
-    /// Check ranges; the message names the parameter.
-    pub fn validate(&self) -> Result<(), String> {
-        let checks = [
-            ("kp", self.kp, self.kp >= 0.0),
-            ("ki", self.ki, self.ki >= 0.0),
-            ("kd", self.kd, self.kd >= 0.0),
-            (
-                "derivative_filter_hz",
-                self.derivative_filter_hz,
-                self.derivative_filter_hz > 0.0,
-            ),
-            (
-                "output_lowpass_hz",
-                self.output_lowpass_hz,
-                self.output_lowpass_hz > 0.0 && self.output_lowpass_hz < self.rate_hz / 2.0,
-            ),
-            ("rate_hz", self.rate_hz, self.rate_hz > 0.0),
-        ];
-        for (n, v, ok) in checks {
-            if !v.is_finite() || !ok {
-                return Err(format!("controller parameter {n} = {v} is out of range"));
-            }
-        }
-        if self.mode != "closed" && self.mode != "semi_closed" {
-            return Err(format!(
-                "controller parameter mode = {:?} must be \"closed\" or \"semi_closed\"",
-                self.mode
-            ));
-        }
-        if !(self.max_offset_m > 0.0 && self.max_rotation_rad > 0.0 && self.stale_periods > 0) {
-            return Err("controller parameters max_offset_m, max_rotation_rad, stale_periods must be positive".into());
-        }
-        self.validate_limits()?;
-        self.servo_filters().map(|_| ())
-    }
-
-    /// The per-axis limits: three values each, slew rates and windows positive, soft limits
-    /// inside the hard ones, guard and model values in range.
-    fn validate_limits(&self) -> Result<(), String> {
-        let hard = [self.max_offset_m, self.max_offset_m, self.max_rotation_rad];
-        crate::limits::soft::SoftLimits::new(
-            &["x", "y", "theta_z"],
-            &self.soft_min,
-            &self.soft_max,
-            &hard,
-        )
-        .map_err(|e| format!("controller parameters soft_min/soft_max: {e}"))?;
-        let three = |n: &str, v: &[f64]| {
-            if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x > 0.0) {
-                Ok(())
-            } else {
-                Err(format!(
-                    "controller parameter {n} = {v:?} needs 3 positive values (x, y, theta_z)"
-                ))
-            }
-        };
-        three("slew_rate", &self.slew_rate)?;
-        three("on_target_window", &self.on_target_window)?;
-        three("divergence_error", &self.divergence_error)?;
-        let ok = self.settle_time_s.is_finite()
-            && (0.0..=10.0).contains(&self.settle_time_s)
-            && (1..=100_000).contains(&self.divergence_periods)
-            && self.min_gain_margin.is_finite()
-            && self.min_gain_margin >= 1.0
-            && self.model_delay_periods <= 100
-            && self.stroke_margin_m.is_finite()
-            && self.stroke_margin_m >= 0.0
-            && self.command_margin_m.is_finite()
-            && (0.0..self.max_offset_m).contains(&self.command_margin_m);
-        if !ok {
-            return Err(format!(
-                "controller parameters settle_time_s {} (0..=10 s), divergence_periods {} (1..=100000), min_gain_margin {} (≥ 1), model_delay_periods {} (≤ 100), stroke_margin_m {} (≥ 0), command_margin_m {} (< max_offset_m) out of range",
-                self.settle_time_s, self.divergence_periods, self.min_gain_margin, self.model_delay_periods, self.stroke_margin_m, self.command_margin_m
-            ));
-        }
-        Ok(())
-    }
 }
 
 /// The assembled stage.
@@ -265,21 +188,14 @@ impl PlanarSetup {
             node_params(params, params_source, "stage_sim", "/planar_3dof").map_err(params_err)?;
         let controller: ControllerParams =
             node_params(params, params_source, "controller", "/planar_3dof").map_err(params_err)?;
-        controller
-            .validate()
-            .map_err(|m| PlanarError::Invalid(format!("{params_source}: {m}")))?;
+        controller.validate_in(&Section::new(params_source, "controller"))?;
         sim.ppca
             .validate()
             .map_err(|e| PlanarError::Invalid(format!("{params_source}: {e}")))?;
         sim.probe
             .validate()
             .map_err(|e| PlanarError::Invalid(format!("{params_source}: {e}")))?;
-        if !(sim.k_pr.is_finite() && sim.k_pr > 0.0) {
-            return Err(PlanarError::Invalid(format!(
-                "{params_source}: stage_sim k_pr = {} N/m must be positive",
-                sim.k_pr
-            )));
-        }
+        sim.validate_in(&Section::new(params_source, "stage_sim"))?;
         Self::from_parts(model, sim, controller)
     }
 
