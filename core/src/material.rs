@@ -1,6 +1,9 @@
 //! Isotropic linear-elastic materials of the stages' monolithic flexure bodies.
 
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::rules::Rule;
 
 /// An isotropic material.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -40,33 +43,42 @@ impl Material {
         }
     }
 
-    /// Check that every property is finite and physical; the message names the property.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check that every property is finite and physical; the error names the property.
+    pub fn validate(&self) -> Result<(), MaterialError> {
         let checks = [
-            (
-                "youngs_modulus",
-                self.youngs_modulus,
-                self.youngs_modulus > 0.0,
-            ),
+            ("youngs_modulus", self.youngs_modulus, Rule::Positive, "Pa"),
             (
                 "poisson_ratio",
                 self.poisson_ratio,
-                (0.0..0.5).contains(&self.poisson_ratio),
+                Rule::from_below(0.0, 0.5),
+                "",
             ),
-            ("density", self.density, self.density > 0.0),
-            (
-                "yield_strength",
-                self.yield_strength,
-                self.yield_strength > 0.0,
-            ),
+            ("density", self.density, Rule::Positive, "kg/m³"),
+            ("yield_strength", self.yield_strength, Rule::Positive, "Pa"),
         ];
-        for (name, v, ok) in checks {
-            if !v.is_finite() || !ok {
-                return Err(format!("material property {name} = {v} is not physical"));
+        for (property, value, rule, unit) in checks {
+            if !rule.holds(value) {
+                return Err(MaterialError {
+                    property,
+                    value,
+                    reason: rule.describe(unit),
+                });
             }
         }
         Ok(())
     }
+}
+
+/// A material property that is not physical.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("material property {property} = {value} {reason}")]
+pub struct MaterialError {
+    /// The property (URDF attribute) name.
+    pub property: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The rule it breaks, with the unit.
+    pub reason: String,
 }
 
 impl Material {

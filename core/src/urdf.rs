@@ -231,12 +231,12 @@ impl StageUrdf {
                 density: get("density")?,
                 yield_strength: get("yield_strength")?,
             };
-            m.validate().map_err(|reason| UrdfError::BadValue {
+            m.validate().map_err(|e| UrdfError::BadValue {
                 source_name: src.into(),
                 element: el.clone(),
-                attribute: "(properties)".into(),
-                value: String::new(),
-                reason,
+                attribute: e.property.into(),
+                value: e.value.to_string(),
+                reason: e.reason,
             })?;
             materials.insert(name.to_string(), m);
         }

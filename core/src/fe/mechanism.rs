@@ -35,6 +35,9 @@ pub enum MechanismError {
         element: String,
         err: FrameError,
     },
+    /// A link and joint that do not meet in the mechanism.
+    #[error("no joint \"{joint}\" on link \"{link}\"")]
+    NoAttachment { link: String, joint: String },
 }
 
 /// A planar rigid transform: position [m] and yaw [rad].
@@ -402,7 +405,7 @@ impl PlanarMechanism {
             };
             hinge
                 .validate()
-                .map_err(|m| unsupported(u, el.clone(), m))?;
+                .map_err(|m| unsupported(u, el.clone(), m.to_string()))?;
             let jp = joint_pose[&j.name];
             let dir = jp.x_axis();
             let r = hinge.radius;
@@ -436,10 +439,13 @@ impl PlanarMechanism {
     }
 
     /// The node where joint `joint` attaches to link `link`.
-    pub fn node(&self, link: &str, joint: &str) -> Result<NodeId, String> {
+    pub fn node(&self, link: &str, joint: &str) -> Result<NodeId, MechanismError> {
         self.attach
             .get(&(link.to_string(), joint.to_string()))
             .copied()
-            .ok_or_else(|| format!("no joint \"{joint}\" on link \"{link}\""))
+            .ok_or_else(|| MechanismError::NoAttachment {
+                link: link.into(),
+                joint: joint.into(),
+            })
     }
 }

@@ -19,6 +19,7 @@
 
 use super::SegmentCompliance;
 use crate::material::Material;
+use crate::rules::Rule;
 
 /// Shear correction factor κ of a rectangular section [-].
 const KAPPA_RECT: f64 = 5.0 / 6.0;
@@ -109,19 +110,35 @@ impl CircularHinge {
         kt * 6.0 * m / (b * t * t) + axial_force.abs() / (b * t)
     }
 
-    /// Check the geometry is physical; the message names the parameter.
-    pub fn validate(&self) -> Result<(), String> {
-        for (n, v) in [
+    /// Check the geometry is physical; the error names the parameter.
+    pub fn validate(&self) -> Result<(), HingeError> {
+        for (parameter, value) in [
             ("radius", self.radius),
             ("thickness", self.thickness),
             ("width", self.width),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("hinge {n} = {v} m must be finite and positive"));
+            if !Rule::Positive.holds(value) {
+                return Err(HingeError {
+                    parameter,
+                    value,
+                    reason: Rule::Positive.describe("m"),
+                });
             }
         }
         Ok(())
     }
+}
+
+/// A hinge dimension that is not physical.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("hinge {parameter} = {value} {reason}")]
+pub struct HingeError {
+    /// The dimension: radius, thickness or width.
+    pub parameter: &'static str,
+    /// Its value [m].
+    pub value: f64,
+    /// The rule it breaks, with the unit.
+    pub reason: String,
 }
 
 #[cfg(test)]
@@ -198,6 +215,6 @@ mod tests {
             thickness: -1e-3,
             ..h
         };
-        assert!(bad.validate().unwrap_err().contains("thickness"));
+        assert_eq!(bad.validate().unwrap_err().parameter, "thickness");
     }
 }
