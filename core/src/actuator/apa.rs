@@ -103,7 +103,7 @@ impl ApaParams {
                 actuator: NAME,
                 field,
                 value,
-                reason,
+                reason: reason.into(),
             })
         };
         for (field, value) in [
@@ -210,7 +210,7 @@ impl ApaParams {
                 actuator: NAME,
                 field: "stiffness_n_per_m",
                 value: k_e,
-                reason: "a short-circuit stiffness must be > 0 and below 1/(α_pzt²·C̄)",
+                reason: "a short-circuit stiffness must be > 0 and below 1/(α_pzt²·C̄)".into(),
             });
         }
         Ok(ApaParams {

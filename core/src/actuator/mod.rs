@@ -22,8 +22,8 @@ pub enum ActuatorError {
         field: &'static str,
         /// The rejected value.
         value: f64,
-        /// The rule it breaks.
-        reason: &'static str,
+        /// The rule it breaks (with the unit where the rule is a range).
+        reason: String,
     },
     /// The hysteresis model could not be built from the parameters.
     #[error("{actuator} hysteresis model: {source}")]

@@ -37,6 +37,7 @@ use serde::{Deserialize, Serialize};
 use super::ActuatorError;
 use crate::creep::KelvinVoigtCreep;
 use crate::hysteresis::PrandtlIshlinskii;
+use crate::rules::Rule;
 
 /// Name used in error messages.
 const NAME: &str = "PPCA P-841.30";
@@ -117,41 +118,55 @@ impl Default for PpcaParams {
 impl PpcaParams {
     /// Check every field's range; the error names the field.
     pub fn validate(&self) -> Result<(), ActuatorError> {
-        let bad = |field: &'static str, value: f64, reason: &'static str| {
+        let bad = |field: &'static str, value: f64, reason: &str| {
             Err(ActuatorError::InvalidParam {
                 actuator: NAME,
                 field,
                 value,
-                reason,
+                reason: reason.into(),
             })
         };
-        let positive = [
-            ("closed_loop_stroke_m", self.closed_loop_stroke_m),
-            ("stiffness_n_per_m", self.stiffness_n_per_m),
-            ("open_loop_gain_m_per_v", self.open_loop_gain_m_per_v),
-            ("capacitance_f", self.capacitance_f),
-            ("hysteresis_span_v", self.hysteresis_span_v),
-            ("creep_t_min_s", self.creep_t_min_s),
-            ("creep_t_max_s", self.creep_t_max_s),
-            ("servo_bandwidth_hz", self.servo_bandwidth_hz),
-            ("amplifier_bandwidth_hz", self.amplifier_bandwidth_hz),
-        ];
-        for (field, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return bad(field, value, "must be finite and > 0");
+        let check = |field, value, rule: Rule, unit| {
+            if rule.holds(value) {
+                Ok(())
+            } else {
+                bad(field, value, &rule.describe(unit))
             }
-        }
-        let non_negative = [
-            ("hysteresis_fraction", self.hysteresis_fraction),
-            ("creep_gamma_per_decade", self.creep_gamma_per_decade),
-            ("sgs_noise_rms_m", self.sgs_noise_rms_m),
-            ("sgs_drift_m_per_sqrt_s", self.sgs_drift_m_per_sqrt_s),
-        ];
-        for (field, value) in non_negative {
-            if !(value.is_finite() && value >= 0.0) {
-                return bad(field, value, "must be finite and ≥ 0");
-            }
-        }
+        };
+        let (pos, non_neg) = (Rule::Positive, Rule::NonNegative);
+        check("closed_loop_stroke_m", self.closed_loop_stroke_m, pos, "m")?;
+        check("stiffness_n_per_m", self.stiffness_n_per_m, pos, "N/m")?;
+        check(
+            "open_loop_gain_m_per_v",
+            self.open_loop_gain_m_per_v,
+            pos,
+            "m/V",
+        )?;
+        check("capacitance_f", self.capacitance_f, pos, "F")?;
+        check("hysteresis_span_v", self.hysteresis_span_v, pos, "V")?;
+        check("creep_t_min_s", self.creep_t_min_s, pos, "s")?;
+        check("creep_t_max_s", self.creep_t_max_s, pos, "s")?;
+        check("servo_bandwidth_hz", self.servo_bandwidth_hz, pos, "Hz")?;
+        check(
+            "amplifier_bandwidth_hz",
+            self.amplifier_bandwidth_hz,
+            pos,
+            "Hz",
+        )?;
+        check("hysteresis_fraction", self.hysteresis_fraction, non_neg, "")?;
+        check(
+            "creep_gamma_per_decade",
+            self.creep_gamma_per_decade,
+            non_neg,
+            "",
+        )?;
+        check("sgs_noise_rms_m", self.sgs_noise_rms_m, non_neg, "m")?;
+        check(
+            "sgs_drift_m_per_sqrt_s",
+            self.sgs_drift_m_per_sqrt_s,
+            non_neg,
+            "m/√s",
+        )?;
         if !(self.voltage_min_v.is_finite() && self.voltage_min_v <= 0.0) {
             return bad(
                 "voltage_min_v",

@@ -14,6 +14,7 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::SensorError;
+use crate::rules::Rule;
 
 /// Parameters of one capacitive probe; unknown keys are rejected.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,29 +55,29 @@ impl Default for CapacitiveParams {
 impl CapacitiveParams {
     /// Check every field's range; the error names the probe and the field.
     pub fn validate(&self) -> Result<(), SensorError> {
-        let bad = |field: &'static str, value: f64, reason: &'static str| {
+        let bad = |field: &'static str, value: f64, reason: &str| {
             Err(SensorError::InvalidParam {
                 probe: self.name.clone(),
                 field,
                 value,
-                reason,
+                reason: reason.into(),
             })
         };
-        if !(self.range_m.is_finite() && self.range_m > 0.0) {
-            return bad("range_m", self.range_m, "must be finite and > 0");
-        }
-        if !(self.zero_offset_m.is_finite() && (0.0..=self.range_m).contains(&self.zero_offset_m)) {
-            return bad(
+        let ranges = [
+            ("range_m", self.range_m, Rule::Positive, "m"),
+            (
                 "zero_offset_m",
                 self.zero_offset_m,
-                "must lie within [0, range_m]",
-            );
-        }
-        if !(self.bandwidth_hz.is_finite() && self.bandwidth_hz > 0.0) {
-            return bad("bandwidth_hz", self.bandwidth_hz, "must be finite and > 0");
-        }
-        if !(self.noise_rms_m.is_finite() && self.noise_rms_m >= 0.0) {
-            return bad("noise_rms_m", self.noise_rms_m, "must be finite and ≥ 0");
+                Rule::closed(0.0, self.range_m),
+                "m",
+            ),
+            ("bandwidth_hz", self.bandwidth_hz, Rule::Positive, "Hz"),
+            ("noise_rms_m", self.noise_rms_m, Rule::NonNegative, "m"),
+        ];
+        for (field, value, rule, unit) in ranges {
+            if !rule.holds(value) {
+                return bad(field, value, &rule.describe(unit));
+            }
         }
         if !(1..=32).contains(&self.adc_bits) {
             return bad("adc_bits", self.adc_bits as f64, "must be 1..=32");

@@ -47,7 +47,7 @@ pub enum SensorError {
         field: &'static str,
         /// The rejected value.
         value: f64,
-        /// The rule it breaks.
-        reason: &'static str,
+        /// The rule it breaks (with the unit where the rule is a range).
+        reason: String,
     },
 }

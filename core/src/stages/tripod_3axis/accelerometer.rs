@@ -49,7 +49,7 @@ impl AccelerometerParams {
                 probe: probe.into(),
                 field,
                 value,
-                reason,
+                reason: reason.into(),
             })
         };
         if !(self.noise_rms_m_per_s2.is_finite() && self.noise_rms_m_per_s2 >= 0.0) {
