@@ -66,6 +66,7 @@ fn the_recorder_dumps_a_triggered_record_that_discover_reads() {
     let probes: Vec<&str> = report.noise.iter().map(|n| n.sensor.as_str()).collect();
     assert_eq!(probes, ["probe_1", "probe_2", "probe_3"], "{text}");
     for n in &report.noise {
+        println!("{}: noise from the dump {:.3e} m", n.sensor, n.data_rms);
         assert!(
             (20e-9..80e-9).contains(&n.data_rms),
             "{}: noise {:.3e} m from the dump",
