@@ -173,7 +173,7 @@ pub fn reproduce(
 ) -> Result<Vec<Row>, DfmError> {
     let setup = DfmSetup::load(urdf_text, urdf_source, params_text, params_source)?;
     let report = reproduce::run(&setup)?;
-    Ok(reproduce::rows(&setup, &report))
+    Ok(rows::rows(&setup, &report))
 }
 
 /// The simulator's own parameters seen as modal quantities — the "truth" an identification

@@ -154,4 +154,3 @@ pub fn run(setup: &DfmSetup) -> Result<DfmReport, DfmError> {
     })
 }
 
-pub use super::rows::rows;

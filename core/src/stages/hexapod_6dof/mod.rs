@@ -46,6 +46,7 @@ pub mod plucker;
 pub mod prediction;
 pub mod probes;
 pub mod reproduce;
+mod rows;
 mod rows_experiments;
 mod rows_model;
 pub mod rtr_real;
@@ -151,5 +152,5 @@ pub fn reproduce(
 ) -> Result<Vec<Row>, HexapodError> {
     let setup = HexapodSetup::load(urdf_text, urdf_source, params_text, params_source)?;
     let report = reproduce::run(&setup)?;
-    Ok(reproduce::rows(&setup, &report))
+    Ok(rows::rows(&setup, &report))
 }

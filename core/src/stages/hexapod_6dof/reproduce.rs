@@ -29,7 +29,6 @@ use super::valve::{
 };
 use super::HexapodError;
 use crate::metrics::roundness::{harmonic, roundness, Roundness};
-use crate::reproduce::{Row, Rows};
 use crate::trajectory::ellipse::{EllipticalDistortion, ProgrammedPath};
 use crate::trajectory::Trajectory;
 
@@ -436,10 +435,3 @@ fn cut(
     )
 }
 
-/// The report as reproduction rows (display units: mm, µm, µm/bar, rad/s, %, deg).
-pub fn rows(setup: &HexapodSetup, r: &HexapodReport) -> Vec<Row> {
-    let mut v = Rows::default();
-    super::rows_model::add(&mut v, setup, r);
-    super::rows_experiments::add(&mut v, r);
-    v.take()
-}
