@@ -66,6 +66,15 @@ controller:
     stale_periods: 20                # no state estimate for 20 ms -> hold
     workspace_min: [-10.0e-6, -1.0e-3, -1.0e-3]   # [S] accepted set-points z, theta_x, theta_y
     workspace_max: [80.0e-6, 1.0e-3, 1.0e-3]      # [S] (APA range -20..150 V about rest)
+    # node set, limits (docs/limits.md): the hard limits above and these may not be weakened live
+    stroke_margin_m: 2.0e-6          # [S] APA headroom at both stroke ends for a reachable set-point
+    assumed_delay_periods: 10        # [S] node-chain delay the K_fl check assumes (10 ms)
+    min_gain_margin: 1.2             # [S] gain margin live K_fl must keep in the loop model
+    slew_rate: [2.0e-3, 20.0e-3, 20.0e-3]        # [S] reference slew z, theta_x, theta_y
+    on_target_window: [0.2e-6, 5.0e-6, 5.0e-6]  # [S] on target within this
+    settle_time_s: 0.02              # [S] ... for this long
+    divergence_error: [20.0e-6, 0.3e-3, 0.3e-3]  # [S] tracking error that counts as diverging
+    divergence_periods: 100          # [S] ... for 100 ms: trip to rest (0 V)
 
 kinematics:
   ros__parameters:

@@ -381,6 +381,16 @@ pub const TRIPOD: StageInterface = StageInterface {
             qos: Qos::Reliable,
         },
         Topic {
+            name: "on_target",
+            ty: ty::<DiagnosticArray>(),
+            content:
+                "per axis z, θx, θy: on_target, error, target, inside_s (window + settle time)",
+            publishers: &["controller"],
+            subscribers: &[USER],
+            rate: "100 Hz",
+            qos: Qos::Reliable,
+        },
+        Topic {
             name: "actuator_command",
             ty: ty::<ActuatorCommand>(),
             content: "apa_a..c voltage [V]",

@@ -29,3 +29,15 @@ fn hostile_gains_setpoints_and_floods_leave_the_dfm_stage_inside_its_stroke() {
     ];
     run("dfm_1dof", &roles, 22);
 }
+
+#[test]
+fn hostile_k_fl_setpoints_and_floods_leave_the_tripod_inside_its_apa_strokes() {
+    let roles = [
+        "stage_sim",
+        "apa_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    run("tripod_3axis", &roles, 27);
+}

@@ -32,13 +32,22 @@ STAGES = {
         unreachable=[9.9e-3], beyond=[15e-3],
         moves=[[1e-3], [-2e-3]], flood=[10e-3],
     ),
+    # Gains and the workspace box are arrays (K_fl per axis, box per axis). 75 µm lies inside
+    # the box (z ≤ 80 µm) but beyond the APAs' 150 V (a pure lift tops out at 71.8 µm).
+    "tripod_3axis": dict(
+        axes=["z", "theta_x", "theta_y"], limit=[80e-6, 1e-3, 1e-3],
+        gains=[("node_k_fl_per_s", [1e9] * 3, "unstable"), ("node_k_fl_per_s", [130.0, 25.0, 25.0], "below the required")],
+        hard=("workspace_max", [1.0] * 3, "may not exceed"),
+        unreachable=[75e-6, 0.0, 0.0], beyond=[90e-6, 0.0, 0.0],
+        moves=[[20e-6, 50e-6, -50e-6], [40e-6, -100e-6, 0.0]], flood=[80e-6, 1e-3, 1e-3],
+    ),
 }
 STAGE = os.environ.get("FLEXSTAGE_STAGE", "dfm_1dof")
 C = STAGES[STAGE]
 NS = "/" + STAGE
 AXES = C["axes"]
 P = LimitsPeer(NS, "flexstage_limits_peer_stage")
-spin, check, set_double, refused = P.spin, P.check, P.set_double, P.refused
+spin, check, refused = P.spin, P.check, P.refused
 poses = []
 
 
@@ -62,6 +71,29 @@ def pose_msg(v):
     m.pose.orientation.y = cr * sp * cy + sr * cp * sy
     m.pose.orientation.z = cr * cp * sy - sr * sp * cy
     return m
+
+
+
+
+def set_double(name, v):
+    """`name` = `v` through the controller's service: a double, or a double array for a list."""
+    if not isinstance(v, list):
+        return P.set_double(name, v)
+    from rcl_interfaces.msg import Parameter, ParameterValue, ParameterType
+    from rcl_interfaces.srv import SetParameters
+    pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=v)
+    fut = P.setp.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=pv)]))
+    end = time.time() + 10
+    while not fut.done() and time.time() < end:
+        spin(0.01)
+    if not fut.done():
+        check(False, f"set {name}: no answer")
+        return None
+    return fut.result().results[0]
+
+
+def gfmt(v):
+    return fmt(v) if isinstance(v, list) else f"{v:g}"
 
 
 P.node.create_subscription(PoseStamped, NS + "/pose", lambda m: poses.append((time.time(), axis_values(m.pose))), qos_profile_sensor_data)
@@ -101,13 +133,13 @@ for name, v, word in C["gains"] + [C["hard"]]:
     r = set_double(name, v)
     spin(1.5)
     w, n = worst(t0)
-    check(r is not None and not r.successful and word in r.reason, f"{name} = {v:g} live: refused ({r.reason[:100] if r else 'no answer'})")
-    check(w <= 1.0, f"{name} = {v:g}: worst |axis|/limit {w:.3f} over {n} poses (inside: <= 1)")
+    check(r is not None and not r.successful and word in r.reason, f"{name} = {gfmt(v)} live: refused ({r.reason[:160] if r else 'no answer'})")
+    check(w <= 1.0, f"{name} = {gfmt(v)}: worst |axis|/limit {w:.3f} over {n} poses (inside: <= 1)")
 
 n0 = refused("workspace")
 P.sp_pub.publish(pose_msg(C["beyond"]))
 spin(0.3)
-check(refused("workspace") == n0 + 1, f"{fmt(C['beyond'])} after {C['hard'][0]} = {C['hard'][1]:g}: refused as outside the workspace ({refused('workspace') - n0})")
+check(refused("workspace") == n0 + 1, f"{fmt(C['beyond'])} after {C['hard'][0]} = {gfmt(C['hard'][1])}: refused as outside the workspace ({refused('workspace') - n0})")
 
 t0, n0 = time.time(), refused("unreachable")
 P.sp_pub.publish(pose_msg(C["unreachable"]))
@@ -133,8 +165,8 @@ w, npose = worst(t0)
 check(w <= 1.0, f"10000 set-points at {rate/1e3:.1f} kHz: worst |axis|/limit {w:.3f} over {npose} poses (inside: <= 1)")
 
 n_nan = refused("non_finite")
-m = pose_msg([0.0] * len(AXES))
-m.pose.position.x = float("nan")
+# NaN on the stage's first axis (a field the stage reads).
+m = pose_msg([float("nan")] + [0.0] * (len(AXES) - 1))
 start = time.perf_counter()
 for i in range(1000):
     P.sp_pub.publish(m)

@@ -17,3 +17,4 @@ pub mod stability;
 pub mod state_feedback;
 pub mod state_space;
 pub mod tripod_loop;
+pub mod tripod_reach;

@@ -1,26 +1,36 @@
 //! `controller`: the flatness feedforward/feedback of paper 001 (Eqs. 32–33) on the fused
 //! state, from `setpoint` and `state_estimate` to the flat command on `task_command` (the
-//! model inversion is `kinematics`). Step set-points pass the C³ smoother
-//! (`reference_smoother_hz`): the law needs y⃛_ref. NaN/Inf and out-of-workspace set-points are
-//! refused with the reason (the stage holds); a stale estimate (`stale_periods`) freezes the
-//! command; the integral is frozen while `apa_driver` clamps (anti-windup). K_fl
-//! (`node_k_fl_per_s`, below Table 1's 200 1/s because of the DDS chain's delay) set through
-//! the parameter services takes effect live. Loop period and overruns on `/diagnostics`.
+//! model inversion is `kinematics`). Every set-point is checked (`super::limits`: finite,
+//! inside the workspace box, reachable within the APA strokes) and every refusal counted on
+//! /diagnostics; the accepted target is approached at `slew_rate`, then through the C³
+//! smoother (`reference_smoother_hz`: the law needs y⃛_ref). A stale estimate
+//! (`stale_periods`) freezes the command; the integral is frozen while `apa_driver` clamps
+//! (anti-windup). K_fl (`node_k_fl_per_s`, below Table 1's 200 1/s because of the DDS chain's
+//! delay) set live needs the loop model's gain margin. A divergence guard trips to the safe
+//! state: the rest command (0 V on every APA), law and smoother reset; a new accepted
+//! set-point re-arms it. On-target status on `on_target`; loop period and overruns on
+//! `/diagnostics`.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use flexstage_core::limits::motion::{Motion, MotionLimits};
 use flexstage_core::stages::tripod_3axis::flatness::{
     FlatnessController, FlatnessGains, StateEstimate,
 };
 use flexstage_core::stages::tripod_3axis::params::ControllerParams;
 use flexstage_core::stages::tripod_3axis::reference::C3Smoother;
-use flexstage_msgs::{ActuatorState, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand};
+use flexstage_msgs::{
+    ActuatorState, DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand,
+};
 use nalgebra::Vector3;
 
 use super::kinematics::{to_values, FLAT_AXES};
+use super::limits::{TripodLimits, AXIS_NAMES};
 use crate::loop_stats::LoopStats;
-use crate::setpoint_guard;
+use crate::on_target_status::statuses;
+use crate::refusals::Refusals;
+use crate::setpoint_guard::take_and_rearm;
 use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
@@ -28,8 +38,80 @@ pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
     super::checked("controller", |n| p.validate_node(n))
 }
 
-fn law(gains: FlatnessGains, p: &ControllerParams) -> Result<FlatnessController, NodeError> {
-    FlatnessController::new(gains, p.node_k_fl_per_s).map_err(NodeError::from)
+fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
+    MotionLimits {
+        slew_rate: &p.slew_rate,
+        window: &p.on_target_window,
+        settle_time_s: p.settle_time_s,
+        divergence_error: &p.divergence_error,
+        divergence_periods: p.divergence_periods,
+    }
+}
+
+/// The control law and its reference smoother, rebuilt on a retune, a trip or a re-arm.
+struct Law {
+    gains: FlatnessGains,
+    ctrl: FlatnessController,
+    smoother: C3Smoother,
+}
+
+impl Law {
+    fn new(gains: FlatnessGains, p: &ControllerParams) -> Result<Self, NodeError> {
+        Ok(Law {
+            gains,
+            ctrl: FlatnessController::new(gains, p.node_k_fl_per_s)?,
+            smoother: C3Smoother::new(p.reference_smoother_hz, 1.0 / p.rate_hz)?,
+        })
+    }
+}
+
+/// One period's flat command: the rest command while tripped (the safe state), else the law on
+/// the slewed, smoothed reference; None while the estimate is stale (hold the last).
+fn command(
+    sh: &Shell,
+    t: f64,
+    p: &ControllerParams,
+    est: Option<&StateEstimate>,
+    clamped: bool,
+    (m, law): (&mut Motion, &mut Law),
+) -> Result<Option<Vec<f64>>, NodeError> {
+    let dt = 1.0 / p.rate_hz;
+    let s = m.slew.step(&m.target, dt);
+    let r = law.smoother.update(&Vector3::new(s[0], s[1], s[2]));
+    let rest = vec![0.0; FLAT_AXES.len()];
+    if m.guard.tripped().is_some() {
+        return Ok(Some(rest));
+    }
+    let Some(e) = est else { return Ok(None) };
+    for i in 0..3 {
+        m.error[i] = m.target[i] - e.x[i];
+    }
+    let track: Vec<f64> = (0..3).map(|i| r.y[i] - e.x[i]).collect();
+    let x = [e.x[0], e.x[1], e.x[2]];
+    if let Some(why) = m.guard.update(&track, TripodLimits::outside(p, &x)) {
+        sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: rest command (0 V), law reset; a new set-point re-arms"), &[]);
+        *law = Law::new(law.gains, p)?;
+        return Ok(Some(rest));
+    }
+    match law.ctrl.flat_command(dt, &r, e, !clamped) {
+        Ok(w) => Ok(Some(to_values(&w))),
+        Err(err) => {
+            sh.diagnose(t, DiagnosticStatus::ERROR, &err.to_string(), &[]);
+            Ok(None)
+        }
+    }
+}
+
+/// The estimate in `m` if it has the nine finite values (z, θx, θy and two derivatives).
+fn estimate(m: &SensorReadings) -> Option<StateEstimate> {
+    (m.value.len() == 9 && m.value.iter().all(|v| v.is_finite())).then(|| {
+        let g = |k: usize| Vector3::new(m.value[3 * k], m.value[3 * k + 1], m.value[3 * k + 2]);
+        StateEstimate {
+            x: g(0),
+            xd: g(1),
+            xdd: g(2),
+        }
+    })
 }
 
 /// Run until `stop`.
@@ -39,77 +121,71 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
+    let limits = TripodLimits::new(&s, &p)?;
+    params.set_rule(limits.rule(&p));
     let gains = FlatnessGains::new(&s.model)?;
     let dt = 1.0 / p.rate_hz;
-    let mut ctrl = law(gains, &p)?;
-    let mut smoother = C3Smoother::new(p.reference_smoother_hz, dt)?;
+    let mut law = Law::new(gains, &p)?;
+    let mut m = Motion::new(&motion_limits(&p)).map_err(NodeError::Core)?;
+    let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let est_sub = sh.subscription::<SensorReadings>("state_estimate", &sensor_qos())?;
     let act_sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
+    let status = sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?;
     let axes: Vec<String> = FLAT_AXES.iter().map(|a| a.to_string()).collect();
-    let mut target = Vector3::zeros();
     let mut est: Option<StateEstimate> = None;
     let (mut since, mut stale_reported, mut clamped) = (0u32, false, false);
     let mut last: Option<Vec<f64>> = None;
     let mut rate = Rate::new(p.rate_hz);
     let mut stats = LoopStats::new(p.rate_hz);
+    let mut k = 0u64;
     while !sh.stopping() {
         let t = sh.now();
         let (np, nv) = params.get();
         if nv != version {
-            ctrl = law(gains, &np)?;
-            sh.diagnose(
-                t,
-                DiagnosticStatus::OK,
-                &format!("K_fl now {:?} 1/s", np.node_k_fl_per_s),
-                &[],
+            // The smoother keeps its state: the reference goes on from where it is.
+            law.ctrl = FlatnessController::new(gains, np.node_k_fl_per_s)?;
+            m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
+            let gm = limits.margin(&np).unwrap_or(0.0);
+            let msg = format!(
+                "K_fl now {:?} 1/s (gain margin {gm:.3})",
+                np.node_k_fl_per_s
             );
+            sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
             (p, version) = (np, nv);
         }
-        if let Some(m) = take_last(&sp_sub) {
-            match setpoint_guard::check(&m, &super::AXES, &p.workspace_min, &p.workspace_max) {
-                Ok(v) => target = Vector3::new(v[0], v[1], v[2]),
-                Err(why) => sh.diagnose(t, DiagnosticStatus::WARN, &why, &[]),
-            }
+        let check = |raw: &PoseStamped| limits.setpoint(&p, raw).map(|v| v.to_vec());
+        if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, (&mut m, &[0.0; 3])) {
+            law = Law::new(gains, &p)?;
         }
-        if let Some(m) = take_last(&act_sub) {
-            clamped = m.status.iter().any(|s| *s == ActuatorState::CLAMPED);
+        refusals.note_params(params.refused());
+        refusals.report(&sh, t);
+        if let Some(a) = take_last(&act_sub) {
+            clamped = a.status.iter().any(|s| *s == ActuatorState::CLAMPED);
         }
         // Not active (lifecycle): no estimate taken (the loop holds), no command sent.
         let active = sh.active();
-        match take_last(&est_sub).filter(|_| active) {
-            Some(m) if m.value.len() == 9 && m.value.iter().all(|v| v.is_finite()) => {
-                let g =
-                    |k: usize| Vector3::new(m.value[3 * k], m.value[3 * k + 1], m.value[3 * k + 2]);
-                est = Some(StateEstimate {
-                    x: g(0),
-                    xd: g(1),
-                    xdd: g(2),
-                });
-                since = 0;
-                stale_reported = false;
-            }
-            _ => since += 1,
+        match take_last(&est_sub)
+            .filter(|_| active)
+            .and_then(|e| estimate(&e))
+        {
+            Some(e) => (est, since, stale_reported) = (Some(e), 0, false),
+            None => since += 1,
         }
-        // The reference advances every period (its smoother is the set-point's clock).
-        let r = smoother.update(&target);
-        match est {
-            Some(e) if since < p.stale_periods => match ctrl.flat_command(dt, &r, &e, !clamped) {
-                Ok(w) => last = Some(to_values(&w)),
-                Err(e) => sh.diagnose(t, DiagnosticStatus::ERROR, &e.to_string(), &[]),
-            },
-            Some(_) if !stale_reported => {
-                sh.diagnose(
-                    t,
-                    DiagnosticStatus::WARN,
-                    &format!("state estimate stale for {since} periods; holding the last command"),
-                    &[],
-                );
-                stale_reported = true;
-            }
-            _ => {}
+        let fresh = est.as_ref().filter(|_| since < p.stale_periods);
+        if est.is_some() && fresh.is_none() && !stale_reported {
+            let msg = format!("state estimate stale for {since} periods; holding the last command");
+            sh.diagnose(t, DiagnosticStatus::WARN, &msg, &[]);
+            stale_reported = true;
         }
+        if let Some(w) = command(&sh, t, &p, fresh, clamped, (&mut m, &mut law))? {
+            last = Some(w);
+        }
+        m.flags = match fresh.is_some() && m.guard.tripped().is_none() {
+            true => m.on_target.update(&m.error, m.slew.arrived(&m.target), dt),
+            false => m.on_target.update(&[f64::NAN; 3], false, dt),
+        };
         if let (true, Some(v)) = (active, &last) {
             sh.sent(cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),
@@ -117,9 +193,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 value: v.clone(),
             }));
         }
-        if let Some(values) = stats.record(sh.tick(&mut rate)) {
+        if k % 10 == 0 {
+            sh.sent(status.publish(DiagnosticArray {
+                header: header(t, super::FRAME),
+                status: statuses(&sh.namespace, &AXIS_NAMES, &m),
+            }));
+        }
+        if let Some(mut values) = stats.record(sh.tick(&mut rate)) {
+            values.push(("on_target", m.flags.iter().all(|f| *f).to_string()));
+            values.push(("refused_total", refusals.count().to_string()));
+            values.push(("tripped", m.guard.tripped().is_some().to_string()));
             sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
         }
+        k += 1;
     }
     Ok(())
 }

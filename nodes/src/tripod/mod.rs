@@ -25,6 +25,7 @@
 pub mod apa_driver;
 pub mod controller;
 pub mod kinematics;
+pub mod limits;
 pub mod sensor_fusion;
 pub mod stage_sim;
 

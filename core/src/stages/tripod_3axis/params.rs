@@ -111,6 +111,23 @@ pub struct ControllerParams {
     pub workspace_min: [f64; 3],
     /// Node set: highest accepted set-point (z, θx, θy) [m, rad, rad].
     pub workspace_max: [f64; 3],
+    /// Node set, limits: headroom each APA keeps at both ends of its stroke for a set-point to
+    /// count as reachable [m] (free displacement α·C̄·V).
+    pub stroke_margin_m: f64,
+    /// Node set, limits: node-chain delay the K_fl check assumes [periods].
+    pub assumed_delay_periods: u32,
+    /// Node set, limits: gain margin live K_fl must keep in the loop model [-].
+    pub min_gain_margin: f64,
+    /// Node set, limits: slew-rate limit of the reference (z, θx, θy) [m/s, rad/s, rad/s].
+    pub slew_rate: [f64; 3],
+    /// Node set, limits: on-target window (z, θx, θy) [m, rad, rad].
+    pub on_target_window: [f64; 3],
+    /// Node set, limits: time inside the window before on target [s].
+    pub settle_time_s: f64,
+    /// Node set, divergence guard: tracking error that counts as diverging [m, rad, rad].
+    pub divergence_error: [f64; 3],
+    /// Node set, divergence guard: consecutive periods over it that trip [-].
+    pub divergence_periods: u32,
 }
 
 impl Default for ControllerParams {
@@ -128,6 +145,14 @@ impl Default for ControllerParams {
             stale_periods: 20,
             workspace_min: [-10e-6, -1e-3, -1e-3],
             workspace_max: [80e-6, 1e-3, 1e-3],
+            stroke_margin_m: 2e-6,
+            assumed_delay_periods: 10,
+            min_gain_margin: 1.2,
+            slew_rate: [2e-3, 20e-3, 20e-3],
+            on_target_window: [0.2e-6, 5e-6, 5e-6],
+            settle_time_s: 0.02,
+            divergence_error: [20e-6, 0.3e-3, 0.3e-3],
+            divergence_periods: 100,
         }
     }
 }
@@ -311,6 +336,50 @@ impl ControllerParams {
                 "workspace_min/workspace_max",
                 format!("[{lo}, {hi}]"),
                 "must be finite with min < max on every axis",
+            )?;
+        }
+        self.validate_limits(n)
+    }
+
+    /// The node set's limit settings (docs/limits.md).
+    fn validate_limits(&self, n: &Section) -> Result<(), BadParam> {
+        n.check(
+            "stroke_margin_m",
+            self.stroke_margin_m,
+            Rule::NonNegative,
+            "m",
+        )?;
+        n.check(
+            "min_gain_margin",
+            self.min_gain_margin,
+            Rule::closed(1.0, 100.0),
+            "",
+        )?;
+        n.check("settle_time_s", self.settle_time_s, Rule::NonNegative, "s")?;
+        for (k, v) in [
+            ("assumed_delay_periods", self.assumed_delay_periods),
+            ("divergence_periods", self.divergence_periods),
+        ] {
+            n.check(k, v.into(), Rule::closed(0.0, 100_000.0), "periods")?;
+        }
+        for i in 0..3 {
+            n.check(
+                "slew_rate",
+                self.slew_rate[i],
+                Rule::Positive,
+                "m/s or rad/s",
+            )?;
+            n.check(
+                "on_target_window",
+                self.on_target_window[i],
+                Rule::Positive,
+                "m or rad",
+            )?;
+            n.check(
+                "divergence_error",
+                self.divergence_error[i],
+                Rule::Positive,
+                "m or rad",
             )?;
         }
         Ok(())
