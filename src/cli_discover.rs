@@ -16,14 +16,7 @@ use flexstage_core::timeseries::TimeSeries;
 
 /// The URDF/params texts the nominal models are built from (the stage descriptors').
 pub fn stage_files() -> StageFiles<'static> {
-    use flexstage_core::stages::{dfm_1dof, planar_3dof, tripod_3axis};
-    StageFiles {
-        planar_urdf: planar_3dof::stage::URDF.text,
-        planar_params: planar_3dof::stage::PARAMS.text,
-        tripod_urdf: tripod_3axis::stage::URDF.text,
-        dfm_urdf: dfm_1dof::stage::URDF.text,
-        dfm_params: dfm_1dof::stage::PARAMS.text,
-    }
+    StageFiles::embedded()
 }
 
 /// `flexstage discover`.

@@ -11,13 +11,7 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(3);
-    let files = StageFiles {
-        planar_urdf: include_str!("../../urdf/planar_3dof.urdf"),
-        planar_params: include_str!("../../params/planar_3dof.yaml"),
-        tripod_urdf: include_str!("../../urdf/tripod_3axis.urdf"),
-        dfm_urdf: include_str!("../../urdf/dfm_1dof.urdf"),
-        dfm_params: include_str!("../../params/dfm_1dof.yaml"),
-    };
+    let files = StageFiles::embedded();
     let g = generate_len(&files, "planar_3dof", &["sensor_gain"], 5, 1_000_000).expect("generate");
     for _ in 0..n {
         let out =

@@ -10,13 +10,7 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(12);
-    let files = StageFiles {
-        planar_urdf: include_str!("../../urdf/planar_3dof.urdf"),
-        planar_params: include_str!("../../params/planar_3dof.yaml"),
-        tripod_urdf: include_str!("../../urdf/tripod_3axis.urdf"),
-        dfm_urdf: include_str!("../../urdf/dfm_1dof.urdf"),
-        dfm_params: include_str!("../../params/dfm_1dof.yaml"),
-    };
+    let files = StageFiles::embedded();
     for (truth, cases) in [
         (Truth::Replay, random_cases(n, 3)),
         (Truth::Independent, independent_cases(n, 3)),

@@ -55,6 +55,20 @@ pub struct StageFiles<'a> {
     pub dfm_params: &'a str,
 }
 
+impl StageFiles<'static> {
+    /// The files embedded in the binary (each stage's `URDF` and `PARAMS`).
+    pub fn embedded() -> Self {
+        use crate::stages::{dfm_1dof, planar_3dof, tripod_3axis};
+        StageFiles {
+            planar_urdf: planar_3dof::stage::URDF.text,
+            planar_params: planar_3dof::stage::PARAMS.text,
+            tripod_urdf: tripod_3axis::stage::URDF.text,
+            dfm_urdf: dfm_1dof::stage::URDF.text,
+            dfm_params: dfm_1dof::stage::PARAMS.text,
+        }
+    }
+}
+
 fn err(model: &str, what: impl std::fmt::Display) -> DiscoveryError {
     DiscoveryError::Model {
         model: model.into(),

@@ -153,4 +153,3 @@ pub fn run(setup: &DfmSetup) -> Result<DfmReport, DfmError> {
         fast,
     })
 }
-

@@ -434,4 +434,3 @@ fn cut(
         steps,
     )
 }
-
