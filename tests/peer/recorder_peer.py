@@ -109,8 +109,10 @@ def check_grid(name, rows):
     if not all(0.2 / RATE < d < 20 / RATE for d in dts):
         fail(f"{name}: sample spacing {min(dts):.6f}..{max(dts):.6f} s is not the servo period")
     mean = (rows[-1][0] - rows[0][0]) / (len(rows) - 1)
-    if abs(mean * RATE - 1) > 0.1:
-        fail(f"{name}: mean spacing {mean*1e3:.4f} ms is not 1/{RATE} Hz")
+    # One sample per pose: the wall-clock loop's period, which a loaded machine stretches
+    # (1.0 ms measured once while a build ran), never shortens.
+    if not 0.95 < mean * RATE < 1.5:
+        fail(f"{name}: mean spacing {mean*1e3:.4f} ms is not 1/{RATE} Hz (to -5 %/+50 %)")
     return mean
 
 
