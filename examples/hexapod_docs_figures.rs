@@ -20,7 +20,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", flexstage_analyse::roundness::polar_table(&r, 15));
     print!(
         "{}",
-        flexstage_analyse::tables::to_markdown(&repro::rows(&setup, &r))
+        flexstage_analyse::tables::to_markdown(&flexstage_core::stages::hexapod_6dof::rows::rows(
+            &setup, &r
+        ))
     );
     Ok(())
 }

@@ -476,5 +476,8 @@ fn reproduce_gives_finite_rows_for_the_papers_tables() {
         serde_json::from_str(&flexstage_core::reproduce::to_json(&rows)).unwrap();
     assert_eq!(json.as_array().unwrap().len(), rows.len());
     // Same seeds → the same numbers (bit-identical).
-    assert_eq!(rows, repro::rows(setup(), report()));
+    assert_eq!(
+        rows,
+        flexstage_core::stages::hexapod_6dof::rows::rows(setup(), report())
+    );
 }

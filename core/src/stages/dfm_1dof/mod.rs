@@ -31,7 +31,7 @@ pub mod params;
 pub mod plant;
 pub mod reference;
 pub mod reproduce;
-mod rows;
+pub mod rows;
 pub mod scan;
 pub mod stage;
 pub mod vcm;

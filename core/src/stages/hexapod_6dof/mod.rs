@@ -46,7 +46,7 @@ pub mod plucker;
 pub mod prediction;
 pub mod probes;
 pub mod reproduce;
-mod rows;
+pub mod rows;
 mod rows_experiments;
 mod rows_model;
 pub mod rtr_real;
