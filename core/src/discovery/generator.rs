@@ -385,9 +385,10 @@ pub fn draw(model: &ReplayModel, id: &str, sig: &Signals, rng: &mut ChaCha8Rng) 
 /// two [-]. Below ~1 no method can find the effect (or score it on held-out data): the
 /// generator redraws such magnitudes (the tests hide effects the data can show).
 pub fn visibility(model: &ReplayModel, h: &Hidden, sig: &Signals, split: f64) -> f64 {
+    let with: Vec<Effect> = model.effects.iter().chain([&h.effect]).cloned().collect();
     let (Some(nom), Some(truth)) = (
         simulate(model, &model.effects, sig),
-        simulate(model, std::slice::from_ref(&h.effect), sig),
+        simulate(model, &with, sig),
     ) else {
         return 0.0;
     };
@@ -419,7 +420,14 @@ pub fn measure(
     sig: &Signals,
     rng: &mut ChaCha8Rng,
 ) -> TimeSeries {
-    let effects: Vec<Effect> = truth.iter().map(|h| h.effect.clone()).collect();
+    // The truth is the model as it stands (its own fixed effects, e.g. the DFM's secondary
+    // mode) with the hidden effects on top.
+    let effects: Vec<Effect> = model
+        .effects
+        .iter()
+        .cloned()
+        .chain(truth.iter().map(|h| h.effect.clone()))
+        .collect();
     let sim = simulate(model, &effects, sig).expect("generator: truth model simulates");
     let mut channels = Vec::new();
     for (a, spec) in model.actuators.iter().enumerate() {
