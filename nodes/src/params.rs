@@ -20,6 +20,17 @@ pub type Validate<T> = fn(&T) -> Result<(), String>;
 /// values of the params file, a loop model): checked on every live set after `Validate`.
 pub type LiveRule<T> = Box<dyn Fn(&T) -> Result<(), String> + Send>;
 
+/// The live rule of a stage's limits `l`: `check(l, file, new)` against the params file's
+/// values `file` (each stage's `live_check` in `flexstage_core::limits`).
+pub fn live_rule<T, L>(l: &L, file: &T, check: fn(&L, &T, &T) -> Result<(), String>) -> LiveRule<T>
+where
+    T: Clone + Send + 'static,
+    L: Clone + Send + 'static,
+{
+    let (l, file) = (l.clone(), file.clone());
+    Box::new(move |p: &T| check(&l, &file, p))
+}
+
 /// Live parameters shared between the parameter services and the node loop.
 pub struct LiveParams<T> {
     mapping: Arc<Mutex<Mapping>>,

@@ -1,11 +1,11 @@
 //! Set-point checks shared by the stages' controllers: a PoseStamped with any non-finite
-//! field, or outside the stage's workspace box on its task axes, is refused with the reason
-//! (the stage then holds its previous set-point). [`guarded`] adds the soft limits and the
-//! actuator reach of `flexstage_core::limits::setpoint`, and [`take_all`] checks every waiting
-//! message (none overwritten, each refusal counted).
+//! field ([`finite`]), or outside the stage's workspace box on its task axes ([`check`], the
+//! hexapod's), is refused with the reason (the stage then holds its previous set-point); the
+//! stages' own checks (soft limits, reach) are in `flexstage_core::limits`. [`take_all`]
+//! checks every waiting message (none overwritten, each refusal counted).
 
 use flexstage_core::limits::motion::Motion;
-use flexstage_core::limits::setpoint::{Refusal, SetpointLimits};
+use flexstage_core::limits::setpoint::Refusal;
 use flexstage_msgs::PoseStamped;
 use ros2_client::Subscription;
 
@@ -13,15 +13,8 @@ use crate::pose_axes::{from_pose, Axis};
 use crate::refusals::Refusals;
 use crate::shell::Shell;
 
-/// Task values of `raw` on `axes` if every field of the message is finite and the values pass
-/// `limits` and `reach` (the stage's inverse kinematics against its strokes); else the kind and
-/// the reason.
-pub fn guarded(
-    raw: &PoseStamped,
-    axes: &[Axis],
-    limits: &SetpointLimits,
-    reach: impl FnOnce(&[f64]) -> Result<(), String>,
-) -> Result<Vec<f64>, Refusal> {
+/// Every field of the set-point message finite, else the `non_finite` refusal.
+pub fn finite(raw: &PoseStamped) -> Result<(), Refusal> {
     let (p, q) = (&raw.pose.position, &raw.pose.orientation);
     let all = [p.x, p.y, p.z, q.x, q.y, q.z, q.w];
     if all.iter().any(|v| !v.is_finite()) {
@@ -30,9 +23,7 @@ pub fn guarded(
             format!("set-point rejected: non-finite value in {all:?}; holding"),
         ));
     }
-    let v = from_pose(axes, &raw.pose);
-    limits.check(&v, reach)?;
-    Ok(v)
+    Ok(())
 }
 
 /// Check every waiting set-point with `check`, counting each refusal; the last accepted one
@@ -62,13 +53,7 @@ pub fn take_all(
 /// Task values of `raw` on `axes` if every field is finite and each value lies in
 /// [`lo[i]`, `hi[i]`] (m or rad); else the reason, for /diagnostics.
 pub fn check(raw: &PoseStamped, axes: &[Axis], lo: &[f64], hi: &[f64]) -> Result<Vec<f64>, String> {
-    let (p, q) = (&raw.pose.position, &raw.pose.orientation);
-    let all = [p.x, p.y, p.z, q.x, q.y, q.z, q.w];
-    if all.iter().any(|v| !v.is_finite()) {
-        return Err(format!(
-            "set-point rejected: non-finite value in {all:?}; holding"
-        ));
-    }
+    finite(raw).map_err(|(_, why)| why)?;
     let v = from_pose(axes, &raw.pose);
     for (i, a) in axes.iter().enumerate() {
         if !(lo[i]..=hi[i]).contains(&v[i]) {

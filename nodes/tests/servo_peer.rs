@@ -8,7 +8,7 @@ mod harness;
 use flexstage_core::control::servo_filter::{ServoFilterParams, ServoFilters};
 use flexstage_core::limits::stability::{Poly, Tf};
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
-use flexstage_nodes::planar::limits::PlanarLimits;
+use flexstage_nodes::planar::limits;
 use harness::*;
 use nalgebra::Complex;
 
@@ -38,7 +38,7 @@ fn closed_loop_gain(l: &Tf, f_hz: f64, dt: f64) -> f64 {
 /// The loop model's prediction of pose amplitude with the notch over without it [-].
 fn predicted_ratio() -> f64 {
     let p = ControllerParams::default();
-    let limits = PlanarLimits::new(&p).expect("limits");
+    let limits = limits::new(&p).expect("limits");
     let plain = limits.loop_model(&p).open_loop().expect("loop");
     let mut servo = ServoFilterParams::default();
     servo.notch1.frequency_hz = vec![F_HZ];

@@ -3,10 +3,12 @@
 //! limits and slew-rate limits, a divergence guard and the on-target status. Pure functions and
 //! small state machines; the node shells call them on every set-point, parameter and period.
 
+pub mod dfm;
 pub mod dfm_loop;
 pub mod divergence;
 pub mod motion;
 pub mod on_target;
+pub mod planar;
 pub mod planar_loop;
 pub mod reach;
 pub mod sampled_loop;
@@ -16,5 +18,6 @@ pub mod soft;
 pub mod stability;
 pub mod state_feedback;
 pub mod state_space;
+pub mod tripod;
 pub mod tripod_loop;
 pub mod tripod_reach;

@@ -85,6 +85,19 @@ pub fn not_lowered(settings: &[(&str, f64, f64)]) -> Result<(), String> {
     Ok(())
 }
 
+/// The loop-check settings of every stage's controller, `[min_gain_margin [-],
+/// assumed_delay_periods [-], stroke_margin_m [m]]`: a live change may tighten them, never
+/// loosen them below the params file's `file`.
+pub fn safety_not_lowered(now: [f64; 3], file: [f64; 3]) -> Result<(), String> {
+    let names = [
+        "min_gain_margin",
+        "assumed_delay_periods",
+        "stroke_margin_m",
+    ];
+    let settings: Vec<(&str, f64, f64)> = (0..3).map(|i| (names[i], now[i], file[i])).collect();
+    not_lowered(&settings)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

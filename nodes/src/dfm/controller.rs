@@ -18,7 +18,7 @@ use flexstage_core::stages::dfm_1dof::ziegler_nichols::{classic_pid, find_ultima
 use flexstage_core::stages::dfm_1dof::DfmSetup;
 use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, PoseStamped, TaskCommand};
 
-use super::limits::DfmLimits;
+use super::limits::{self, DfmLimits};
 use crate::lockstep::next_input;
 use crate::on_target_status::statuses;
 use crate::pose_axes::{from_pose, Axis};
@@ -107,10 +107,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
-    let limits = DfmLimits::new(&s, &p, start_gains(&sh, &s, &p)?)?;
-    params.set_rule(limits.rule(&p));
+    let lim = limits::new(&s, &p, start_gains(&sh, &s, &p)?)?;
+    params.set_rule(crate::params::live_rule(&lim, &p, DfmLimits::live_check));
     let law = Law {
-        limits,
+        limits: lim,
         ts: 1.0 / p.rate_hz,
         max_force: s.chain().max_force(),
         travel: s.model.travel,
@@ -141,7 +141,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
             (p, version) = (np, nv);
         }
-        let check = |raw: &PoseStamped| law.limits.setpoint(&p, raw).map(|x| vec![x]);
+        let check = |raw: &PoseStamped| limits::setpoint(&law.limits, &p, raw).map(|x| vec![x]);
         let arm = (&mut m, &[0.0][..]);
         if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, arm) {
             ctrl = law.pid(&p);

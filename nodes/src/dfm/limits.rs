@@ -1,168 +1,29 @@
-//! The DFM controller's limits: a set-point must be finite, inside ±`max_offset_m` and the
-//! soft limits, and leave `stroke_margin_m` of the motion head's ±travel stroke (the stage is
-//! 1-DOF: the stroke is the travel of the URDF's two slides); live parameters may lower the
-//! hard limit, never raise it above the params file's value, nor weaken the margin settings;
-//! live gains need the loop model's stability margin (`flexstage_core::limits::dfm_loop`).
+//! The DFM controller's limits as the node shell uses them: the pure checks are
+//! `flexstage_core::limits::dfm` (±max_offset_m, soft limits, stroke margin, gain margin,
+//! live rule); here the message's finiteness and the live rule boxed for the parameter
+//! service.
 
 use flexstage_core::control::pid::PidGains;
-use flexstage_core::limits::dfm_loop::dfm_loop;
-use flexstage_core::limits::reach::within_strokes;
-use flexstage_core::limits::sampled_loop::SampledLoop;
-use flexstage_core::limits::setpoint::{not_lowered, not_raised, Refusal, SetpointLimits};
-use flexstage_core::limits::soft::SoftLimits;
+pub use flexstage_core::limits::dfm::DfmLimits;
+use flexstage_core::limits::setpoint::Refusal;
 use flexstage_core::stages::dfm_1dof::params::ControllerParams;
 use flexstage_core::stages::dfm_1dof::DfmSetup;
 use flexstage_msgs::PoseStamped;
 
-use crate::params::LiveRule;
-use crate::pose_axes::Axis;
-use crate::setpoint_guard::guarded;
+use crate::pose_axes::{from_pose, Axis};
 use crate::NodeError;
 
-/// Built once at start from the stage model, the params file and the start-up gains.
-#[derive(Debug, Clone)]
-pub struct DfmLimits {
-    model: SampledLoop,
-    /// Motion-head stroke, ± [m].
-    travel: f64,
-    /// Gains in use when the file gives kp = ki = kd = 0 (Ziegler–Nichols at start-up).
+/// Limits of `s` with the start-up parameters `file` and the start-up gains.
+pub fn new(
+    s: &DfmSetup,
+    file: &ControllerParams,
     start_gains: PidGains,
+) -> Result<DfmLimits, NodeError> {
+    DfmLimits::new(s, file, start_gains).map_err(|e| NodeError::Params(format!("controller: {e}")))
 }
 
-impl DfmLimits {
-    /// Limits of `s` with the start-up parameters `file` (its hardware values) and the
-    /// start-up gains; the file's own gains must pass the margin check.
-    pub fn new(
-        s: &DfmSetup,
-        file: &ControllerParams,
-        start_gains: PidGains,
-    ) -> Result<Self, NodeError> {
-        let model = dfm_loop(s, file.rate_hz).map_err(NodeError::Core)?;
-        let l = DfmLimits {
-            model,
-            travel: s.model.travel,
-            start_gains,
-        };
-        let bad = |e: String| NodeError::Params(format!("controller: {e}"));
-        if file.max_offset_m > l.travel {
-            return Err(bad(format!(
-                "max_offset_m {:.3e} m is beyond the stage's ±{:.3e} m travel",
-                file.max_offset_m, l.travel
-            )));
-        }
-        l.check_gains(file).map_err(bad)?;
-        Ok(l)
-    }
-
-    /// The gains `p` asks for: its own, or the start-up ones when it gives none.
-    pub fn gains(&self, p: &ControllerParams) -> PidGains {
-        if p.kp == 0.0 && p.ki == 0.0 && p.kd == 0.0 {
-            self.start_gains
-        } else {
-            PidGains {
-                kp: p.kp,
-                ki: p.ki,
-                kd: p.kd,
-                derivative_filter_s: 0.0,
-            }
-        }
-    }
-
-    fn check_gains(&self, p: &ControllerParams) -> Result<f64, String> {
-        self.model.check(
-            &self.gains(p),
-            p.assumed_delay_periods as usize,
-            p.min_gain_margin,
-        )
-    }
-
-    /// The gain margin of `p`'s gains in the loop model (0 = unstable).
-    pub fn margin(&self, p: &ControllerParams) -> f64 {
-        self.model
-            .gain_margin(&self.gains(p), p.assumed_delay_periods as usize)
-    }
-
-    /// The live rule against the params file's values `file`.
-    pub fn rule(&self, file: &ControllerParams) -> LiveRule<ControllerParams> {
-        let (me, f) = (self.clone(), file.clone());
-        Box::new(move |p: &ControllerParams| {
-            not_raised(&[("max_offset_m", p.max_offset_m, f.max_offset_m)])?;
-            not_lowered(&[
-                ("min_gain_margin", p.min_gain_margin, f.min_gain_margin),
-                (
-                    "assumed_delay_periods",
-                    p.assumed_delay_periods.into(),
-                    f.assumed_delay_periods.into(),
-                ),
-                ("stroke_margin_m", p.stroke_margin_m, f.stroke_margin_m),
-            ])?;
-            me.check_gains(p).map(|_| ())
-        })
-    }
-
-    /// Hard limit on the measured head position `x` [m]: None inside, else the reason.
-    pub fn outside(p: &ControllerParams, x: f64) -> Option<String> {
-        (x.abs() > p.max_offset_m).then(|| {
-            format!(
-                "x = {x:.4e} m is outside ±max_offset_m {:.3e} m",
-                p.max_offset_m
-            )
-        })
-    }
-
-    /// The set-point x [m] of `raw`, or why it is refused.
-    pub fn setpoint(&self, p: &ControllerParams, raw: &PoseStamped) -> Result<f64, Refusal> {
-        let soft = SoftLimits::new(&["x"], &[p.soft_min], &[p.soft_max], &[p.max_offset_m])
-            .map_err(|e| ("soft_limit", e))?;
-        let limits = SetpointLimits {
-            hard_lo: vec![-p.max_offset_m],
-            hard_hi: vec![p.max_offset_m],
-            soft,
-        };
-        let t = self.travel;
-        let reach = |v: &[f64]| within_strokes(v, &[-t], &[t], p.stroke_margin_m, &["motion_head"]);
-        Ok(guarded(raw, &[Axis::X], &limits, reach)?[0])
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pose_axes::to_pose;
-
-    #[test]
-    fn hostile_gains_hard_limits_and_the_stroke_edge_are_refused() {
-        let s = super::super::setup().unwrap();
-        let p = ControllerParams::default();
-        let zn = PidGains {
-            kp: 867.0,
-            ki: 12126.0,
-            kd: 15.5,
-            derivative_filter_s: 1.8e-3,
-        };
-        let l = DfmLimits::new(&s, &p, zn).unwrap();
-        let msg = |x: f64| PoseStamped {
-            pose: to_pose(&[Axis::X], &[x]),
-            ..Default::default()
-        };
-        assert!((l.setpoint(&p, &msg(1e-3)).unwrap() - 1e-3).abs() < 1e-18);
-        // Inside ±10 mm but within the 0.25 mm stroke margin: unreachable.
-        assert_eq!(l.setpoint(&p, &msg(9.9e-3)).unwrap_err().0, "unreachable");
-        assert_eq!(l.setpoint(&p, &msg(20e-3)).unwrap_err().0, "workspace");
-        let rule = l.rule(&p);
-        let with = |f: &dyn Fn(&mut ControllerParams)| {
-            let mut q = p.clone();
-            f(&mut q);
-            rule(&q)
-        };
-        assert!(with(&|q| q.max_offset_m = 1.0)
-            .unwrap_err()
-            .contains("max_offset_m"));
-        assert!(with(&|q| q.max_offset_m = 5e-3).is_ok());
-        assert!(with(&|q| q.kp = 1e9).unwrap_err().contains("unstable"));
-        assert!(with(&|q| q.ki = 1e9).is_err());
-        assert!(with(&|q| q.min_gain_margin = 1.0).is_err());
-        // A live change that gives no gains keeps the start-up ones, which pass.
-        assert!(with(&|q| q.slew_rate = 0.01).is_ok());
-    }
+/// The set-point x [m] of `raw` (finite, then the core's checks), or why it is refused.
+pub fn setpoint(l: &DfmLimits, p: &ControllerParams, raw: &PoseStamped) -> Result<f64, Refusal> {
+    crate::setpoint_guard::finite(raw)?;
+    l.check_setpoint(p, from_pose(&[Axis::X], &raw.pose)[0])
 }

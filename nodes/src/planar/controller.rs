@@ -18,18 +18,18 @@ use flexstage_core::limits::motion::{Motion, MotionLimits};
 use flexstage_core::stages::planar_3dof::controller::TaskController;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
 use flexstage_msgs::{
-    ActuatorCommand, DiagnosticArray, DiagnosticStatus, KeyValue, PoseStamped, SensorReadings,
-    TaskCommand,
+    ActuatorCommand, DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand,
 };
-use ros2_client::{Publisher, Subscription};
+use ros2_client::Publisher;
 
 use super::data_recorder::{self, Inputs, Period, PlanarRecorder};
-use super::limits::{PlanarLimits, AXES};
+use super::limits::{self, PlanarLimits, AXES};
 use crate::lockstep::next_input;
 use crate::params::LiveParams;
 use crate::refusals::Refusals;
 use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, Rate, Shell};
 use crate::NodeError;
+use crate::{on_target_status, setpoint_guard};
 
 fn gains(p: &ControllerParams) -> PidGains {
     PidGains {
@@ -72,57 +72,6 @@ fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
     }
 }
 
-/// Check every waiting set-point (none overwritten, every refusal counted); the last accepted
-/// one becomes the target. Returns whether one was accepted.
-fn take_setpoints(
-    sub: &Subscription<PoseStamped>,
-    limits: &PlanarLimits,
-    p: &ControllerParams,
-    refusals: &mut Refusals,
-    m: &mut Motion,
-) -> bool {
-    let mut accepted = false;
-    while let Ok(Some((raw, _))) = sub.take() {
-        match limits.setpoint(p, &raw) {
-            Ok(sp) => {
-                m.target = sp.to_vec();
-                accepted = true;
-            }
-            Err((kind, why)) => refusals.note(kind, &why),
-        }
-    }
-    if accepted {
-        m.on_target.restart();
-    }
-    accepted
-}
-
-/// Per-axis on-target status: one DiagnosticStatus per axis (name `<ns>/<axis>`, values
-/// on_target, error, target, inside_s).
-fn axis_status(sh: &Shell, m: &Motion) -> Vec<DiagnosticStatus> {
-    let ns = sh.namespace.trim_end_matches('/');
-    (0..3)
-        .map(|i| {
-            let kv = |k: &str, v: String| KeyValue {
-                key: k.into(),
-                value: v,
-            };
-            DiagnosticStatus {
-                level: DiagnosticStatus::OK,
-                name: format!("{ns}/{}", AXES[i]),
-                message: if m.flags[i] { "on target" } else { "moving" }.into(),
-                hardware_id: "flexstage-sim".into(),
-                values: vec![
-                    kv("on_target", m.flags[i].to_string()),
-                    kv("error", format!("{:.6e}", m.error[i])),
-                    kv("target", format!("{:.6e}", m.target[i])),
-                    kv("inside_s", format!("{:.4}", m.on_target.inside_s()[i])),
-                ],
-            }
-        })
-        .collect()
-}
-
 /// Apply changed parameters `np` (previous `p`) live: gains, servo filters (rebuilt only if
 /// changed), motion limits; the new margin on /diagnostics.
 fn retune(
@@ -130,7 +79,7 @@ fn retune(
     t: f64,
     ctrl: &mut TaskController,
     m: &mut Motion,
-    limits: &PlanarLimits,
+    lim: &PlanarLimits,
     p: &ControllerParams,
     np: &ControllerParams,
 ) -> Result<(), NodeError> {
@@ -147,7 +96,7 @@ fn retune(
         );
     }
     m.retune(&motion_limits(np)).map_err(core_err)?;
-    let gm = limits.margin(np);
+    let gm = lim.margin(np);
     sh.diagnose(
         t,
         DiagnosticStatus::OK,
@@ -182,10 +131,10 @@ fn report(sh: &Shell, t: f64, dt: f64, late: (u64, f64), m: &Motion, refusals: &
 fn recorder(
     sh: &mut Shell,
     params: &LiveParams<ControllerParams>,
-    limits: &PlanarLimits,
+    lim: &PlanarLimits,
     p: &ControllerParams,
 ) -> Result<PlanarRecorder, NodeError> {
-    let limits_rule = limits.rule(p);
+    let limits_rule = crate::params::live_rule(lim, p, PlanarLimits::live_check);
     params.set_rule(Box::new(move |q| {
         limits_rule(q).and_then(|_| data_recorder::check(q))
     }));
@@ -247,7 +196,7 @@ impl Outputs {
         if status {
             sh.sent(self.status.publish(DiagnosticArray {
                 header: header(t, "planar_3dof_home"),
-                status: axis_status(sh, m),
+                status: on_target_status::statuses(&sh.namespace, &AXES, m),
             }));
         }
     }
@@ -264,8 +213,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     )?;
     sh.manage()?;
     let (mut p, mut version) = params.get();
-    let limits = PlanarLimits::new(&p)?;
-    let mut rec = recorder(&mut sh, &params, &limits, &p)?;
+    let lim = limits::new(&p)?;
+    let mut rec = recorder(&mut sh, &params, &lim, &p)?;
     let dt = 1.0 / p.rate_hz;
     let mut ctrl = controller(&p, dt)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
@@ -292,11 +241,16 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         };
         let (np, nv) = params.get();
         if nv != version {
-            retune(&sh, t, &mut ctrl, &mut m, &limits, &p, &np)?;
+            retune(&sh, t, &mut ctrl, &mut m, &lim, &p, &np)?;
             rec.retune(&sh, t, &np.recorder)?;
             (p, version) = (np, nv);
         }
-        if take_setpoints(&sp_sub, &limits, &p, &mut refusals, &mut m) {
+        if setpoint_guard::take_all(
+            &sp_sub,
+            |raw| limits::setpoint(&lim, &p, raw).map(|v| v.to_vec()),
+            &mut refusals,
+            &mut m,
+        ) {
             rearm_if_tripped(&sh, t, &p, dt, &mut ctrl, &mut m)?;
         }
         rec.take_inputs();

@@ -26,7 +26,7 @@ use flexstage_msgs::{
 use nalgebra::Vector3;
 
 use super::kinematics::{to_values, FLAT_AXES};
-use super::limits::{TripodLimits, AXIS_NAMES};
+use super::limits::{self, TripodLimits, AXIS_NAMES};
 use crate::loop_stats::LoopStats;
 use crate::on_target_status::statuses;
 use crate::refusals::Refusals;
@@ -121,8 +121,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     sh.manage()?;
     let (mut p, mut version) = params.get();
     let s = super::setup()?;
-    let limits = TripodLimits::new(&s, &p)?;
-    params.set_rule(limits.rule(&p));
+    let lim = limits::new(&s, &p)?;
+    params.set_rule(crate::params::live_rule(&lim, &p, TripodLimits::live_check));
     let gains = FlatnessGains::new(&s.model)?;
     let dt = 1.0 / p.rate_hz;
     let mut law = Law::new(gains, &p)?;
@@ -147,7 +147,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             // The smoother keeps its state: the reference goes on from where it is.
             law.ctrl = FlatnessController::new(gains, np.node_k_fl_per_s)?;
             m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
-            let gm = limits.margin(&np).unwrap_or(0.0);
+            let gm = lim.margin(&np).unwrap_or(0.0);
             let msg = format!(
                 "K_fl now {:?} 1/s (gain margin {gm:.3})",
                 np.node_k_fl_per_s
@@ -155,7 +155,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
             (p, version) = (np, nv);
         }
-        let check = |raw: &PoseStamped| limits.setpoint(&p, raw).map(|v| v.to_vec());
+        let check = |raw: &PoseStamped| limits::setpoint(&lim, &p, raw).map(|v| v.to_vec());
         if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, (&mut m, &[0.0; 3])) {
             law = Law::new(gains, &p)?;
         }

@@ -1,173 +1,28 @@
-//! The tripod controller's limits: a set-point must be finite, inside the workspace box
-//! (`workspace_min` … `workspace_max`, the hard limits; the tripod has no separate soft
-//! limits) and held at rest with every APA `stroke_margin_m` inside its stroke
-//! (`flexstage_core::limits::tripod_reach`); live parameters may shrink the box, never widen it
-//! beyond the params file's, nor weaken the margin settings; live K_fl needs the flatness
-//! loop model's gain margin (`flexstage_core::limits::tripod_loop`).
+//! The tripod controller's limits as the node shell uses them: the pure checks are
+//! `flexstage_core::limits::tripod` (workspace box, APA reach at rest, K_fl margin, live
+//! rule); here the message's finiteness and the live rule boxed for the parameter service.
 
-use flexstage_core::limits::setpoint::{not_lowered, not_raised, Refusal, SetpointLimits};
-use flexstage_core::limits::soft::SoftLimits;
-use flexstage_core::limits::tripod_loop::check_k_fl;
-use flexstage_core::limits::tripod_reach::TripodReach;
-use flexstage_core::stages::tripod_3axis::electromech::ElectromechModel;
+use flexstage_core::limits::setpoint::Refusal;
+pub use flexstage_core::limits::tripod::{TripodLimits, AXIS_NAMES};
 use flexstage_core::stages::tripod_3axis::params::ControllerParams;
 use flexstage_core::stages::tripod_3axis::TripodSetup;
 use flexstage_msgs::PoseStamped;
 
-use crate::params::LiveRule;
-use crate::setpoint_guard::guarded;
+use crate::pose_axes::from_pose;
 use crate::NodeError;
 
-/// Axis names of the limits and the `on_target` statuses.
-pub const AXIS_NAMES: [&str; 3] = ["z", "theta_x", "theta_y"];
-
-/// Built once at start from the stage model and the params file.
-#[derive(Debug, Clone)]
-pub struct TripodLimits {
-    model: ElectromechModel,
-    reach: TripodReach,
+/// Limits of `s` with the start-up parameters `file` (its hardware values).
+pub fn new(s: &TripodSetup, file: &ControllerParams) -> Result<TripodLimits, NodeError> {
+    TripodLimits::new(s, file).map_err(|e| NodeError::Params(format!("controller: {e}")))
 }
 
-impl TripodLimits {
-    /// Limits of `s` with the start-up parameters `file` (its hardware values); the file's own
-    /// K_fl must pass the margin check.
-    pub fn new(s: &TripodSetup, file: &ControllerParams) -> Result<Self, NodeError> {
-        let l = TripodLimits {
-            model: s.model.clone(),
-            reach: TripodReach::new(&s.model, &s.params.apa_driver).map_err(NodeError::Core)?,
-        };
-        l.margin(file)
-            .map_err(|e| NodeError::Params(format!("controller: {e}")))?;
-        Ok(l)
-    }
-
-    /// The gain margin of `p`'s K_fl in the loop model, or why it is refused.
-    pub fn margin(&self, p: &ControllerParams) -> Result<f64, String> {
-        check_k_fl(
-            &self.model,
-            p.node_k_fl_per_s,
-            p.rate_hz,
-            p.assumed_delay_periods as usize,
-            p.min_gain_margin,
-        )
-    }
-
-    /// The live rule against the params file's values `file`.
-    pub fn rule(&self, file: &ControllerParams) -> LiveRule<ControllerParams> {
-        let (me, f) = (self.clone(), file.clone());
-        Box::new(move |p: &ControllerParams| {
-            for i in 0..3 {
-                let name = AXIS_NAMES[i];
-                not_raised(&[
-                    (
-                        &format!("workspace_max[{name}]"),
-                        p.workspace_max[i],
-                        f.workspace_max[i],
-                    ),
-                    (
-                        &format!("-workspace_min[{name}]"),
-                        -p.workspace_min[i],
-                        -f.workspace_min[i],
-                    ),
-                ])?;
-            }
-            not_lowered(&[
-                ("min_gain_margin", p.min_gain_margin, f.min_gain_margin),
-                (
-                    "assumed_delay_periods",
-                    p.assumed_delay_periods.into(),
-                    f.assumed_delay_periods.into(),
-                ),
-                ("stroke_margin_m", p.stroke_margin_m, f.stroke_margin_m),
-            ])?;
-            me.margin(p).map(|_| ())
-        })
-    }
-
-    /// Hard limit on the estimated pose `y`: None inside the workspace box, else the reason.
-    pub fn outside(p: &ControllerParams, y: &[f64; 3]) -> Option<String> {
-        (0..3)
-            .find(|&i| !(p.workspace_min[i]..=p.workspace_max[i]).contains(&y[i]))
-            .map(|i| {
-                format!(
-                    "{} = {:.4e} is outside the workspace [{:.3e}, {:.3e}]",
-                    AXIS_NAMES[i], y[i], p.workspace_min[i], p.workspace_max[i]
-                )
-            })
-    }
-
-    /// The set-point (z, θx, θy) of `raw`, or why it is refused.
-    pub fn setpoint(&self, p: &ControllerParams, raw: &PoseStamped) -> Result<[f64; 3], Refusal> {
-        let hard: Vec<f64> = (0..3)
-            .map(|i| p.workspace_min[i].abs().max(p.workspace_max[i].abs()))
-            .collect();
-        let soft = SoftLimits::new(&AXIS_NAMES, &p.workspace_min, &p.workspace_max, &hard)
-            .map_err(|e| ("soft_limit", e))?;
-        let limits = SetpointLimits {
-            hard_lo: p.workspace_min.to_vec(),
-            hard_hi: p.workspace_max.to_vec(),
-            soft,
-        };
-        let reach = |v: &[f64]| self.reach.check(v, p.stroke_margin_m);
-        let v = guarded(raw, &super::AXES, &limits, reach)?;
-        Ok([v[0], v[1], v[2]])
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pose_axes::to_pose;
-
-    #[test]
-    fn hostile_k_fl_a_widened_box_and_set_points_beyond_the_strokes_are_refused() {
-        let s = super::super::setup().unwrap();
-        let p = ControllerParams::default();
-        let l = TripodLimits::new(&s, &p).unwrap();
-        let msg = |v: [f64; 3]| PoseStamped {
-            pose: to_pose(&super::super::AXES, &v),
-            ..Default::default()
-        };
-        let v = l.setpoint(&p, &msg([20e-6, 50e-6, -50e-6])).unwrap();
-        assert!((v[0] - 20e-6).abs() < 1e-15 && (v[1] - 50e-6).abs() < 1e-12);
-        // Inside the box (z ≤ 80 µm) but beyond the APAs' 150 V: unreachable.
-        let (kind, why) = l.setpoint(&p, &msg([75e-6, 0.0, 0.0])).unwrap_err();
-        assert!(kind == "unreachable" && why.contains("apa_"), "{why}");
-        assert_eq!(
-            l.setpoint(&p, &msg([90e-6, 0.0, 0.0])).unwrap_err().0,
-            "workspace"
-        );
-        let mut nan = msg([0.0; 3]);
-        nan.pose.position.z = f64::NAN;
-        assert_eq!(l.setpoint(&p, &nan).unwrap_err().0, "non_finite");
-        let rule = l.rule(&p);
-        let with = |f: &dyn Fn(&mut ControllerParams)| {
-            let mut q = p.clone();
-            f(&mut q);
-            rule(&q)
-        };
-        let e = with(&|q| q.workspace_max = [1.0; 3]).unwrap_err();
-        assert!(
-            e.contains("workspace_max") && e.contains("may not exceed"),
-            "{e}"
-        );
-        assert!(with(&|q| q.workspace_min[0] = -1.0).is_err());
-        assert!(with(&|q| q.workspace_max = [50e-6, 0.5e-3, 0.5e-3]).is_ok());
-        assert!(with(&|q| q.node_k_fl_per_s = [1e9; 3])
-            .unwrap_err()
-            .contains("unstable"));
-        // ė = −K_fl·e with 10 periods of delay and the hold's half period: the ultimate K_fl
-        // is about π/(2·τ) with τ = 10.5 ms, 149.6 1/s, so 25 1/s keeps a margin of ≈ 5.98.
-        let gm = l.margin(&p).unwrap();
-        let want = std::f64::consts::PI / (2.0 * 10.5e-3) / 25.0;
-        assert!((gm / want - 1.0).abs() < 0.01, "{gm} vs {want}");
-        // 130 1/s is stable but under the required 1.2; 150 1/s is past the ultimate gain.
-        let e = with(&|q| q.node_k_fl_per_s = [130.0, 25.0, 25.0]).unwrap_err();
-        assert!(e.contains("below the required"), "{e}");
-        let e = with(&|q| q.node_k_fl_per_s = [150.0, 25.0, 25.0]).unwrap_err();
-        assert!(e.contains("unstable"), "{e}");
-        assert!(with(&|q| q.min_gain_margin = 1.0).is_err());
-        assert!(with(&|q| q.stroke_margin_m = 0.0).is_err());
-        assert!(with(&|q| q.slew_rate = [1e-3, 1e-2, 1e-2]).is_ok());
-    }
+/// The set-point (z, θx, θy) of `raw` (finite, then the core's checks), or why it is refused.
+pub fn setpoint(
+    l: &TripodLimits,
+    p: &ControllerParams,
+    raw: &PoseStamped,
+) -> Result<[f64; 3], Refusal> {
+    crate::setpoint_guard::finite(raw)?;
+    let v = from_pose(&super::AXES, &raw.pose);
+    l.check_setpoint(p, [v[0], v[1], v[2]])
 }
