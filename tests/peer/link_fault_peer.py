@@ -131,9 +131,16 @@ if jump > 0.5e-6:
 t_restore = set_link("pass")
 wait_for(lambda: any(p[0] > t_restore for p in poses), 60, "pose after the link came back")
 t = reach(-10e-6, 5e-6, 60, "after the restore")
-rows = [r for r in observed() if r[1] + offset > t_restore]
-if not rows or any(s == SAFE_STATE for s in rows[-1][2]):
-    fail("the driver did not leave the safe state after the restore", rows[-3:])
+# The stage held the new set-point for the last 0.5 s, so the driver was commanding then. The
+# observer's log may lag the driver (a Python process under load): wait until it has rows
+# stamped after the settle before judging what the driver was doing in that window.
+t_settled = time.monotonic()
+wait_for(lambda: any(r[1] + offset > t_settled for r in observed()), 20,
+         "actuator_state at the observer stamped after the settle")
+rows = [r for r in observed() if r[1] + offset > t_settled - 0.5]
+if not rows or any(s == SAFE_STATE for r in rows for s in r[2]):
+    fail("the driver did not leave the safe state after the restore",
+         [r for r in rows if SAFE_STATE in r[2]][-3:])
 print(f"peer: link restored -> commanded again, settled in {t:.2f} s", flush=True)
 
 # 4. Lossy link: 10 % loss, 20 ms jitter each way.

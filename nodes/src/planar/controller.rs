@@ -7,8 +7,8 @@
 //! Per-axis on-target status on `on_target` and /diagnostics; refusals counted on /diagnostics.
 //! The `servo.*` filters (notches on the command, a low-pass on the pose; docs/servo.md) are
 //! applied per axis and rebuilt live without a bump. The `recorder.*` data recorder samples
-//! each period (`super::data_recorder`; it also reads `actuator_command`, `sensors` and
-//! `wave_trigger`).
+//! each period (`super::data_recorder`; it also reads `wave_trigger`, and `actuator_command`
+//! and `sensors` only while it records a signal of theirs).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -138,12 +138,12 @@ fn recorder(
     params.set_rule(Box::new(move |q| {
         limits_rule(q).and_then(|_| data_recorder::check(q))
     }));
-    let inputs = Inputs {
-        actuator: sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos())?,
-        sensors: sh.subscription::<SensorReadings>("sensors", &sensor_qos())?,
-        wave: sh.subscription::<DiagnosticArray>("wave_trigger", &reliable_qos())?,
-    };
-    PlanarRecorder::new(inputs, &p.recorder)
+    let inputs = Inputs::new(
+        sh.subscription::<DiagnosticArray>("wave_trigger", &reliable_qos())?,
+        |sh| sh.subscription::<ActuatorCommand>("actuator_command", &reliable_qos()),
+        |sh| sh.subscription::<SensorReadings>("sensors", &sensor_qos()),
+    );
+    PlanarRecorder::new(sh, inputs, &p.recorder)
 }
 
 /// What the recorder samples of a period: set-point, reference `r`, pose `y`, error,
@@ -242,7 +242,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             retune(&sh, t, &mut ctrl, &mut m, &lim, &p, &np)?;
-            rec.retune(&sh, t, &np.recorder)?;
+            rec.retune(&mut sh, t, &np.recorder)?;
             (p, version) = (np, nv);
         }
         if setpoint_guard::take_all(

@@ -69,15 +69,59 @@ pub fn check(p: &ControllerParams) -> Result<(), String> {
     p.recorder.build(&catalogue()).map(|_| ())
 }
 
-/// The subscriptions the recorder reads beyond the controller's own (declared by the
-/// controller: `actuator_command`, `sensors`, `wave_trigger`).
+/// How a subscription of the recorder is made (declared by the controller, which owns the
+/// endpoints of its node).
+pub type Subscribe<M> = fn(&mut Shell) -> Result<Subscription<M>, NodeError>;
+
+/// The subscriptions the recorder reads beyond the controller's own. The PPCA commands and
+/// probe readings are subscribed only while the armed record has a signal of theirs: each
+/// subscriber is another copy of a 1.24 kHz stream on the wire (through a slow link it was
+/// enough to starve the drivers' watchdog).
 pub struct Inputs {
-    /// PPCA commands (kinematics' output).
-    pub actuator: Subscription<ActuatorCommand>,
-    /// Probe readings (stage_sim's output).
-    pub sensors: Subscription<SensorReadings>,
     /// The trajectory node's wave trigger events.
     pub wave: Subscription<DiagnosticArray>,
+    /// Subscribes `actuator_command` (kinematics' PPCA commands).
+    pub subscribe_actuator: Subscribe<ActuatorCommand>,
+    /// Subscribes `sensors` (stage_sim's probe readings).
+    pub subscribe_sensors: Subscribe<SensorReadings>,
+    actuator: Option<Subscription<ActuatorCommand>>,
+    sensors: Option<Subscription<SensorReadings>>,
+}
+
+impl Inputs {
+    /// `wave` with the two lazily made subscriptions, none made yet.
+    pub fn new(
+        wave: Subscription<DiagnosticArray>,
+        subscribe_actuator: Subscribe<ActuatorCommand>,
+        subscribe_sensors: Subscribe<SensorReadings>,
+    ) -> Self {
+        Inputs {
+            wave,
+            subscribe_actuator,
+            subscribe_sensors,
+            actuator: None,
+            sensors: None,
+        }
+    }
+
+    /// Subscribe to what `rec` records and drop what it does not.
+    fn follow(&mut self, sh: &mut Shell, rec: &Option<DataRecorder>) -> Result<(), NodeError> {
+        let uses = |prefix: &str| {
+            rec.as_ref()
+                .is_some_and(|r| r.signals().iter().any(|s| s.name.starts_with(prefix)))
+        };
+        match (uses("ppca_"), self.actuator.is_some()) {
+            (true, false) => self.actuator = Some((self.subscribe_actuator)(sh)?),
+            (false, true) => self.actuator = None,
+            _ => {}
+        }
+        match (uses("probe_"), self.sensors.is_some()) {
+            (true, false) => self.sensors = Some((self.subscribe_sensors)(sh)?),
+            (false, true) => self.sensors = None,
+            _ => {}
+        }
+        Ok(())
+    }
 }
 
 /// The recorder with its inputs beyond the controller's own.
@@ -104,11 +148,13 @@ fn latest(out: &mut [f64; 3], prefix: &str, name: &[String], value: &[f64]) {
 }
 
 impl PlanarRecorder {
-    /// The recorder of `p` reading `inputs`.
-    pub fn new(inputs: Inputs, p: &RecorderParams) -> Result<Self, NodeError> {
+    /// The recorder of `p` on `inputs`, subscribed to what it records.
+    pub fn new(sh: &mut Shell, mut inputs: Inputs, p: &RecorderParams) -> Result<Self, NodeError> {
         let catalogue = catalogue();
+        let rec = p.build(&catalogue).map_err(NodeError::Core)?;
+        inputs.follow(sh, &rec)?;
         Ok(PlanarRecorder {
-            rec: p.build(&catalogue).map_err(NodeError::Core)?,
+            rec,
             params: p.clone(),
             catalogue,
             ppca: [0.0; 3],
@@ -118,9 +164,10 @@ impl PlanarRecorder {
     }
 
     /// Apply `np`: a changed record re-arms (a fresh ring); a new dump path writes.
-    pub fn retune(&mut self, sh: &Shell, t: f64, np: &RecorderParams) -> Result<(), NodeError> {
+    pub fn retune(&mut self, sh: &mut Shell, t: f64, np: &RecorderParams) -> Result<(), NodeError> {
         if !np.same_record(&self.params) {
             self.rec = np.build(&self.catalogue).map_err(NodeError::Core)?;
+            self.inputs.follow(sh, &self.rec)?;
             let what = match &self.rec {
                 Some(r) => format!(
                     "data recorder armed: {} signals, trigger {}",
@@ -140,11 +187,15 @@ impl PlanarRecorder {
 
     /// Take the latest PPCA commands and probe readings; fire on a wave cycle start.
     pub fn take_inputs(&mut self) {
-        while let Ok(Some((m, _))) = self.inputs.actuator.take() {
-            latest(&mut self.ppca, "ppca_", &m.name, &m.setpoint);
+        if let Some(sub) = &self.inputs.actuator {
+            while let Ok(Some((m, _))) = sub.take() {
+                latest(&mut self.ppca, "ppca_", &m.name, &m.setpoint);
+            }
         }
-        while let Ok(Some((m, _))) = self.inputs.sensors.take() {
-            latest(&mut self.probe, "probe_", &m.name, &m.value);
+        if let Some(sub) = &self.inputs.sensors {
+            while let Ok(Some((m, _))) = sub.take() {
+                latest(&mut self.probe, "probe_", &m.name, &m.value);
+            }
         }
         while let Ok(Some((m, _))) = self.inputs.wave.take() {
             if m.status.iter().any(|s| s.message == "cycle_start") {
