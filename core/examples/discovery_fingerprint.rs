@@ -5,6 +5,14 @@
 use flexstage_core::discovery::eval::{independent_cases, random_cases, run_case_with, Truth};
 use flexstage_core::discovery::nominal::StageFiles;
 
+/// The random suite plus the replay suite's first DAC-step case (tests/discovery.rs, seed
+/// 250: a 16 × coarser DAC whose step exceeds the command's peak).
+fn replay_cases(n: usize) -> Vec<(String, Vec<&'static str>, u64)> {
+    let mut cases = vec![("dfm_1dof".to_string(), vec!["quantization"], 250)];
+    cases.extend(random_cases(n, 3));
+    cases
+}
+
 fn main() {
     let n: usize = std::env::args()
         .nth(1)
@@ -12,7 +20,7 @@ fn main() {
         .unwrap_or(12);
     let files = StageFiles::embedded();
     for (truth, cases) in [
-        (Truth::Replay, random_cases(n, 3)),
+        (Truth::Replay, replay_cases(n)),
         (Truth::Independent, independent_cases(n, 3)),
     ] {
         for (model, ids, seed) in &cases {

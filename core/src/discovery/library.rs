@@ -209,7 +209,10 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
                 Form::Quantization,
                 starts,
                 vec![1e-3 * umax],
-                vec![(1e-6 * umax, umax)],
+                // A coarse DAC's step may exceed the command's peak (a ±0.4 mV command on a
+                // DAC whose code is 0.5 mV still moves at the peaks); only beyond twice the
+                // peak does every command round to zero, which no larger step changes.
+                vec![(1e-6 * umax, 2.0 * umax)],
             ));
         }
         out.push(cand(
