@@ -78,7 +78,8 @@ def observed():
 
 def settled(x, y, tol, seconds, since):
     recent = [p for p in poses if p[0] > time.monotonic() - 0.5 and p[0] > since]
-    return len(recent) > 50 and all(abs(p[1] - x) < tol and abs(p[2] - y) < tol for p in recent)
+    # 20 poses in 0.5 s: a stream (1.24 kHz sent), even when this Python peer is starved.
+    return len(recent) > 20 and all(abs(p[1] - x) < tol and abs(p[2] - y) < tol for p in recent)
 
 
 def reach(x, y, seconds, what):

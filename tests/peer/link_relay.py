@@ -20,8 +20,17 @@ import time
 
 ETH_P_ALL = 0x0003
 PACKET_OUTGOING = 4
+RELAY_RT_PRIORITY = 30
 
 a_name, b_name, control, log_path = sys.argv[1:5]
+# The relay stands for a network link, which the nodes' loops cannot preempt: they run under
+# SCHED_FIFO (FLEXSTAGE_RT_PRIORITY, default 10), so the relay runs above them. At normal
+# priority a busy 2-core machine delayed frames by > 20 ms and tripped the drivers' watchdog
+# while the link was up.
+try:
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(RELAY_RT_PRIORITY))
+except PermissionError:
+    print("link_relay: SCHED_FIFO not permitted; relaying at normal priority", flush=True)
 socks = {}
 for name in (a_name, b_name):
     s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.htons(ETH_P_ALL))
