@@ -22,8 +22,17 @@ from peer_common import node, spin, fail, wait_for
 NS = "/planar_3dof"
 NODES = ["ppca_driver", "controller"]
 states, poses, events = [], [], {n: [] for n in NODES}
-node.create_subscription(ActuatorState, NS + "/actuator_state",
-                         lambda m: states.append((time.time(), list(m.status))), qos_profile_sensor_data)
+# (driver's stamp [s, system clock], status): when the driver produced each state, whatever
+# this Python process's lag in taking it.
+stamped = []
+
+
+def on_state(m):
+    states.append((time.time(), list(m.status)))
+    stamped.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, list(m.status)))
+
+
+node.create_subscription(ActuatorState, NS + "/actuator_state", on_state, qos_profile_sensor_data)
 node.create_subscription(PoseStamped, NS + "/pose",
                          lambda m: poses.append((time.time(), m.pose.position.x, m.pose.position.y)),
                          qos_profile_sensor_data)
@@ -152,13 +161,14 @@ print(f"ok: active loop reaches (8, 4) um within {err*1e9:.1f} nm, driver status
 
 
 def safe_latency(n):
-    """Deactivate `n`; seconds from the request to the first all-SAFE_STATE actuator_state."""
+    """Deactivate `n`; seconds from the request to the first all-SAFE_STATE actuator_state,
+    dated by the driver's stamp (the driver and this peer share the system clock)."""
     t0 = time.time()
     fut = clients[n]["change_state"].call_async(ChangeState.Request(transition=Transition(id=4)))
     end = t0 + 5
     while time.time() < end:
         spin(0.001)
-        safe = [t for t, st in states if t >= t0 and all(s == ActuatorState.SAFE_STATE for s in st)]
+        safe = [t for t, st in stamped if t >= t0 and all(s == ActuatorState.SAFE_STATE for s in st)]
         if safe and fut.done():
             if not fut.result().success:
                 fail(f"deactivate {n} refused")

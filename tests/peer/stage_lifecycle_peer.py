@@ -17,9 +17,13 @@ from peer_common import node, spin, fail, wait_for
 
 NS, DRIVER = os.environ["FLEXSTAGE_NS"], os.environ["FLEXSTAGE_DRIVER"]
 NODES = [DRIVER, "controller"]
+# (driver's stamp [s, system clock], status): dated when the driver produced each state, not
+# when this Python process got round to it (the latencies below are the driver's).
 states = []
-node.create_subscription(ActuatorState, NS + "/actuator_state",
-                         lambda m: states.append((time.time(), list(m.status))), qos_profile_sensor_data)
+node.create_subscription(
+    ActuatorState, NS + "/actuator_state",
+    lambda m: states.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, list(m.status))),
+    qos_profile_sensor_data)
 cli = {(n, s): node.create_client(ty, f"{NS}/{n}/{s}") for n in NODES
        for s, ty in [("change_state", ChangeState), ("get_state", GetState)]}
 
