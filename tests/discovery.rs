@@ -63,26 +63,25 @@ fn hidden_effects_are_named_with_component_parameters_and_gain() {
         );
     }
     eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}; attributions {attributions:?}");
-    // Measured 1/49 causes not hidden (2/48 before the support rules).
+    // Measured 3/51 causes not hidden (1/49 before the DAC-step bound was raised, 2/48 before
+    // the support rules).
     assert!(
         rate(false_found, found) <= 0.15,
         "false discoveries {false_found}/{found}"
     );
-    // Issue target 95 %; measured 45/48 (16 classes × 3 seeds; 47/48 before this session's
-    // last changes, 45/45 before `quantization`). REGRESSION, not yet understood: the DAC step
-    // on the replay's own DFM/VCM records is found 0/3 (found nothing, the record 300–1200 × its
-    // floor, although the true effect replays it to 1.00 ×; not the discovered step replacing
-    // the nominal one — unchanged with that off). Suspects: the one Levenberg–Marquardt on a
-    // staircase SSE, or the DFM's fixed secondary mode. Guarded at the measured level.
+    // Issue target 95 %; measured 48/48 (16 classes × 3 seeds). The DAC step on the replay's
+    // DFM/VCM records was found 0/3 until the quantization candidate's bound was raised to twice
+    // the command's peak (a 16× coarser DAC's step exceeds those records' peak command; the
+    // exact grid start was clamped to the peak and lost).
     assert!(
-        rate(right, n) >= 0.93,
+        rate(right, n) >= 0.97,
         "right cause and component in {right}/{n}"
     );
     assert!(
         rate(within, compared) >= 0.95,
         "parameters within 10 % in {within}/{compared}"
     );
-    // Issue target 95 % of cases; measured 41/45 (not met: the PI fit leaves 17–46 % of a
+    // Issue target 95 % of cases; measured 45/48 (41/45 earlier; not met: the PI fit leaves 17–46 % of a
     // Preisach loop's excess on three records, one added mode 12 % of two close ones).
     // Guarded at its level.
     assert!(
