@@ -58,6 +58,14 @@ controller:
     max_translation_m: 5.0e-6        # [S] accepted set-points from home (legs at bias_pressure)
     max_rotation_rad: 5.0e-5         # [S]
     coarse_correction: false         # add the coarse axis' measured error (fine feed, Sec. 7)
+    # node set, limits (docs/limits.md): set-points need every leg travel_margin_pa inside its stroke
+    assumed_delay_periods: 10        # [S] node-chain delay of the pose loop the pose_gain_per_s check assumes (10 ms)
+    min_gain_margin: 1.2             # [S] gain margin live pose_gain_per_s must keep in the loop model
+    slew_rate: [20.0e-6, 20.0e-6, 20.0e-6, 200.0e-6, 200.0e-6, 200.0e-6]   # [S] reference slew x, y, z, roll, pitch, yaw
+    on_target_window: [0.1e-6, 0.1e-6, 0.1e-6, 1.0e-6, 1.0e-6, 1.0e-6]  # [S] on target within this
+    settle_time_s: 0.05              # [S] ... for this long
+    divergence_error: [5.0e-6, 5.0e-6, 5.0e-6, 50.0e-6, 50.0e-6, 50.0e-6]  # [S] tracking error that counts as diverging
+    divergence_periods: 200          # [S] ... for 200 ms: trip to home (legs at bias_pressure_pa)
 
 kinematics:
   ros__parameters:

@@ -466,6 +466,15 @@ pub const HEXAPOD: StageInterface = StageInterface {
             qos: Qos::Reliable,
         },
         Topic {
+            name: "on_target",
+            ty: ty::<DiagnosticArray>(),
+            content: "per axis x, y, z, roll, pitch, yaw: on_target, error, target, inside_s (window + settle time)",
+            publishers: &["controller"],
+            subscribers: &[USER],
+            rate: "100 Hz",
+            qos: Qos::Reliable,
+        },
+        Topic {
             name: "actuator_command",
             ty: ty::<ActuatorCommand>(),
             content: "leg1..6_actuator elongation [m]",

@@ -1,15 +1,14 @@
 //! Set-point checks shared by the stages' controllers: a PoseStamped with any non-finite
-//! field ([`finite`]), or outside the stage's workspace box on its task axes ([`check`], the
-//! hexapod's), is refused with the reason (the stage then holds its previous set-point); the
-//! stages' own checks (soft limits, reach) are in `flexstage_core::limits`. [`take_all`]
-//! checks every waiting message (none overwritten, each refusal counted).
+//! field ([`finite`]) is refused with the reason (the stage then holds its previous
+//! set-point); the stages' own checks (workspace, soft limits, reach) are in
+//! `flexstage_core::limits`. [`take_all`] checks every waiting message (none overwritten, each
+//! refusal counted).
 
 use flexstage_core::limits::motion::Motion;
 use flexstage_core::limits::setpoint::Refusal;
 use flexstage_msgs::PoseStamped;
 use ros2_client::Subscription;
 
-use crate::pose_axes::{from_pose, Axis};
 use crate::refusals::Refusals;
 use crate::shell::Shell;
 
@@ -50,22 +49,6 @@ pub fn take_all(
     accepted
 }
 
-/// Task values of `raw` on `axes` if every field is finite and each value lies in
-/// [`lo[i]`, `hi[i]`] (m or rad); else the reason, for /diagnostics.
-pub fn check(raw: &PoseStamped, axes: &[Axis], lo: &[f64], hi: &[f64]) -> Result<Vec<f64>, String> {
-    finite(raw).map_err(|(_, why)| why)?;
-    let v = from_pose(axes, &raw.pose);
-    for (i, a) in axes.iter().enumerate() {
-        if !(lo[i]..=hi[i]).contains(&v[i]) {
-            return Err(format!(
-                "set-point rejected: {a:?} = {:.4e} is outside the workspace [{:.3e}, {:.3e}]; holding",
-                v[i], lo[i], hi[i]
-            ));
-        }
-    }
-    Ok(v)
-}
-
 /// [`take_all`], and when a set-point is accepted while the divergence guard is tripped,
 /// re-arm it with the reference at `home` and say so on /diagnostics (node time `t` [s]).
 /// Returns whether it re-armed: the caller then starts its control law afresh.
@@ -84,26 +67,4 @@ pub fn take_and_rearm(
     let msg = "divergence guard re-armed by a new set-point";
     sh.diagnose(t, flexstage_msgs::DiagnosticStatus::OK, msg, &[]);
     true
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pose_axes::to_pose;
-
-    #[test]
-    fn refuses_nan_and_out_of_box_and_passes_the_rest() {
-        let axes = [Axis::Z, Axis::Roll];
-        let mut m = PoseStamped::default();
-        m.pose = to_pose(&axes, &[1e-5, 2e-4]);
-        let v = check(&m, &axes, &[-1e-5, -1e-3], &[8e-5, 1e-3]).unwrap();
-        assert!((v[0] - 1e-5).abs() < 1e-18 && (v[1] - 2e-4).abs() < 1e-15);
-        assert!(check(&m, &axes, &[-1e-5, -1e-3], &[5e-6, 1e-3])
-            .unwrap_err()
-            .contains("outside the workspace"));
-        m.pose.position.x = f64::NAN;
-        assert!(check(&m, &axes, &[-1.0; 2], &[1.0; 2])
-            .unwrap_err()
-            .contains("non-finite"));
-    }
 }

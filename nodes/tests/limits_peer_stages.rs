@@ -41,3 +41,15 @@ fn hostile_k_fl_setpoints_and_floods_leave_the_tripod_inside_its_apa_strokes() {
     ];
     run("tripod_3axis", &roles, 27);
 }
+
+#[test]
+fn hostile_pose_gains_setpoints_and_floods_leave_the_hexapod_inside_its_leg_strokes() {
+    let roles = [
+        "stage_sim",
+        "hydraulic_valve_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    run("hexapod_6dof", &roles, 33);
+}

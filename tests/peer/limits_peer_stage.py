@@ -41,6 +41,20 @@ STAGES = {
         unreachable=[75e-6, 0.0, 0.0], beyond=[90e-6, 0.0, 0.0],
         moves=[[20e-6, 50e-6, -50e-6], [40e-6, -100e-6, 0.0]], flood=[80e-6, 1e-3, 1e-3],
     ),
+    # The six pose axes from home, the box ±5 µm, ±50 µrad. 1e9 1/s is past the leg-loop
+    # crossover (the params rule); 10 1/s is under it but past the loop model's ultimate gain
+    # (9.9 1/s at 10 periods), 9 1/s stable with a margin under 1.2. Pitch and yaw at 50 µrad
+    # lie inside the box but ask leg 3 for 21.97 µm of its 20.77 µm usable stroke. The legs
+    # settle in about a second (11 rad/s leg loops).
+    "hexapod_6dof": dict(
+        axes=["x", "y", "z", "roll", "pitch", "yaw"], limit=[5e-6] * 3 + [5e-5] * 3,
+        gains=[("pose_gain_per_s", 1e9, "crossover"), ("pose_gain_per_s", 10.0, "unstable"),
+               ("pose_gain_per_s", 9.0, "below the required")],
+        hard=("max_translation_m", 1.0, "may not exceed"),
+        unreachable=[0.0, 0.0, 0.0, 0.0, 5e-5, 5e-5], beyond=[50e-6, 0.0, 0.0, 0.0, 0.0, 0.0],
+        moves=[[1e-6, 0.0, 3e-6, 5e-6, 0.0, 0.0], [-2e-6, 1e-6, 0.0, 0.0, -10e-6, 0.0]],
+        flood=[5e-6] * 3 + [5e-5] * 3, move_timeout=10.0,
+    ),
 }
 STAGE = os.environ.get("FLEXSTAGE_STAGE", "dfm_1dof")
 C = STAGES[STAGE]
@@ -56,7 +70,8 @@ def axis_values(p):
     roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
     pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
     yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-    all_ = {"x": o.x, "y": o.y, "z": o.z, "theta_x": roll, "theta_y": pitch, "theta_z": yaw}
+    all_ = {"x": o.x, "y": o.y, "z": o.z, "theta_x": roll, "theta_y": pitch, "theta_z": yaw,
+            "roll": roll, "pitch": pitch, "yaw": yaw}
     return [all_[a] for a in AXES]
 
 
@@ -64,7 +79,8 @@ def pose_msg(v):
     m = PoseStamped()
     d = dict(zip(AXES, v))
     m.pose.position.x, m.pose.position.y, m.pose.position.z = d.get("x", 0.0), d.get("y", 0.0), d.get("z", 0.0)
-    r, p, y = d.get("theta_x", 0.0), d.get("theta_y", 0.0), d.get("theta_z", 0.0)
+    r = d.get("theta_x", d.get("roll", 0.0))
+    p, y = d.get("theta_y", d.get("pitch", 0.0)), d.get("theta_z", d.get("yaw", 0.0))
     cr, sr, cp, sp, cy, sy = math.cos(r / 2), math.sin(r / 2), math.cos(p / 2), math.sin(p / 2), math.cos(y / 2), math.sin(y / 2)
     m.pose.orientation.w = cr * cp * cy + sr * sp * sy
     m.pose.orientation.x = sr * cp * cy - cr * sp * sy
@@ -125,7 +141,7 @@ spin(1.0)
 P.t0 = time.time()
 
 target = C["moves"][0]
-t_on = move_and_wait(target, 3.0)
+t_on = move_and_wait(target, C.get("move_timeout", 3.0))
 check(t_on is not None, f"{STAGE}: move to {fmt(target)} and wait: on target after {t_on if t_on is None else round(t_on, 3)} s")
 
 for name, v, word in C["gains"] + [C["hard"]]:
@@ -174,10 +190,11 @@ rate = 1000 / (time.perf_counter() - start)
 spin(1.5)
 got = refused("non_finite") - n_nan
 check(got == 1000, f"1000 NaN set-points at {rate/1e3:.0f} kHz: {got} refusals counted on /diagnostics")
-check(refused("parameter") >= 3, f"parameter refusals on /diagnostics: {refused('parameter')} (3 sent)")
+n_par = len(C["gains"]) + 1
+check(refused("parameter") >= n_par, f"parameter refusals on /diagnostics: {refused('parameter')} ({n_par} sent)")
 
 target = C["moves"][1]
-t_on = move_and_wait(target, 3.0)
+t_on = move_and_wait(target, C.get("move_timeout", 3.0))
 check(t_on is not None, f"after the hostile cases: move to {fmt(target)} on target after {t_on if t_on is None else round(t_on, 3)} s")
 
 P.finish()

@@ -6,6 +6,9 @@
 pub mod dfm;
 pub mod dfm_loop;
 pub mod divergence;
+pub mod hexapod;
+pub mod hexapod_loop;
+pub mod hexapod_reach;
 pub mod motion;
 pub mod on_target;
 pub mod planar;

@@ -26,6 +26,7 @@ pub mod cnc_coarse_axis;
 pub mod controller;
 pub mod hydraulic_valve_driver;
 pub mod kinematics;
+pub mod limits;
 pub mod sensor_fusion;
 pub mod stage_sim;
 
@@ -91,8 +92,7 @@ pub fn pose_to_legs(s: &HexapodSetup, nominal: bool) -> Result<Matrix6<f64>, Nod
 
 /// Leg elongation at the operating pressure, rising branch of the nominal leg [m].
 pub fn bias_elongation(s: &HexapodSetup) -> f64 {
-    let leg = &s.params.valve_driver.leg;
-    leg.rising_offset_m + leg.kp_m_per_pa * s.params.controller.bias_pressure_pa
+    flexstage_core::limits::hexapod_reach::bias_elongation(s, s.params.controller.bias_pressure_pa)
 }
 
 /// Home: the pose the nominal map gives for every leg at the operating elongation [m, rad].

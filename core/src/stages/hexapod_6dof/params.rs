@@ -155,6 +155,24 @@ pub struct ControllerParams {
     /// Node set: add the coarse axis' measured error (topic `coarse_axis`) to the translation
     /// set-point — the fine-feed correction of paper Sec. 7.
     pub coarse_correction: bool,
+    /// Node set, limits: node-chain delay of the pose loop the `pose_gain_per_s` check assumes
+    /// (controller → kinematics → valve driver … stage_sim → sensor_fusion → controller)
+    /// [periods].
+    pub assumed_delay_periods: u32,
+    /// Node set, limits: gain margin a live `pose_gain_per_s` must keep in the loop model [-].
+    pub min_gain_margin: f64,
+    /// Node set, limits: slew-rate limit of the reference (x, y, z, roll, pitch, yaw)
+    /// [m/s, m/s, m/s, rad/s, rad/s, rad/s].
+    pub slew_rate: [f64; 6],
+    /// Node set, limits: on-target window per axis [m, m, m, rad, rad, rad].
+    pub on_target_window: [f64; 6],
+    /// Node set, limits: time inside the window before on target [s].
+    pub settle_time_s: f64,
+    /// Node set, divergence guard: tracking error per axis that counts as diverging, and how
+    /// far the pose may be beyond the workspace box before it trips at once [m, rad].
+    pub divergence_error: [f64; 6],
+    /// Node set, divergence guard: consecutive periods over it that trip [-].
+    pub divergence_periods: u32,
 }
 
 impl Default for ControllerParams {
@@ -171,6 +189,13 @@ impl Default for ControllerParams {
             max_translation_m: 5e-6,
             max_rotation_rad: 5e-5,
             coarse_correction: false,
+            assumed_delay_periods: 10,
+            min_gain_margin: 1.2,
+            slew_rate: [20e-6, 20e-6, 20e-6, 200e-6, 200e-6, 200e-6],
+            on_target_window: [0.1e-6, 0.1e-6, 0.1e-6, 1e-6, 1e-6, 1e-6],
+            settle_time_s: 0.05,
+            divergence_error: [5e-6, 5e-6, 5e-6, 50e-6, 50e-6, 50e-6],
+            divergence_periods: 200,
         }
     }
 }

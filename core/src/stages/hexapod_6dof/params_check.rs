@@ -66,6 +66,7 @@ impl HexapodParams {
             Rule::Positive,
             "rad",
         )?;
+        c.validate_limits(&n)?;
         Section::new(f, "cnc_coarse_axis").require(
             self.cnc.publish_every > 0,
             "publish_every",
@@ -220,6 +221,41 @@ impl ControllerParams {
             c.bias_pressure_pa,
             "bias ± travel_margin_pa must lie inside (0, relief pressure)",
         )
+    }
+}
+
+impl ControllerParams {
+    /// The node set's limit settings (docs/limits.md).
+    fn validate_limits(&self, n: &Section) -> Result<(), BadParam> {
+        n.check(
+            "min_gain_margin",
+            self.min_gain_margin,
+            Rule::closed(1.0, 100.0),
+            "",
+        )?;
+        n.check("settle_time_s", self.settle_time_s, Rule::NonNegative, "s")?;
+        for (k, v) in [
+            ("assumed_delay_periods", self.assumed_delay_periods),
+            ("divergence_periods", self.divergence_periods),
+        ] {
+            n.check(k, v.into(), Rule::closed(0.0, 100_000.0), "periods")?;
+        }
+        n.require(
+            self.divergence_periods > 0,
+            "divergence_periods",
+            0,
+            "must be ≥ 1",
+        )?;
+        for i in 0..6 {
+            for (k, v, unit) in [
+                ("slew_rate", self.slew_rate[i], "m/s or rad/s"),
+                ("on_target_window", self.on_target_window[i], "m or rad"),
+                ("divergence_error", self.divergence_error[i], "m or rad"),
+            ] {
+                n.check(k, v, Rule::Positive, unit)?;
+            }
+        }
+        Ok(())
     }
 }
 

@@ -1,0 +1,197 @@
+//! The hexapod controller's limits: a set-point must be finite, inside the workspace box
+//! (±`max_translation_m`, ±`max_rotation_rad` from home, the hard limits; the hexapod has no
+//! separate soft limits) and held with every leg `travel_margin_pa`·k_p inside its stroke
+//! (`super::hexapod_reach`); live parameters may shrink the box, never widen it beyond the
+//! params file's, nor weaken the margin settings, nor change what the other nodes built their
+//! loops from at start; a live `pose_gain_per_s` needs the loop model's gain margin
+//! (`super::hexapod_loop`). The node shell adds the message's finiteness.
+
+use super::hexapod_loop::{HexapodLoop, LEG_HOPS};
+use super::hexapod_reach::HexapodReach;
+use super::setpoint::{not_lowered, not_raised, Refusal, SetpointLimits};
+use super::soft::SoftLimits;
+use crate::stages::hexapod_6dof::params::ControllerParams;
+use crate::stages::hexapod_6dof::HexapodSetup;
+
+/// Axis names of the limits and the `on_target` statuses.
+pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
+/// Built once at start from the stage model and the params file.
+#[derive(Debug, Clone)]
+pub struct HexapodLimits {
+    model: HexapodLoop,
+    reach: HexapodReach,
+}
+
+/// The workspace box of `p` [m, rad]: (lower, upper) per axis.
+pub fn workspace(p: &ControllerParams) -> ([f64; 6], [f64; 6]) {
+    let (t, r) = (p.max_translation_m, p.max_rotation_rad);
+    ([-t, -t, -t, -r, -r, -r], [t, t, t, r, r, r])
+}
+
+impl HexapodLimits {
+    /// Limits of `s` with the start-up parameters `file` (its hardware values); the file's own
+    /// `pose_gain_per_s` must pass the margin check.
+    pub fn new(s: &HexapodSetup, file: &ControllerParams) -> Result<Self, String> {
+        let l = HexapodLimits {
+            model: HexapodLoop::new(s, LEG_HOPS)?,
+            reach: HexapodReach::new(s, file.bias_pressure_pa)?,
+        };
+        l.margin(file)?;
+        Ok(l)
+    }
+
+    /// The gain margin of `p`'s `pose_gain_per_s` in the loop model, or why it is refused.
+    pub fn margin(&self, p: &ControllerParams) -> Result<f64, String> {
+        self.model.check(
+            p.pose_gain_per_s,
+            p.assumed_delay_periods as usize,
+            p.min_gain_margin,
+        )
+    }
+
+    /// The live check of `p` against the params file's values `file`.
+    pub fn live_check(&self, file: &ControllerParams, p: &ControllerParams) -> Result<(), String> {
+        // The valve driver designed its leg loops, and the kinematics and fusion nodes put
+        // home, from the file's values at start: changing them here would change nothing but
+        // this node's idea of the loop.
+        for (name, new, was) in [
+            ("sample_time_s", p.sample_time_s, file.sample_time_s),
+            ("crossover_rad_s", p.crossover_rad_s, file.crossover_rad_s),
+            (
+                "phase_margin_deg",
+                p.phase_margin_deg,
+                file.phase_margin_deg,
+            ),
+            (
+                "bias_pressure_pa",
+                p.bias_pressure_pa,
+                file.bias_pressure_pa,
+            ),
+        ] {
+            if new != was {
+                return Err(format!(
+                    "{name} is fixed at start ({was}): the other nodes built their loops from it"
+                ));
+            }
+        }
+        not_raised(&[
+            (
+                "max_translation_m",
+                p.max_translation_m,
+                file.max_translation_m,
+            ),
+            (
+                "max_rotation_rad",
+                p.max_rotation_rad,
+                file.max_rotation_rad,
+            ),
+        ])?;
+        not_lowered(&[
+            ("min_gain_margin", p.min_gain_margin, file.min_gain_margin),
+            (
+                "assumed_delay_periods",
+                p.assumed_delay_periods.into(),
+                file.assumed_delay_periods.into(),
+            ),
+            (
+                "travel_margin_pa",
+                p.travel_margin_pa,
+                file.travel_margin_pa,
+            ),
+        ])?;
+        self.margin(p).map(|_| ())
+    }
+
+    /// Hard limit on the measured pose `y` (from home): None while every axis is within the
+    /// workspace box widened by its `divergence_error` (room for a transient about a
+    /// set-point at the box's edge), else the reason.
+    pub fn outside(p: &ControllerParams, y: &[f64; 6]) -> Option<String> {
+        let (lo, hi) = workspace(p);
+        (0..6)
+            .find(|&i| {
+                let e = p.divergence_error[i];
+                !(lo[i] - e..=hi[i] + e).contains(&y[i])
+            })
+            .map(|i| {
+                format!(
+                    "{} = {:.4e} is beyond the workspace [{:.3e}, {:.3e}] by more than {:.3e}",
+                    AXIS_NAMES[i], y[i], lo[i], hi[i], p.divergence_error[i]
+                )
+            })
+    }
+
+    /// The set-point `v` (x, y, z [m], roll, pitch, yaw [rad] from home), or why it is refused.
+    pub fn check_setpoint(&self, p: &ControllerParams, v: [f64; 6]) -> Result<[f64; 6], Refusal> {
+        let (lo, hi) = workspace(p);
+        let soft = SoftLimits::new(&AXIS_NAMES, &lo, &hi, &hi).map_err(|e| ("soft_limit", e))?;
+        let limits = SetpointLimits {
+            hard_lo: lo.to_vec(),
+            hard_hi: hi.to_vec(),
+            soft,
+        };
+        let reach = |v: &[f64]| self.reach.check(v, p.travel_margin_pa);
+        limits.check(&v, reach)?;
+        Ok(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stages::contract::Stage;
+
+    #[test]
+    fn hostile_gains_a_widened_box_and_set_points_beyond_the_legs_are_refused() {
+        let s = crate::stages::hexapod_6dof::Hexapod6dof::embedded().unwrap();
+        let p = s.params.controller.clone();
+        let l = HexapodLimits::new(&s, &p).unwrap();
+        let v = l
+            .check_setpoint(&p, [1e-6, 0.0, 3e-6, 5e-6, 0.0, 0.0])
+            .unwrap();
+        assert!((v[2] - 3e-6).abs() < 1e-18);
+        // Inside the box, beyond legs 3 and 6 (hexapod_reach's test).
+        let (kind, why) = l
+            .check_setpoint(&p, [0.0, 0.0, 0.0, 0.0, 5e-5, 5e-5])
+            .unwrap_err();
+        assert!(kind == "unreachable" && why.contains("leg_3"), "{why}");
+        let out = l.check_setpoint(&p, [50e-6, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(out.unwrap_err().0, "workspace");
+        let nan = l.check_setpoint(&p, [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(nan.unwrap_err().0, "non_finite");
+        let with = |f: &dyn Fn(&mut ControllerParams)| {
+            let mut q = p.clone();
+            f(&mut q);
+            l.live_check(&p, &q)
+        };
+        let e = with(&|q| q.max_translation_m = 1.0).unwrap_err();
+        assert!(
+            e.contains("max_translation_m") && e.contains("may not exceed"),
+            "{e}"
+        );
+        assert!(with(&|q| q.max_rotation_rad = 1.0).is_err());
+        assert!(with(&|q| q.max_translation_m = 2e-6).is_ok());
+        // The model's ultimate pose gain at 10 periods is ≈ 9.9 1/s (hexapod_loop's test):
+        // 10 1/s is unstable, 9 1/s stable under the required 1.2, 5 1/s accepted.
+        let e = with(&|q| q.pose_gain_per_s = 10.0).unwrap_err();
+        assert!(e.contains("unstable"), "{e}");
+        let e = with(&|q| q.pose_gain_per_s = 9.0).unwrap_err();
+        assert!(e.contains("below the required"), "{e}");
+        assert!(with(&|q| q.pose_gain_per_s = 5.0).is_ok());
+        // The margin of the file's 2 1/s is the ultimate gain over 2.
+        let gm = l.margin(&p).unwrap();
+        assert!(gm > 4.5 && gm < 5.5, "{gm}");
+        assert!(with(&|q| q.min_gain_margin = 1.0).is_err());
+        assert!(with(&|q| q.assumed_delay_periods = 0).is_err());
+        assert!(with(&|q| q.travel_margin_pa = 0.0).is_err());
+        let e = with(&|q| q.crossover_rad_s = 1e6).unwrap_err();
+        assert!(e.contains("fixed at start"), "{e}");
+        assert!(with(&|q| q.slew_rate = [1e-6; 6]).is_ok());
+        // The guard's hard limit: the box widened by the divergence error.
+        let mut y = [0.0; 6];
+        y[0] = 9.9e-6;
+        assert!(HexapodLimits::outside(&p, &y).is_none());
+        y[0] = 10.1e-6;
+        assert!(HexapodLimits::outside(&p, &y).unwrap().contains("x ="));
+    }
+}
