@@ -72,6 +72,9 @@ pub struct SoakFigures {
     pub warmup_s: f64,
     /// Every revolution found.
     pub revolutions: Vec<Revolution>,
+    /// Revolutions that could not be analysed and stretches without samples: (time [s, bag
+    /// series time], reason).
+    pub revolution_gaps: Vec<(f64, String)>,
     /// Target: largest resident memory growth [%].
     pub max_rss_growth_percent: f64,
 }
@@ -148,6 +151,15 @@ impl SoakFigures {
                 self.watchdog_trips, self.stale_holds
             ));
         }
+        if !self.revolution_gaps.is_empty() {
+            let first = &self.revolution_gaps[0];
+            m.push(format!(
+                "{} gaps in the revolutions (first at {:.3} s: {})",
+                self.revolution_gaps.len(),
+                first.0,
+                first.1
+            ));
+        }
         if self.compared().len() < 2 {
             m.push(format!(
                 "{} revolutions after the warm-up (need ≥ 2 to compare)",
@@ -194,6 +206,7 @@ impl SoakFigures {
             "rss_max_kb": self.rss_max_kb,
             "rss_growth_percent": self.rss_growth_percent(),
             "revolutions": revs,
+            "revolution_gaps": self.revolution_gaps.iter().map(|(t, r)| json!({"time_s": t, "reason": r})).collect::<Vec<_>>(),
             "revolutions_compared": self.compared().len(),
             "missed_targets": self.missed_targets(),
         });
@@ -231,6 +244,9 @@ impl SoakFigures {
                 med * 1e9,
                 hi * 1e9
             );
+        }
+        for (t, r) in &self.revolution_gaps {
+            s += &format!("  gap at {t:.3} s: {r}\n");
         }
         for (w, n) in &self.other_warnings {
             s += &format!("  other warning ×{n}: {w}\n");
@@ -322,8 +338,14 @@ pub fn evaluate(
         homing_window_s,
         preload_ratio: None,
     };
-    let revolutions = analyse_revolutions(&series.series, &opts)
-        .map_err(|e| e.to_string())?
+    let found = analyse_revolutions(&series.series, &opts).map_err(|e| e.to_string())?;
+    let revolution_gaps = found
+        .gaps
+        .into_iter()
+        .map(|g| (g.time_s, g.reason))
+        .collect();
+    let revolutions = found
+        .analysed
         .into_iter()
         .map(|a| Revolution {
             start_s: a.start_s,
@@ -369,6 +391,7 @@ pub fn evaluate(
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
         warmup_s,
         revolutions,
+        revolution_gaps,
         max_rss_growth_percent,
     })
 }

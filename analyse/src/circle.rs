@@ -22,7 +22,7 @@ use flexstage_core::timeseries::{ChannelKind, TimeSeries};
 use crate::AnalyseError;
 
 /// Longest pause of the set-point inside the revolution [s].
-const MAX_PAUSE_S: f64 = 0.1;
+pub(crate) const MAX_PAUSE_S: f64 = 0.1;
 
 /// Settings.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,14 +6,38 @@
 //! The cut: the set-points' motion stretches (as in [`analyse_circle`]) alternate approach,
 //! revolution, approach, …; stretch j is analysed on the samples from the end of stretch j − 1
 //! to the start of stretch j + 1, which holds the dwell before it, the stretch and the dwell
-//! after it. Stretches shorter than half the longest are the approaches and are skipped; a
-//! long stretch that is no circle, or whose dwells are too short, is an error naming its time
-//! (except where the recording's start or end cuts it).
+//! after it. Stretches shorter than half the longest are the approaches and are skipped.
+//!
+//! Missing data does not stop the analysis: a long stretch that is no whole circle, or whose
+//! dwells are too short (a recording with lost samples splits a revolution into pieces), is a
+//! [`RevolutionGap`] with its time and reason, and every stretch of the series' time base
+//! without samples for longer than a set-point pause is one too, so no loss goes unreported
+//! even where it falls in a dwell. Only where the recording's start or end cuts a revolution
+//! is it left out without a word (it is no whole test).
 
 use flexstage_core::timeseries::{Channel, ChannelKind, TimeSeries};
 
-use crate::circle::{analyse_circle, motion_stretches, CircleAnalysis, CircleOptions};
+use crate::circle::{analyse_circle, motion_stretches, CircleAnalysis, CircleOptions, MAX_PAUSE_S};
 use crate::AnalyseError;
+
+/// A stretch of the series that could not be analysed as a revolution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RevolutionGap {
+    /// Where it starts [s, series time].
+    pub time_s: f64,
+    /// What is missing or wrong there.
+    pub reason: String,
+}
+
+/// Every revolution analysed and every gap, each in time order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Revolutions {
+    /// The whole revolutions, each with the paper metrics over its own homing windows;
+    /// `revolution` indexes the series.
+    pub analysed: Vec<CircleAnalysis>,
+    /// Revolutions that could not be analysed and stretches without samples.
+    pub gaps: Vec<RevolutionGap>,
+}
 
 /// Samples `range` of `s` (times unchanged).
 fn slice(s: &TimeSeries, range: std::ops::Range<usize>) -> TimeSeries {
@@ -32,21 +56,35 @@ fn slice(s: &TimeSeries, range: std::ops::Range<usize>) -> TimeSeries {
     }
 }
 
-/// Every circle revolution of `s` in time order, each with the paper metrics over its own
-/// homing windows; `revolution` indexes `s`. Empty if the set-points trace no circle.
+/// Steps of the time base longer than a set-point pause: samples lost (or never made).
+fn sample_gaps(time: &[f64]) -> Vec<RevolutionGap> {
+    time.windows(2)
+        .filter(|w| w[1] - w[0] > MAX_PAUSE_S)
+        .map(|w| RevolutionGap {
+            time_s: w[0],
+            reason: format!("no samples for {:.3} s", w[1] - w[0]),
+        })
+        .collect()
+}
+
+/// Every circle revolution of `s` in time order and every gap; empty if the set-points
+/// trace no circle.
 pub fn analyse_revolutions(
     s: &TimeSeries,
     opts: &CircleOptions,
-) -> Result<Vec<CircleAnalysis>, AnalyseError> {
+) -> Result<Revolutions, AnalyseError> {
     let (Some(cx), Some(cy)) = (
         s.get(ChannelKind::Command, "x"),
         s.get(ChannelKind::Command, "y"),
     ) else {
-        return Ok(Vec::new());
+        return Ok(Revolutions::default());
     };
     let stretches = motion_stretches(&s.time, &cx.values, &cy.values);
     let longest = stretches.iter().map(|r| r.len()).max().unwrap_or(0);
-    let mut out = Vec::new();
+    let mut out = Revolutions {
+        analysed: Vec::new(),
+        gaps: sample_gaps(&s.time),
+    };
     for (j, r) in stretches.iter().enumerate() {
         if 2 * r.len() < longest {
             continue;
@@ -56,28 +94,28 @@ pub fn analyse_revolutions(
         if to <= from || r.start <= from {
             continue;
         }
-        match analyse_circle(&slice(s, from..to), opts) {
+        // The recording's start or end cuts this revolution or its dwells: not a whole test.
+        let at_edge = j == 0 || j + 1 == stretches.len();
+        let reason = match analyse_circle(&slice(s, from..to), opts) {
             Ok(Some(mut a)) => {
                 a.revolution = a.revolution.start + from..a.revolution.end + from;
-                out.push(a);
+                out.analysed.push(a);
+                continue;
             }
-            Ok(None) if j == 0 || j + 1 == stretches.len() => {}
-            Ok(None) => {
-                return Err(AnalyseError::Metric(format!(
-                    "motion at {:.3} s: not a whole circle revolution",
-                    s.time[r.start]
-                )))
-            }
-            // The recording's start or end cut this revolution's dwell: not a whole test.
-            Err(_) if j == 0 || j + 1 == stretches.len() => {}
-            Err(e) => {
-                return Err(AnalyseError::Metric(format!(
-                    "revolution at {:.3} s: {e}",
-                    s.time[r.start]
-                )))
-            }
-        }
+            _ if at_edge => continue,
+            Ok(None) => "not a whole circle revolution".to_string(),
+            Err(e) => e.to_string(),
+        };
+        out.gaps.push(RevolutionGap {
+            time_s: s.time[r.start],
+            reason: format!(
+                "motion {:.3}–{:.3} s: {reason}",
+                s.time[r.start],
+                s.time[r.end - 1]
+            ),
+        });
     }
+    out.gaps.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
     Ok(out)
 }
 
@@ -145,7 +183,9 @@ mod tests {
             homing_window_s: 1.0,
             preload_ratio: None,
         };
-        let revs = analyse_revolutions(&s, &opts).unwrap();
+        let out = analyse_revolutions(&s, &opts).unwrap();
+        assert!(out.gaps.is_empty(), "{:?}", out.gaps);
+        let revs = out.analysed;
         assert_eq!(revs.len(), 4, "one per cycle");
         for (i, a) in revs.iter().enumerate() {
             // Cycle i (5.5 s long) starts its circle 2 s in.
@@ -161,12 +201,65 @@ mod tests {
     }
 
     #[test]
+    fn lost_samples_and_held_set_points_are_gaps_with_their_times_and_the_rest_is_analysed() {
+        let mut s = cycles(5, 5e-9);
+        // Cycle 1's circle runs 7.5–9.5 s: its set-point is held 8.0–8.3 s (set-points lost,
+        // poses recorded), which leaves a piece too short for a whole revolution.
+        let (k0, k1) = (8000, 8300);
+        for k in k0..k1 {
+            // cmd:x, cmd:y
+            for c in [0, 1] {
+                s.channels[c].values[k] = s.channels[c].values[k0 - 1];
+            }
+        }
+        // Cycle 3's circle runs 18.5–20.5 s: no samples at all 19.0–19.5 s.
+        let keep: Vec<usize> = (0..s.len())
+            .filter(|&k| !(19_000..19_500).contains(&k))
+            .collect();
+        s.time = keep.iter().map(|&k| s.time[k]).collect();
+        for c in &mut s.channels {
+            c.values = keep.iter().map(|&k| c.values[k]).collect();
+        }
+        let opts = CircleOptions {
+            homing_window_s: 1.0,
+            preload_ratio: None,
+        };
+        let out = analyse_revolutions(&s, &opts).unwrap();
+        let starts: Vec<f64> = out.analysed.iter().map(|a| a.start_s).collect();
+        assert_eq!(starts.len(), 3, "cycles 0, 2, 4: {starts:?} {:?}", out.gaps);
+        for (a, want) in starts.iter().zip([2.0, 13.0, 24.0]) {
+            assert!((a - want).abs() < 5e-3, "{starts:?}");
+        }
+        let held = out
+            .gaps
+            .iter()
+            .find(|g| g.reason.contains("not a whole circle"));
+        assert!(
+            held.is_some_and(|g| (g.time_s - 8.3).abs() < 2e-3),
+            "{:?}",
+            out.gaps
+        );
+        let lost = out
+            .gaps
+            .iter()
+            .find(|g| g.reason.contains("no samples for 0.50"));
+        assert!(
+            lost.is_some_and(|g| (g.time_s - 18.999).abs() < 2e-3),
+            "{:?}",
+            out.gaps
+        );
+    }
+
+    #[test]
     fn a_series_without_circles_gives_none() {
         let mut s = cycles(1, 0.0);
         for c in &mut s.channels {
             c.values.iter_mut().for_each(|v| *v = 0.0);
         }
         let opts = CircleOptions::default();
-        assert!(analyse_revolutions(&s, &opts).unwrap().is_empty());
+        assert_eq!(
+            analyse_revolutions(&s, &opts).unwrap(),
+            Revolutions::default()
+        );
     }
 }
