@@ -60,6 +60,9 @@ pub struct SoakFigures {
     pub watchdog_trips: u64,
     /// Stale-input holds reported on /diagnostics.
     pub stale_holds: u64,
+    /// The recorder's loss reports on /diagnostics: (log time since the bag's first message
+    /// [s], message).
+    pub loss_reports: Vec<(f64, String)>,
     /// Other WARN/ERROR statuses: (message, count).
     pub other_warnings: Vec<(String, u64)>,
     /// Resident set after the warm-up: median of the first tenth of the rest of the run [kB].
@@ -199,6 +202,7 @@ impl SoakFigures {
             "bag_warnings": self.bag_warnings,
             "watchdog_trips": self.watchdog_trips,
             "stale_holds": self.stale_holds,
+            "loss_reports": self.loss_reports.iter().map(|(t, w)| json!({"log_time_s": t, "message": w})).collect::<Vec<_>>(),
             "other_warnings": self.other_warnings.iter().map(|(w, n)| json!({"message": w, "count": n})).collect::<Vec<_>>(),
             "warmup_s": self.warmup_s,
             "rss_baseline_kb": self.rss_baseline_kb,
@@ -245,6 +249,9 @@ impl SoakFigures {
                 hi * 1e9
             );
         }
+        for (t, w) in &self.loss_reports {
+            s += &format!("  recorder at {t:.1} s (log time): {w}\n");
+        }
         for (t, r) in &self.revolution_gaps {
             s += &format!("  gap at {t:.3} s: {r}\n");
         }
@@ -258,10 +265,20 @@ impl SoakFigures {
     }
 }
 
-/// Classify the /diagnostics statuses of `bag`: (watchdog trips, stale holds, other warnings).
-fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
+/// The /diagnostics statuses of `bag`, classified.
+struct Diagnostics {
+    trips: u64,
+    stale: u64,
+    losses: Vec<(f64, String)>,
+    other: Vec<(String, u64)>,
+}
+
+/// Classify the /diagnostics statuses of `bag`.
+fn diagnostics(bag: &flexstage_rosbag::Bag) -> Diagnostics {
     let (mut trips, mut stale) = (0, 0);
     let mut other: Vec<(String, u64)> = Vec::new();
+    let mut losses = Vec::new();
+    let t0 = bag.messages.first().map_or(0, |m| m.log_time_ns);
     for m in &bag.messages {
         let Decoded::Diagnostics(d) = &m.msg else {
             continue;
@@ -275,6 +292,9 @@ fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
                 trips += 1;
             } else if st.message.contains("stale") {
                 stale += 1;
+            } else if st.name.ends_with("/recorder") && st.message.starts_with("lost ") {
+                let t = m.log_time_ns.saturating_sub(t0) as f64 * 1e-9;
+                losses.push((t, st.message.clone()));
             } else {
                 let key = format!("{}: {}", st.name, st.message);
                 match other.iter_mut().find(|(k, _)| *k == key) {
@@ -284,7 +304,12 @@ fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
             }
         }
     }
-    (trips, stale, other)
+    Diagnostics {
+        trips,
+        stale,
+        losses,
+        other,
+    }
 }
 
 /// Pose samples missing after `warmup_s` of stamp time: Σ (round(Δt / period) − 1) over the
@@ -332,7 +357,7 @@ pub fn evaluate(
             (read != *n).then(|| (t.clone(), *n, read))
         })
         .collect();
-    let (watchdog_trips, stale_holds, other_warnings) = diagnostics(&bag);
+    let diag = diagnostics(&bag);
     let series = bag_to_series(&bag).map_err(|e| e.to_string())?;
     let opts = CircleOptions {
         homing_window_s,
@@ -383,9 +408,10 @@ pub fn evaluate(
         lost: summary.lost,
         pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warmup_s)),
         bag_warnings: bag.warnings.clone(),
-        watchdog_trips,
-        stale_holds,
-        other_warnings,
+        watchdog_trips: diag.trips,
+        stale_holds: diag.stale,
+        loss_reports: diag.losses,
+        other_warnings: diag.other,
         rss_baseline_kb: median(head),
         rss_end_kb: median(tail),
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),

@@ -126,6 +126,7 @@ pub fn record(
     let poll_every = Duration::from_millis(100);
     let mut last_poll: Option<Instant> = None;
     let flush_every = Duration::from_secs_f64(p.flush_interval_s);
+    let mut last_loss_report = Instant::now();
     let mut last_flush = Instant::now();
     let mut result: Result<(), NodeError> = Ok(());
     loop {
@@ -149,6 +150,12 @@ pub fn record(
                 result = Err(e);
                 break;
             }
+        }
+        // Losses go to /diagnostics as they happen (so a long run says when), at most once a
+        // second per topic with the count since the last report: rate-limited, never dropped.
+        if stopping || last_loss_report.elapsed() >= Duration::from_secs(1) {
+            report_losses(&sh, &mut readers);
+            last_loss_report = Instant::now();
         }
         if last_flush.elapsed() >= flush_every {
             if let Err(e) = bag.flush() {
@@ -199,6 +206,23 @@ fn drain(
         }
     }
     Ok(any)
+}
+
+/// A WARN on /diagnostics for each topic that lost samples since the last report.
+fn report_losses(sh: &Shell, readers: &mut [Recording]) {
+    for r in readers.iter_mut().filter(|r| r.reader.unreported > 0) {
+        let n = std::mem::take(&mut r.reader.unreported);
+        sh.diagnose(
+            sh.now(),
+            DiagnosticStatus::WARN,
+            &format!("lost {n} samples of {} (DDS sequence gaps)", r.name),
+            &[
+                ("topic", r.name.clone()),
+                ("lost", n.to_string()),
+                ("lost_total", r.reader.lost.to_string()),
+            ],
+        );
+    }
 }
 
 /// Count the losses into the bag and complete it (or, after `result`'s error, keep what

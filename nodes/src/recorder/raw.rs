@@ -63,6 +63,8 @@ pub struct RawTopicReader {
     last_seq: HashMap<GUID, i64>,
     /// Samples a writer sent that never reached us (sequence gaps, reader queue overflow).
     pub lost: u64,
+    /// Of `lost`, those not yet reported on /diagnostics.
+    pub unreported: u64,
 }
 
 impl RawTopicReader {
@@ -99,6 +101,7 @@ impl RawTopicReader {
             reader,
             last_seq: HashMap::new(),
             lost: 0,
+            unreported: 0,
         })
     }
 
@@ -109,7 +112,9 @@ impl RawTopicReader {
             Ok(Some(dcc)) => {
                 let seq = i64::from(dcc.sequence_number);
                 if let Some(last) = self.last_seq.insert(dcc.writer_guid, seq) {
-                    self.lost += (seq - last - 1).max(0) as u64;
+                    let gap = (seq - last - 1).max(0) as u64;
+                    self.lost += gap;
+                    self.unreported += gap;
                 }
                 Ok(Some(dcc.sample.0))
             }
