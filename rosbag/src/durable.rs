@@ -41,7 +41,16 @@ pub(crate) struct Durable {
     /// Schema records by id (topics of one type share one).
     schemas: BTreeMap<u16, Vec<u8>>,
     channels: Vec<Vec<u8>>,
-    chunks: Vec<ChunkEntry>,
+    /// Chunk index records of the chunks before the last, as the summary holds them: a long
+    /// recording has thousands of chunks, and ~100 bytes each instead of a structure with its
+    /// own map and string keeps the writer's memory from growing with the run.
+    sealed: Vec<u8>,
+    /// Chunks in `sealed`.
+    sealed_count: u32,
+    /// (first, last) message time of the sealed chunks with messages [ns].
+    sealed_bounds: Option<(u64, u64)>,
+    /// The last chunk: its message indexes follow it, so it is sealed when the next begins.
+    open: Option<ChunkEntry>,
     counts: BTreeMap<u16, u64>,
     metadata_records: u32,
 }
@@ -66,6 +75,23 @@ fn put_map<K, V>(v: &mut Vec<u8>, m: &BTreeMap<K, V>, f: impl Fn(&mut Vec<u8>, &
     v.extend(body);
 }
 
+/// The Chunk Index record (op 0x08) of `c`.
+fn put_chunk_index(out: &mut Vec<u8>, c: &ChunkEntry) {
+    let mut b = Vec::with_capacity(96);
+    for x in [c.start_ns, c.end_ns, c.offset, c.length] {
+        b.extend(x.to_le_bytes());
+    }
+    put_map(&mut b, &c.index_offsets, |v, k, o| {
+        v.extend(k.to_le_bytes());
+        v.extend(o.to_le_bytes());
+    });
+    b.extend(c.index_length.to_le_bytes());
+    put_str(&mut b, &c.compression);
+    b.extend(c.compressed.to_le_bytes());
+    b.extend(c.uncompressed.to_le_bytes());
+    put_record(out, 0x08, &b);
+}
+
 impl Durable {
     pub fn new(file: File) -> Self {
         Durable {
@@ -76,7 +102,10 @@ impl Durable {
             cursor: 0,
             schemas: BTreeMap::new(),
             channels: Vec::new(),
-            chunks: Vec::new(),
+            sealed: Vec::new(),
+            sealed_count: 0,
+            sealed_bounds: None,
+            open: None,
             counts: BTreeMap::new(),
             metadata_records: 0,
         }
@@ -130,7 +159,7 @@ impl Durable {
             let at = self.committed + pos as u64;
             let len = (next - pos) as u64;
             match rec {
-                Record::Chunk(c) => self.chunks.push(ChunkEntry {
+                Record::Chunk(c) => self.seal_and_open(ChunkEntry {
                     start_ns: c.start_ns,
                     end_ns: c.end_ns,
                     offset: at,
@@ -146,7 +175,7 @@ impl Durable {
                     entries,
                 } => {
                     *self.counts.entry(channel_id).or_insert(0) += entries;
-                    if let Some(c) = self.chunks.last_mut() {
+                    if let Some(c) = self.open.as_mut() {
                         c.index_offsets.insert(channel_id, at);
                         c.index_length += len;
                     }
@@ -159,49 +188,56 @@ impl Durable {
         Ok(())
     }
 
-    /// DataEnd, summary, footer and magic for a data section ending at `data_end`.
-    fn summary(&self, data_end: u64) -> Vec<u8> {
-        let mut out = Vec::new();
-        put_record(&mut out, 0x0F, &0u32.to_le_bytes());
+    /// Move the open chunk's index into `sealed` and make `next` the open one.
+    fn seal_and_open(&mut self, next: ChunkEntry) {
+        if let Some(c) = self.open.replace(next) {
+            put_chunk_index(&mut self.sealed, &c);
+            self.sealed_count += 1;
+            if !c.index_offsets.is_empty() {
+                let (a, b) = self.sealed_bounds.unwrap_or((c.start_ns, c.end_ns));
+                self.sealed_bounds = Some((a.min(c.start_ns), b.max(c.end_ns)));
+            }
+        }
+    }
+
+    /// DataEnd, summary, footer and magic for a data section ending at `data_end`, appended
+    /// to `out`.
+    fn summary(&self, data_end: u64, out: &mut Vec<u8>) {
+        let base = out.len();
+        put_record(out, 0x0F, &0u32.to_le_bytes());
         let summary_start = out.len();
         for s in self.schemas.values() {
-            put_record(&mut out, 0x03, s);
+            put_record(out, 0x03, s);
         }
         for c in &self.channels {
-            put_record(&mut out, 0x04, c);
+            put_record(out, 0x04, c);
         }
-        let with_msgs = self.chunks.iter().filter(|c| !c.index_offsets.is_empty());
-        let start = with_msgs.clone().map(|c| c.start_ns).min().unwrap_or(0);
-        let end = with_msgs.map(|c| c.end_ns).max().unwrap_or(0);
+        let open = self.open.as_ref().filter(|c| !c.index_offsets.is_empty());
+        let (start, end) = match (self.sealed_bounds, open) {
+            (Some((a, b)), Some(c)) => (a.min(c.start_ns), b.max(c.end_ns)),
+            (Some(x), None) => x,
+            (None, Some(c)) => (c.start_ns, c.end_ns),
+            (None, None) => (0, 0),
+        };
+        let chunk_count = self.sealed_count + u32::from(self.open.is_some());
         let mut st = self.counts.values().sum::<u64>().to_le_bytes().to_vec();
         st.extend((self.schemas.len() as u16).to_le_bytes());
         st.extend((self.channels.len() as u32).to_le_bytes());
         st.extend(0u32.to_le_bytes());
         st.extend(self.metadata_records.to_le_bytes());
-        st.extend((self.chunks.len() as u32).to_le_bytes());
+        st.extend(chunk_count.to_le_bytes());
         st.extend(start.to_le_bytes());
         st.extend(end.to_le_bytes());
         put_map(&mut st, &self.counts, |v, k, n| {
             v.extend(k.to_le_bytes());
             v.extend(n.to_le_bytes());
         });
-        put_record(&mut out, 0x0B, &st);
-        for c in &self.chunks {
-            let mut b = Vec::new();
-            for x in [c.start_ns, c.end_ns, c.offset, c.length] {
-                b.extend(x.to_le_bytes());
-            }
-            put_map(&mut b, &c.index_offsets, |v, k, o| {
-                v.extend(k.to_le_bytes());
-                v.extend(o.to_le_bytes());
-            });
-            b.extend(c.index_length.to_le_bytes());
-            put_str(&mut b, &c.compression);
-            b.extend(c.compressed.to_le_bytes());
-            b.extend(c.uncompressed.to_le_bytes());
-            put_record(&mut out, 0x08, &b);
+        put_record(out, 0x0B, &st);
+        out.extend_from_slice(&self.sealed);
+        if let Some(c) = &self.open {
+            put_chunk_index(out, c);
         }
-        let summary_start_abs = data_end + summary_start as u64;
+        let summary_start_abs = data_end + (summary_start - base) as u64;
         out.push(0x02);
         out.extend(20u64.to_le_bytes());
         out.extend(summary_start_abs.to_le_bytes());
@@ -209,7 +245,6 @@ impl Durable {
         let crc = crc32fast::hash(&out[summary_start..]);
         out.extend(crc.to_le_bytes());
         out.extend(MAGIC);
-        out
     }
 
     fn write_at(&mut self, bytes: &[u8], at: u64) -> std::io::Result<()> {
@@ -229,14 +264,17 @@ impl Durable {
         let data_end = self.len();
         let mut bytes = std::mem::take(&mut self.buf);
         let n = bytes.len() as u64;
-        bytes.extend(self.summary(data_end));
+        self.summary(data_end, &mut bytes);
         let r = self.write_at(&bytes, self.committed);
         if r.is_ok() {
             self.committed += n;
+            // Keep the allocation: the next commit needs as much, and a new one each time
+            // leaves the allocator a trail of ever larger holes.
+            bytes.clear();
         } else {
             bytes.truncate(n as usize);
-            self.buf = bytes;
         }
+        self.buf = bytes;
         r
     }
 
