@@ -47,6 +47,12 @@ pub struct SoakArgs {
     /// minute-long run still sees the ±1–2 % wander of the allocator's working set.
     #[arg(long, default_value_t = 1.0)]
     pub max_rss_growth: f64,
+    /// Start the next .mcap file after this much recorded time [s] (the recorder's
+    /// `split_max_duration_s`, rosbag2's `--max-bag-duration`). An MCAP writer holds the index
+    /// of every chunk of its file until the file is closed (~1.2 chunks/s here): one file for
+    /// the hour grows the process by ~3 MB, files of 300 s keep it flat (docs/soak.md).
+    #[arg(long, default_value_t = 300.0)]
+    pub split_duration: f64,
     /// Run the nodes on the wall clock instead of simulated time. On simulated time (the
     /// default) stage_sim owns /clock and the set runs in lockstep, so a loaded machine slows
     /// the run instead of starving its loops; on the wall clock a machine too busy for the
@@ -83,8 +89,9 @@ fn rss_kb() -> Result<u64, String> {
         .ok_or_else(|| "/proc/self/status: no VmRSS line".to_string())
 }
 
-/// The recorder's ROS arguments: the circle test's topics and every node's diagnostics.
-fn recorder_argv(bag: &Path) -> Vec<String> {
+/// The recorder's ROS arguments: the circle test's topics and every node's diagnostics, a
+/// new file every `split_s`.
+fn recorder_argv(bag: &Path, split_s: f64) -> Vec<String> {
     let out = bag.to_string_lossy().replace('\'', "''");
     [
         "--ros-args",
@@ -94,6 +101,8 @@ fn recorder_argv(bag: &Path) -> Vec<String> {
         &format!("output:='{out}'"),
         "-p",
         "topics:=['setpoint', 'pose', '/diagnostics']",
+        "-p",
+        &format!("split_max_duration_s:={split_s:?}"),
     ]
     .map(String::from)
     .to_vec()
@@ -140,6 +149,7 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
         ("--speed", a.speed),
         ("--homing-window", a.homing_window),
         ("--max-rss-growth", a.max_rss_growth),
+        ("--split-duration", a.split_duration),
     ] {
         positive(n, v)?;
     }
@@ -184,7 +194,7 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
     let suite = std::thread::spawn(move || {
         flexstage_nodes::launch::embedded_with("planar_3dof", args_of, st)
     });
-    let (st, argv) = (stop.clone(), recorder_argv(&bag));
+    let (st, argv) = (stop.clone(), recorder_argv(&bag, a.split_duration));
     let recorder =
         std::thread::spawn(move || flexstage_nodes::recorder::record("/planar_3dof", &argv, st));
     let interval = Duration::from_secs_f64(a.sample_interval);

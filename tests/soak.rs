@@ -62,6 +62,17 @@ fn short_soak_keeps_memory_flat_loses_nothing_and_repeats_its_metrics() {
     let revs = json["revolutions"].as_array().expect("revolutions");
     assert!(revs.len() >= 3, "{json}");
     assert!(f("revolutions_compared") >= 2.0, "{json}");
+    // No revolution broken by missing samples, no loss reported by the recorder.
+    assert_eq!(
+        json["revolution_gaps"].as_array().map(Vec::len),
+        Some(0),
+        "{json}"
+    );
+    assert_eq!(
+        json["loss_reports"].as_array().map(Vec::len),
+        Some(0),
+        "{json}"
+    );
     // Every revolution of the compared ones within 50 % of the median precision, and the
     // precision that of the node set on this circle (tens of nanometres, not micrometres).
     let mut p: Vec<f64> = revs
