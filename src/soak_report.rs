@@ -73,6 +73,9 @@ pub struct SoakFigures {
     pub rss_max_kb: u64,
     /// Warm-up [s] (memory baseline, and revolutions starting earlier are not compared).
     pub warmup_s: f64,
+    /// End of the warm-up on the bag series' time base [s]: the series runs on simulated
+    /// time, which a loaded machine slows below the wall clock the warm-up is counted in.
+    pub warmup_series_s: f64,
     /// Every revolution found.
     pub revolutions: Vec<Revolution>,
     /// Revolutions that could not be analysed and stretches without samples: (time [s, bag
@@ -94,13 +97,13 @@ impl SoakFigures {
         (self.rss_end_kb as f64 - self.rss_baseline_kb as f64) / self.rss_baseline_kb as f64 * 100.0
     }
 
-    /// The revolutions compared: those starting after the warm-up (series time starts at the
-    /// first recorded sample, after the process start, so this errs on the late side).
+    /// The revolutions compared: those starting after the warm-up (its end mapped onto the
+    /// series' simulated time through the pose log times).
     pub fn compared(&self) -> Vec<Revolution> {
         self.revolutions
             .iter()
             .copied()
-            .filter(|r| r.start_s >= self.warmup_s)
+            .filter(|r| r.start_s >= self.warmup_series_s)
             .collect()
     }
 
@@ -205,6 +208,7 @@ impl SoakFigures {
             "loss_reports": self.loss_reports.iter().map(|(t, w)| json!({"log_time_s": t, "message": w})).collect::<Vec<_>>(),
             "other_warnings": self.other_warnings.iter().map(|(w, n)| json!({"message": w, "count": n})).collect::<Vec<_>>(),
             "warmup_s": self.warmup_s,
+            "warmup_series_s": self.warmup_series_s,
             "rss_baseline_kb": self.rss_baseline_kb,
             "rss_end_kb": self.rss_end_kb,
             "rss_max_kb": self.rss_max_kb,
@@ -312,9 +316,20 @@ fn diagnostics(bag: &flexstage_rosbag::Bag) -> Diagnostics {
     }
 }
 
-/// Pose samples missing after `warmup_s` of stamp time: Σ (round(Δt / period) − 1) over the
-/// stamp steps, the period the median step.
-fn pose_gaps(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> u64 {
+/// Stamp [s] of the first pose logged `warmup_s` of wall (log) time after the bag's first
+/// message: the warm-up's end on the stamps' clock. None if the bag is shorter.
+fn warmup_stamp(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> Option<f64> {
+    let topic = bag.topics.iter().position(|t| t.name.ends_with("/pose"))?;
+    let end = bag.messages.first()?.log_time_ns + (warmup_s * 1e9) as u64;
+    bag.messages
+        .iter()
+        .find(|m| m.topic == topic && m.log_time_ns >= end)
+        .and_then(|m| m.msg.stamp_s())
+}
+
+/// Pose samples missing after stamp `from_s`: Σ (round(Δt / period) − 1) over the stamp
+/// steps, the period the median step.
+fn pose_gaps(bag: &flexstage_rosbag::Bag, from_s: f64) -> u64 {
     let Some(topic) = bag.topics.iter().position(|t| t.name.ends_with("/pose")) else {
         return 0;
     };
@@ -330,10 +345,9 @@ fn pose_gaps(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> u64 {
     }
     steps.sort_by(f64::total_cmp);
     let period = steps[steps.len() / 2];
-    let t0 = stamps[0];
     stamps
         .windows(2)
-        .filter(|w| w[0] - t0 >= warmup_s && period > 0.0)
+        .filter(|w| w[0] >= from_s && period > 0.0)
         .map(|w| (((w[1] - w[0]) / period).round() as u64).saturating_sub(1))
         .sum()
 }
@@ -359,6 +373,9 @@ pub fn evaluate(
         .collect();
     let diag = diagnostics(&bag);
     let series = bag_to_series(&bag).map_err(|e| e.to_string())?;
+    // Infinite when the bag is shorter than the warm-up: nothing after it to compare.
+    let warm_stamp = warmup_stamp(&bag, warmup_s).unwrap_or(f64::INFINITY);
+    let warmup_series_s = warm_stamp - series.t0_ns as f64 * 1e-9;
     let opts = CircleOptions {
         homing_window_s,
         preload_ratio: None,
@@ -406,7 +423,7 @@ pub fn evaluate(
         counts: summary.counts.clone(),
         count_mismatches,
         lost: summary.lost,
-        pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warmup_s)),
+        pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warm_stamp)),
         bag_warnings: bag.warnings.clone(),
         watchdog_trips: diag.trips,
         stale_holds: diag.stale,
@@ -416,6 +433,7 @@ pub fn evaluate(
         rss_end_kb: median(tail),
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
         warmup_s,
+        warmup_series_s,
         revolutions,
         revolution_gaps,
         max_rss_growth_percent,

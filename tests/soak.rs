@@ -77,7 +77,7 @@ fn short_soak_keeps_memory_flat_loses_nothing_and_repeats_its_metrics() {
     // precision that of the node set on this circle (tens of nanometres, not micrometres).
     let mut p: Vec<f64> = revs
         .iter()
-        .filter(|r| r["start_s"].as_f64().unwrap() >= f("warmup_s"))
+        .filter(|r| r["start_s"].as_f64().unwrap() >= f("warmup_series_s"))
         .map(|r| r["tracking_precision_m"].as_f64().unwrap())
         .collect();
     p.sort_by(f64::total_cmp);
