@@ -60,6 +60,9 @@ pub struct SoakFigures {
     pub watchdog_trips: u64,
     /// Stale-input holds reported on /diagnostics.
     pub stale_holds: u64,
+    /// The recorder's loss reports on /diagnostics: (log time since the bag's first message
+    /// [s], message).
+    pub loss_reports: Vec<(f64, String)>,
     /// Other WARN/ERROR statuses: (message, count).
     pub other_warnings: Vec<(String, u64)>,
     /// Resident set after the warm-up: median of the first tenth of the rest of the run [kB].
@@ -70,8 +73,14 @@ pub struct SoakFigures {
     pub rss_max_kb: u64,
     /// Warm-up [s] (memory baseline, and revolutions starting earlier are not compared).
     pub warmup_s: f64,
+    /// End of the warm-up on the bag series' time base [s]: the series runs on simulated
+    /// time, which a loaded machine slows below the wall clock the warm-up is counted in.
+    pub warmup_series_s: f64,
     /// Every revolution found.
     pub revolutions: Vec<Revolution>,
+    /// Revolutions that could not be analysed and stretches without samples: (time [s, bag
+    /// series time], reason).
+    pub revolution_gaps: Vec<(f64, String)>,
     /// Target: largest resident memory growth [%].
     pub max_rss_growth_percent: f64,
 }
@@ -88,13 +97,13 @@ impl SoakFigures {
         (self.rss_end_kb as f64 - self.rss_baseline_kb as f64) / self.rss_baseline_kb as f64 * 100.0
     }
 
-    /// The revolutions compared: those starting after the warm-up (series time starts at the
-    /// first recorded sample, after the process start, so this errs on the late side).
+    /// The revolutions compared: those starting after the warm-up (its end mapped onto the
+    /// series' simulated time through the pose log times).
     pub fn compared(&self) -> Vec<Revolution> {
         self.revolutions
             .iter()
             .copied()
-            .filter(|r| r.start_s >= self.warmup_s)
+            .filter(|r| r.start_s >= self.warmup_series_s)
             .collect()
     }
 
@@ -148,6 +157,15 @@ impl SoakFigures {
                 self.watchdog_trips, self.stale_holds
             ));
         }
+        if !self.revolution_gaps.is_empty() {
+            let first = &self.revolution_gaps[0];
+            m.push(format!(
+                "{} gaps in the revolutions (first at {:.3} s: {})",
+                self.revolution_gaps.len(),
+                first.0,
+                first.1
+            ));
+        }
         if self.compared().len() < 2 {
             m.push(format!(
                 "{} revolutions after the warm-up (need ≥ 2 to compare)",
@@ -187,13 +205,16 @@ impl SoakFigures {
             "bag_warnings": self.bag_warnings,
             "watchdog_trips": self.watchdog_trips,
             "stale_holds": self.stale_holds,
+            "loss_reports": self.loss_reports.iter().map(|(t, w)| json!({"log_time_s": t, "message": w})).collect::<Vec<_>>(),
             "other_warnings": self.other_warnings.iter().map(|(w, n)| json!({"message": w, "count": n})).collect::<Vec<_>>(),
             "warmup_s": self.warmup_s,
+            "warmup_series_s": self.warmup_series_s,
             "rss_baseline_kb": self.rss_baseline_kb,
             "rss_end_kb": self.rss_end_kb,
             "rss_max_kb": self.rss_max_kb,
             "rss_growth_percent": self.rss_growth_percent(),
             "revolutions": revs,
+            "revolution_gaps": self.revolution_gaps.iter().map(|(t, r)| json!({"time_s": t, "reason": r})).collect::<Vec<_>>(),
             "revolutions_compared": self.compared().len(),
             "missed_targets": self.missed_targets(),
         });
@@ -232,6 +253,12 @@ impl SoakFigures {
                 hi * 1e9
             );
         }
+        for (t, w) in &self.loss_reports {
+            s += &format!("  recorder at {t:.1} s (log time): {w}\n");
+        }
+        for (t, r) in &self.revolution_gaps {
+            s += &format!("  gap at {t:.3} s: {r}\n");
+        }
         for (w, n) in &self.other_warnings {
             s += &format!("  other warning ×{n}: {w}\n");
         }
@@ -242,10 +269,20 @@ impl SoakFigures {
     }
 }
 
-/// Classify the /diagnostics statuses of `bag`: (watchdog trips, stale holds, other warnings).
-fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
+/// The /diagnostics statuses of `bag`, classified.
+struct Diagnostics {
+    trips: u64,
+    stale: u64,
+    losses: Vec<(f64, String)>,
+    other: Vec<(String, u64)>,
+}
+
+/// Classify the /diagnostics statuses of `bag`.
+fn diagnostics(bag: &flexstage_rosbag::Bag) -> Diagnostics {
     let (mut trips, mut stale) = (0, 0);
     let mut other: Vec<(String, u64)> = Vec::new();
+    let mut losses = Vec::new();
+    let t0 = bag.messages.first().map_or(0, |m| m.log_time_ns);
     for m in &bag.messages {
         let Decoded::Diagnostics(d) = &m.msg else {
             continue;
@@ -259,6 +296,9 @@ fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
                 trips += 1;
             } else if st.message.contains("stale") {
                 stale += 1;
+            } else if st.name.ends_with("/recorder") && st.message.starts_with("lost ") {
+                let t = m.log_time_ns.saturating_sub(t0) as f64 * 1e-9;
+                losses.push((t, st.message.clone()));
             } else {
                 let key = format!("{}: {}", st.name, st.message);
                 match other.iter_mut().find(|(k, _)| *k == key) {
@@ -268,12 +308,28 @@ fn diagnostics(bag: &flexstage_rosbag::Bag) -> (u64, u64, Vec<(String, u64)>) {
             }
         }
     }
-    (trips, stale, other)
+    Diagnostics {
+        trips,
+        stale,
+        losses,
+        other,
+    }
 }
 
-/// Pose samples missing after `warmup_s` of stamp time: Σ (round(Δt / period) − 1) over the
-/// stamp steps, the period the median step.
-fn pose_gaps(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> u64 {
+/// Stamp [s] of the first pose logged `warmup_s` of wall (log) time after the bag's first
+/// message: the warm-up's end on the stamps' clock. None if the bag is shorter.
+fn warmup_stamp(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> Option<f64> {
+    let topic = bag.topics.iter().position(|t| t.name.ends_with("/pose"))?;
+    let end = bag.messages.first()?.log_time_ns + (warmup_s * 1e9) as u64;
+    bag.messages
+        .iter()
+        .find(|m| m.topic == topic && m.log_time_ns >= end)
+        .and_then(|m| m.msg.stamp_s())
+}
+
+/// Pose samples missing after stamp `from_s`: Σ (round(Δt / period) − 1) over the stamp
+/// steps, the period the median step.
+fn pose_gaps(bag: &flexstage_rosbag::Bag, from_s: f64) -> u64 {
     let Some(topic) = bag.topics.iter().position(|t| t.name.ends_with("/pose")) else {
         return 0;
     };
@@ -289,10 +345,9 @@ fn pose_gaps(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> u64 {
     }
     steps.sort_by(f64::total_cmp);
     let period = steps[steps.len() / 2];
-    let t0 = stamps[0];
     stamps
         .windows(2)
-        .filter(|w| w[0] - t0 >= warmup_s && period > 0.0)
+        .filter(|w| w[0] >= from_s && period > 0.0)
         .map(|w| (((w[1] - w[0]) / period).round() as u64).saturating_sub(1))
         .sum()
 }
@@ -316,14 +371,23 @@ pub fn evaluate(
             (read != *n).then(|| (t.clone(), *n, read))
         })
         .collect();
-    let (watchdog_trips, stale_holds, other_warnings) = diagnostics(&bag);
+    let diag = diagnostics(&bag);
     let series = bag_to_series(&bag).map_err(|e| e.to_string())?;
+    // Infinite when the bag is shorter than the warm-up: nothing after it to compare.
+    let warm_stamp = warmup_stamp(&bag, warmup_s).unwrap_or(f64::INFINITY);
+    let warmup_series_s = warm_stamp - series.t0_ns as f64 * 1e-9;
     let opts = CircleOptions {
         homing_window_s,
         preload_ratio: None,
     };
-    let revolutions = analyse_revolutions(&series.series, &opts)
-        .map_err(|e| e.to_string())?
+    let found = analyse_revolutions(&series.series, &opts).map_err(|e| e.to_string())?;
+    let revolution_gaps = found
+        .gaps
+        .into_iter()
+        .map(|g| (g.time_s, g.reason))
+        .collect();
+    let revolutions = found
+        .analysed
         .into_iter()
         .map(|a| Revolution {
             start_s: a.start_s,
@@ -359,16 +423,19 @@ pub fn evaluate(
         counts: summary.counts.clone(),
         count_mismatches,
         lost: summary.lost,
-        pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warmup_s)),
+        pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warm_stamp)),
         bag_warnings: bag.warnings.clone(),
-        watchdog_trips,
-        stale_holds,
-        other_warnings,
+        watchdog_trips: diag.trips,
+        stale_holds: diag.stale,
+        loss_reports: diag.losses,
+        other_warnings: diag.other,
         rss_baseline_kb: median(head),
         rss_end_kb: median(tail),
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
         warmup_s,
+        warmup_series_s,
         revolutions,
+        revolution_gaps,
         max_rss_growth_percent,
     })
 }
