@@ -4,7 +4,11 @@
 //! its own target from the previous one (docs/limits.md, "move and wait").
 
 use flexstage_core::limits::motion::Motion;
-use flexstage_msgs::{DiagnosticStatus, KeyValue};
+use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
+use ros2_client::Publisher;
+
+use crate::refusals::Refusals;
+use crate::shell::{header, Shell};
 
 /// The statuses of `m`'s axes `names` in namespace `ns`.
 pub fn statuses(ns: &str, names: &[&str], m: &Motion) -> Vec<DiagnosticStatus> {
@@ -41,4 +45,33 @@ pub fn statuses(ns: &str, names: &[&str], m: &Motion) -> Vec<DiagnosticStatus> {
             }
         })
         .collect()
+}
+
+/// In period `k`, every tenth one, `m`'s statuses of axes `names` on `status` at `t` [s] in
+/// `frame` (the topic runs at a tenth of the loop rate).
+pub fn publish_every_tenth(
+    sh: &Shell,
+    status: &Publisher<DiagnosticArray>,
+    k: u64,
+    t: f64,
+    frame: &str,
+    names: &[&str],
+    m: &Motion,
+) {
+    if k % 10 == 0 {
+        sh.sent(status.publish(DiagnosticArray {
+            header: header(t, frame),
+            status: statuses(&sh.namespace, names, m),
+        }));
+    }
+}
+
+/// What a controller's running report says of its motion: every axis on target, refusals so
+/// far, divergence guard tripped.
+pub fn motion_report(m: &Motion, refusals: &Refusals) -> [(&'static str, String); 3] {
+    [
+        ("on_target", m.flags.iter().all(|f| *f).to_string()),
+        ("refused_total", refusals.count().to_string()),
+        ("tripped", m.guard.tripped().is_some().to_string()),
+    ]
 }

@@ -23,7 +23,7 @@ use nalgebra::Vector6;
 
 use super::limits::{self, HexapodLimits, AXIS_NAMES};
 use crate::loop_stats::LoopStats;
-use crate::on_target_status::statuses;
+use crate::on_target_status::{motion_report, publish_every_tenth};
 use crate::pose_axes::from_pose;
 use crate::refusals::Refusals;
 use crate::setpoint_guard::take_and_rearm;
@@ -167,16 +167,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 value: cmd.iter().copied().collect(),
             }));
         }
-        if k % 10 == 0 {
-            sh.sent(status.publish(DiagnosticArray {
-                header: header(t, super::FRAME),
-                status: statuses(&sh.namespace, &AXIS_NAMES, &m),
-            }));
-        }
+        publish_every_tenth(&sh, &status, k, t, super::FRAME, &AXIS_NAMES, &m);
         if let Some(mut values) = stats.record(sh.tick(&mut rate)) {
-            values.push(("on_target", m.flags.iter().all(|f| *f).to_string()));
-            values.push(("refused_total", refusals.count().to_string()));
-            values.push(("tripped", m.guard.tripped().is_some().to_string()));
+            values.extend(motion_report(&m, &refusals));
             sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
         }
         k += 1;

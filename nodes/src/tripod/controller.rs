@@ -28,7 +28,7 @@ use nalgebra::Vector3;
 use super::kinematics::{to_values, FLAT_AXES};
 use super::limits::{self, TripodLimits, AXIS_NAMES};
 use crate::loop_stats::LoopStats;
-use crate::on_target_status::statuses;
+use crate::on_target_status::{motion_report, publish_every_tenth};
 use crate::refusals::Refusals;
 use crate::setpoint_guard::take_and_rearm;
 use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, take_last, Rate, Shell};
@@ -193,16 +193,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 value: v.clone(),
             }));
         }
-        if k % 10 == 0 {
-            sh.sent(status.publish(DiagnosticArray {
-                header: header(t, super::FRAME),
-                status: statuses(&sh.namespace, &AXIS_NAMES, &m),
-            }));
-        }
+        publish_every_tenth(&sh, &status, k, t, super::FRAME, &AXIS_NAMES, &m);
         if let Some(mut values) = stats.record(sh.tick(&mut rate)) {
-            values.push(("on_target", m.flags.iter().all(|f| *f).to_string()));
-            values.push(("refused_total", refusals.count().to_string()));
-            values.push(("tripped", m.guard.tripped().is_some().to_string()));
+            values.extend(motion_report(&m, &refusals));
             sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
         }
         k += 1;
