@@ -83,6 +83,8 @@ pub struct SoakFigures {
     pub revolution_gaps: Vec<(f64, String)>,
     /// Target: largest resident memory growth [%].
     pub max_rss_growth_percent: f64,
+    /// Pose samples in one homing window [-] (window × pose rate).
+    pub homing_window_samples: f64,
 }
 
 /// (min, median, max) of `v` (non-empty).
@@ -172,8 +174,22 @@ impl SoakFigures {
                 self.compared().len()
             ));
         }
+        let precision = self
+            .metric_spreads()
+            .iter()
+            .find(|m| m.0 == "tracking precision")
+            .map_or(0.0, |m| m.2);
         for (name, lo, med, hi) in self.metric_spreads() {
-            let allowed = (MAX_METRIC_SPREAD * med).max(METRIC_SPREAD_FLOOR_M);
+            // The homing accuracy is a mean over one homing window: its noise is the tracking
+            // precision (the probes' noise) over √(samples in the window), and a handful of
+            // revolutions' values range over up to ~6 of those standard errors.
+            let noise = match name {
+                "homing accuracy" => 6.0 * precision / self.homing_window_samples.max(1.0).sqrt(),
+                _ => 0.0,
+            };
+            let allowed = (MAX_METRIC_SPREAD * med)
+                .max(METRIC_SPREAD_FLOOR_M)
+                .max(noise);
             if hi - lo > allowed {
                 m.push(format!(
                     "{name} spread {:.2} nm over the revolutions (median {:.2} nm, allowed {:.2} nm)",
@@ -352,6 +368,16 @@ fn pose_gaps(bag: &flexstage_rosbag::Bag, from_s: f64) -> u64 {
         .sum()
 }
 
+/// Median step of the time base [s] (the pose period; 1 s if there are fewer than two samples).
+fn pose_period_s(s: &flexstage_core::timeseries::TimeSeries) -> f64 {
+    let mut d: Vec<f64> = s.time.windows(2).map(|w| w[1] - w[0]).collect();
+    if d.is_empty() {
+        return 1.0;
+    }
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2].max(1e-9)
+}
+
 /// Read the bag back and compute the figures (`lockstep`: the set ran on simulated time).
 pub fn evaluate(
     bag_dir: &Path,
@@ -437,5 +463,6 @@ pub fn evaluate(
         revolutions,
         revolution_gaps,
         max_rss_growth_percent,
+        homing_window_samples: homing_window_s / pose_period_s(&series.series),
     })
 }
