@@ -127,6 +127,8 @@ impl Inputs {
 /// The recorder with its inputs beyond the controller's own.
 pub struct PlanarRecorder {
     rec: Option<DataRecorder>,
+    /// Catalogue position of each recorded signal (found once per record, not per sample).
+    index: Vec<Option<usize>>,
     params: RecorderParams,
     catalogue: Vec<Signal>,
     ppca: [f64; 3],
@@ -147,14 +149,26 @@ fn latest(out: &mut [f64; 3], prefix: &str, name: &[String], value: &[f64]) {
     }
 }
 
+/// The catalogue position of each signal `rec` records.
+fn positions(rec: &Option<DataRecorder>, catalogue: &[Signal]) -> Vec<Option<usize>> {
+    rec.as_ref().map_or(Vec::new(), |r| {
+        r.signals()
+            .iter()
+            .map(|sig| catalogue.iter().position(|c| c.name == sig.name))
+            .collect()
+    })
+}
+
 impl PlanarRecorder {
     /// The recorder of `p` on `inputs`, subscribed to what it records.
     pub fn new(sh: &mut Shell, mut inputs: Inputs, p: &RecorderParams) -> Result<Self, NodeError> {
         let catalogue = catalogue();
         let rec = p.build(&catalogue).map_err(NodeError::Core)?;
+        let index = positions(&rec, &catalogue);
         inputs.follow(sh, &rec)?;
         Ok(PlanarRecorder {
             rec,
+            index,
             params: p.clone(),
             catalogue,
             ppca: [0.0; 3],
@@ -167,6 +181,7 @@ impl PlanarRecorder {
     pub fn retune(&mut self, sh: &mut Shell, t: f64, np: &RecorderParams) -> Result<(), NodeError> {
         if !np.same_record(&self.params) {
             self.rec = np.build(&self.catalogue).map_err(NodeError::Core)?;
+            self.index = positions(&self.rec, &self.catalogue);
             self.inputs.follow(sh, &self.rec)?;
             let what = match &self.rec {
                 Some(r) => format!(
@@ -219,13 +234,10 @@ impl PlanarRecorder {
             self.probe,
         ]
         .concat();
-        let values: Vec<f64> = r
-            .signals()
+        let values: Vec<f64> = self
+            .index
             .iter()
-            .map(|sig| {
-                let i = self.catalogue.iter().position(|c| c.name == sig.name);
-                i.map_or(f64::NAN, |i| all[i])
-            })
+            .map(|i| i.map_or(f64::NAN, |i| all[i]))
             .collect();
         let _refused_and_counted = r.push(t, &values);
     }
