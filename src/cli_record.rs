@@ -37,7 +37,8 @@ pub struct RecordArgs {
     /// recorder's `~/snapshot` service (std_srvs/srv/Trigger) is called.
     #[arg(long)]
     snapshot_mode: bool,
-    /// Snapshot ring buffer bound [bytes].
+    /// Message cache between the DDS readers and the disk writer [bytes], as rosbag2's:
+    /// disk stalls up to this much data lose nothing. Also the snapshot ring buffer's bound.
     #[arg(long, default_value_t = 100 * 1024 * 1024)]
     max_cache_size: u64,
     /// Snapshot ring buffer bound: the last this many seconds (0 = size bound only).
@@ -94,6 +95,7 @@ fn ros_argv(a: &RecordArgs) -> Vec<String> {
         ("chunk_size_bytes".into(), a.chunk_size.to_string()),
         ("compression_level".into(), a.compression_level.to_string()),
         ("flush_interval_s".into(), format!("{:?}", a.flush_interval)),
+        ("max_cache_size".into(), a.max_cache_size.to_string()),
     ];
     if !a.topics.is_empty() {
         let list: Vec<String> = a.topics.iter().map(|t| quoted(t)).collect();
@@ -104,7 +106,6 @@ fn ros_argv(a: &RecordArgs) -> Vec<String> {
     }
     if a.snapshot_mode {
         p.push(("snapshot_mode".into(), "true".into()));
-        p.push(("max_cache_size".into(), a.max_cache_size.to_string()));
         p.push((
             "snapshot_duration_s".into(),
             format!("{:?}", a.snapshot_duration),

@@ -54,6 +54,9 @@ pub struct SoakFigures {
     /// Pose samples missing after the warm-up: gaps in the pose stamps, which under lockstep
     /// advance by exactly one period per step (None on the wall clock, where they need not).
     pub pose_gaps_after_warmup: Option<u64>,
+    /// The most the recorder's message cache held at once [bytes]: how far the disk fell
+    /// behind the topics.
+    pub cache_peak_bytes: u64,
     /// Reader warnings (skipped or cut data).
     pub bag_warnings: Vec<String>,
     /// Watchdog trips reported on /diagnostics.
@@ -220,6 +223,7 @@ impl SoakFigures {
             "counts": self.counts.iter().map(|(t, n)| json!({"topic": t, "messages": n})).collect::<Vec<_>>(),
             "count_mismatches": self.count_mismatches.len(),
             "lost": self.lost,
+            "recorder_cache_peak_bytes": self.cache_peak_bytes,
             "pose_gaps_after_warmup": self.pose_gaps_after_warmup,
             "bag_warnings": self.bag_warnings,
             "watchdog_trips": self.watchdog_trips,
@@ -243,11 +247,12 @@ impl SoakFigures {
     /// The figures for a person.
     pub fn to_text(&self) -> String {
         let mut s = format!(
-            "soak: {:.0} s recorded, {} messages, {} lost ({:?} pose samples after the warm-up), {} watchdog trips, {} stale holds\n",
+            "soak: {:.0} s recorded, {} messages, {} lost ({:?} pose samples after the warm-up; recorder cache peak {} kB), {} watchdog trips, {} stale holds\n",
             self.duration_s,
             self.counts.iter().map(|c| c.1).sum::<u64>(),
             self.lost,
             self.pose_gaps_after_warmup,
+            self.cache_peak_bytes / 1024,
             self.watchdog_trips,
             self.stale_holds
         );
@@ -452,6 +457,7 @@ pub fn evaluate(
         counts: summary.counts.clone(),
         count_mismatches,
         lost: summary.lost,
+        cache_peak_bytes: summary.cache_peak_bytes,
         pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warm_stamp)),
         bag_warnings: bag.warnings.clone(),
         watchdog_trips: diag.trips,

@@ -96,15 +96,24 @@ pub fn analyse_revolutions(
         }
         // The recording's start or end cuts this revolution or its dwells: not a whole test.
         let at_edge = j == 0 || j + 1 == stretches.len();
-        let reason = match analyse_circle(&slice(s, from..to), opts) {
-            Ok(Some(mut a)) => {
-                a.revolution = a.revolution.start + from..a.revolution.end + from;
-                out.analysed.push(a);
-                continue;
-            }
-            _ if at_edge => continue,
-            Ok(None) => "not a whole circle revolution".to_string(),
-            Err(e) => e.to_string(),
+        // Samples missing anywhere in the test (the dwells included: a homing window would
+        // average across them) make it no whole test.
+        let missing = s.time[from..to]
+            .windows(2)
+            .find(|w| w[1] - w[0] > MAX_PAUSE_S);
+        let reason = match missing {
+            Some(w) if !at_edge => format!("no samples for {:.3} s at {:.3} s", w[1] - w[0], w[0]),
+            Some(_) => continue,
+            None => match analyse_circle(&slice(s, from..to), opts) {
+                Ok(Some(mut a)) => {
+                    a.revolution = a.revolution.start + from..a.revolution.end + from;
+                    out.analysed.push(a);
+                    continue;
+                }
+                _ if at_edge => continue,
+                Ok(None) => "not a whole circle revolution".to_string(),
+                Err(e) => e.to_string(),
+            },
         };
         out.gaps.push(RevolutionGap {
             time_s: s.time[r.start],
@@ -245,6 +254,39 @@ mod tests {
             .find(|g| g.reason.contains("no samples for 0.50"));
         assert!(
             lost.is_some_and(|g| (g.time_s - 18.999).abs() < 2e-3),
+            "{:?}",
+            out.gaps
+        );
+    }
+
+    #[test]
+    fn samples_missing_in_a_closing_dwell_make_that_revolution_a_gap() {
+        let mut s = cycles(4, 5e-9);
+        // Cycle 2's circle runs 13.0–15.0 s, its closing dwell (the homing window's data)
+        // 15.0–16.5 s: no samples 15.2–15.6 s.
+        let keep: Vec<usize> = (0..s.len())
+            .filter(|&k| !(15_200..15_600).contains(&k))
+            .collect();
+        s.time = keep.iter().map(|&k| s.time[k]).collect();
+        for c in &mut s.channels {
+            c.values = keep.iter().map(|&k| c.values[k]).collect();
+        }
+        let opts = CircleOptions {
+            homing_window_s: 1.0,
+            preload_ratio: None,
+        };
+        let out = analyse_revolutions(&s, &opts).unwrap();
+        let starts: Vec<f64> = out.analysed.iter().map(|a| a.start_s).collect();
+        assert_eq!(starts.len(), 3, "cycles 0, 1, 3: {starts:?} {:?}", out.gaps);
+        for (a, want) in starts.iter().zip([2.0, 7.5, 18.5]) {
+            assert!((a - want).abs() < 5e-3, "{starts:?}");
+        }
+        let dwell = out
+            .gaps
+            .iter()
+            .find(|g| g.reason.starts_with("motion") && g.reason.contains("no samples"));
+        assert!(
+            dwell.is_some_and(|g| (g.time_s - 13.0).abs() < 2e-3),
             "{:?}",
             out.gaps
         );

@@ -9,6 +9,7 @@
 //! full disk) stops the node with an error naming the file, after writing a metadata.yaml
 //! that lists what reached the disk. Lost samples are counted and reported, never hidden.
 
+mod cache;
 mod definitions;
 mod params;
 mod provenance;
@@ -28,6 +29,7 @@ use flexstage_rosbag::BagWriter;
 
 use crate::shell::Shell;
 use crate::NodeError;
+use cache::BagCache;
 use definitions::Definitions;
 use params::{validate, writer_options};
 pub use params::{RecorderParams, MIN_SPLIT_BYTES, MIN_SPLIT_DURATION_S};
@@ -55,6 +57,8 @@ pub struct RecordSummary {
     pub lost: u64,
     /// .mcap files.
     pub files: usize,
+    /// The most the message cache between the readers and the disk held at once [bytes].
+    pub cache_peak_bytes: u64,
 }
 
 /// Run until `stop`; `default_ns` is the stage namespace.
@@ -85,7 +89,9 @@ pub fn record(
     let (p, _) = params.get();
     let opts = writer_options(&p, provenance(&sh, &p)?)?;
     let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
-    let mut bag = BagWriter::create(std::path::Path::new(&p.output), opts).map_err(bag_err)?;
+    let bag = BagWriter::create(std::path::Path::new(&p.output), opts).map_err(bag_err)?;
+    let mut bag = BagCache::start(bag, p.max_cache_size)
+        .map_err(|e| NodeError::Core(format!("recorder: writer thread: {e}")))?;
     // The raw readers live on their own participant: ros2-client's node keeps its own private.
     let ctx = crate::dds::context()?;
     let subscriber = ctx
@@ -154,14 +160,15 @@ pub fn record(
         // Losses go to /diagnostics as they happen (so a long run says when), at most once a
         // second per topic with the count since the last report: rate-limited, never dropped.
         if stopping || last_loss_report.elapsed() >= Duration::from_secs(1) {
-            report_losses(&sh, &mut readers);
+            report_losses(&sh, &mut readers, p.max_cache_size);
             last_loss_report = Instant::now();
         }
+        if let Some(e) = bag.error() {
+            result = Err(NodeError::Core(format!("recorder: {e}")));
+            break;
+        }
         if last_flush.elapsed() >= flush_every {
-            if let Err(e) = bag.flush() {
-                result = Err(bag_err(e));
-                break;
-            }
+            bag.flush();
             last_flush = Instant::now();
         }
         if stopping {
@@ -178,72 +185,86 @@ pub fn record(
 /// into the bag, or into `ring` in snapshot mode; whether there was any.
 fn drain(
     readers: &mut [Recording],
-    bag: &mut BagWriter,
+    bag: &mut BagCache,
     mut ring: Option<&mut Ring>,
 ) -> Result<bool, NodeError> {
     let mut any = false;
-    for Recording {
-        id,
-        name,
-        reader: r,
-    } in readers.iter_mut()
-    {
-        while let Some(bytes) = r
+    for rec in readers.iter_mut() {
+        while let Some(bytes) = rec
+            .reader
             .take()
-            .map_err(|e| NodeError::Ros(format!("recorder reading {name}: {e}")))?
+            .map_err(|e| NodeError::Ros(format!("recorder reading {}: {e}", rec.name)))?
         {
             any = true;
             if let Some(ring) = ring.as_mut() {
                 ring.push(Buffered {
-                    topic: *id,
+                    topic: rec.id,
                     time_ns: wall_ns(),
                     data: bytes,
                 });
-            } else if let Err(e) = bag.write_cdr(*id, wall_ns(), &bytes) {
-                bag.count_drop();
-                return Err(NodeError::Core(format!("recorder: {e}")));
+            } else if bag.write(rec.id, wall_ns(), bytes).is_err() {
+                rec.refused += 1;
+                rec.refused_unreported += 1;
             }
         }
     }
     Ok(any)
 }
 
-/// A WARN on /diagnostics for each topic that lost samples since the last report.
-fn report_losses(sh: &Shell, readers: &mut [Recording]) {
-    for r in readers.iter_mut().filter(|r| r.reader.unreported > 0) {
-        let n = std::mem::take(&mut r.reader.unreported);
-        sh.diagnose(
-            sh.now(),
-            DiagnosticStatus::WARN,
-            &format!("lost {n} samples of {} (DDS sequence gaps)", r.name),
-            &[
-                ("topic", r.name.clone()),
-                ("lost", n.to_string()),
-                ("lost_total", r.reader.lost.to_string()),
-            ],
-        );
+/// A WARN on /diagnostics for each topic that lost samples since the last report: DDS
+/// sequence gaps, and samples refused by a full bag cache (the disk slower than the topics for
+/// longer than `max_cache_size` lasts).
+fn report_losses(sh: &Shell, readers: &mut [Recording], max_cache_size: u64) {
+    for r in readers.iter_mut() {
+        let gaps = std::mem::take(&mut r.reader.unreported);
+        let refused = std::mem::take(&mut r.refused_unreported);
+        for (n, why) in [
+            (gaps, "DDS sequence gaps".to_string()),
+            (
+                refused,
+                format!("the bag cache of {max_cache_size} bytes was full"),
+            ),
+        ] {
+            if n == 0 {
+                continue;
+            }
+            sh.diagnose(
+                sh.now(),
+                DiagnosticStatus::WARN,
+                &format!("lost {n} samples of {} ({why})", r.name),
+                &[
+                    ("topic", r.name.clone()),
+                    ("lost", n.to_string()),
+                    ("lost_total", (r.reader.lost + r.refused).to_string()),
+                ],
+            );
+        }
     }
 }
 
 /// Count the losses into the bag and complete it (or, after `result`'s error, keep what
 /// reached the disk readable and say where).
 fn close(
-    mut bag: BagWriter,
+    cache: BagCache,
     readers: &[Recording],
-    result: Result<(), NodeError>,
+    mut result: Result<(), NodeError>,
     dir: PathBuf,
 ) -> Result<RecordSummary, NodeError> {
     let bag_err = |e: flexstage_rosbag::BagError| NodeError::Core(format!("recorder: {e}"));
-    let lost: u64 = readers.iter().map(|r| r.reader.lost).sum();
+    let peak = cache.peak_bytes();
+    let (mut bag, failed) = cache.close().map_err(NodeError::Core)?;
+    bag.set_custom("flexstage_cache_peak_bytes", peak.to_string());
+    if let (Ok(()), Some(e)) = (&result, failed) {
+        result = Err(NodeError::Core(format!("recorder: {e}")));
+    }
+    let lost: u64 = readers.iter().map(|r| r.reader.lost + r.refused).sum();
     bag.count_drops(lost);
-    for Recording {
-        name, reader: r, ..
-    } in readers
-    {
-        if r.lost > 0 {
+    for r in readers {
+        let n = r.reader.lost + r.refused;
+        if n > 0 {
             bag.set_custom(
-                &format!("flexstage_lost{}", name.replace('/', "_")),
-                r.lost.to_string(),
+                &format!("flexstage_lost{}", r.name.replace('/', "_")),
+                n.to_string(),
             );
         }
     }
@@ -257,6 +278,7 @@ fn close(
                 counts,
                 lost,
                 files,
+                cache_peak_bytes: peak,
             })
         }
         Err(e) => {
@@ -274,7 +296,7 @@ fn close(
 fn serve_snapshot(
     server: &SnapshotServer,
     ring: &mut Ring,
-    bag: &mut BagWriter,
+    bag: &mut BagCache,
 ) -> Result<(), NodeError> {
     let Ok(Some((id, _))) = server.receive_request() else {
         return Ok(());
@@ -282,14 +304,18 @@ fn serve_snapshot(
     let bytes = ring.bytes();
     let msgs = ring.take();
     let n = msgs.len();
-    let mut written: Result<(), flexstage_rosbag::BagError> = Ok(());
+    // The snapshot is the buffer's own bound in bytes, not the cache's: wait as it drains.
     for m in msgs {
-        written = bag.write_cdr(m.topic, m.time_ns, &m.data);
-        if written.is_err() {
-            break;
+        let mut data = m.data;
+        while let Err(back) = bag.write(m.topic, m.time_ns, data) {
+            if bag.error().is_some() {
+                break;
+            }
+            data = back;
+            std::thread::sleep(std::time::Duration::from_millis(1));
         }
     }
-    let written = written.and_then(|()| bag.flush());
+    let written = bag.flush_and_wait();
     let response = match &written {
         Ok(()) => TriggerResponse {
             success: true,
@@ -297,7 +323,7 @@ fn serve_snapshot(
         },
         Err(e) => TriggerResponse {
             success: false,
-            message: e.to_string(),
+            message: e.clone(),
         },
     };
     let _ = server.send_response(id, response);

@@ -41,7 +41,8 @@ pub struct RecorderParams {
     pub queue_depth: u32,
     /// Snapshot mode: buffer in memory, write to the bag only when `~/snapshot` is called.
     pub snapshot_mode: bool,
-    /// Snapshot buffer bound [bytes of CDR].
+    /// Bound of the message cache between the DDS readers and the disk writer [bytes of CDR]
+    /// (samples it refuses are counted lost), and of the snapshot buffer in snapshot mode.
     pub max_cache_size: u64,
     /// Snapshot buffer bound: span of reception times it keeps [s] (0 = size bound only).
     pub snapshot_duration_s: f64,
@@ -124,9 +125,11 @@ pub(super) fn validate(p: &RecorderParams) -> Result<(), String> {
             p.flush_interval_s
         ));
     }
-    if p.snapshot_mode && !(1..=1 << 40).contains(&p.max_cache_size) {
+    // rosbag2's 0 (no cache, writes on the reading thread) is not offered: a stalled disk
+    // would then stall the DDS readers, whose queues overflow in under a second.
+    if !(1..=1 << 40).contains(&p.max_cache_size) {
         return Err(format!(
-            "max_cache_size = {} must be in [1, 1 TiB] bytes in snapshot mode",
+            "max_cache_size = {} must be in [1, 1 TiB] bytes",
             p.max_cache_size
         ));
     }

@@ -5,7 +5,6 @@
 
 use std::collections::VecDeque;
 
-use flexstage_rosbag::TopicId;
 use ros2_client::{Name, ServiceMapping, ServiceTypeName};
 use serde::{Deserialize, Serialize};
 
@@ -55,7 +54,7 @@ pub struct Buffered<T> {
 }
 
 /// The ring buffer: oldest messages go first when it is over size or over duration.
-pub struct Ring<T = TopicId> {
+pub struct Ring<T = usize> {
     max_bytes: u64,
     max_span_ns: Option<u64>,
     q: VecDeque<Buffered<T>>,

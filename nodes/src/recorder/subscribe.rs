@@ -6,10 +6,10 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use flexstage_msgs::DiagnosticStatus;
-use flexstage_rosbag::{BagWriter, TopicId};
 use ros2_client::Context;
 use rustdds::Subscriber;
 
+use super::cache::BagCache;
 use super::definitions::Definitions;
 use super::qos::{adapted, offered_yaml, Override};
 use super::raw::RawTopicReader;
@@ -19,12 +19,16 @@ use crate::NodeError;
 
 /// One recorded topic.
 pub struct Recording {
-    /// Its bag channel.
-    pub id: TopicId,
+    /// Its topic in the bag cache.
+    pub id: usize,
     /// Absolute topic name.
     pub name: String,
     /// Its DDS reader.
     pub reader: RawTopicReader,
+    /// Samples the bag cache refused because it was full (not in `reader.lost`).
+    pub refused: u64,
+    /// Of `refused`, those not yet reported on /diagnostics.
+    pub refused_unreported: u64,
 }
 
 /// What the recorder needs to subscribe to a topic.
@@ -50,7 +54,7 @@ impl Subscribing<'_> {
     pub fn poll(
         &mut self,
         sh: &Shell,
-        bag: &mut BagWriter,
+        bag: &mut BagCache,
         recs: &mut Vec<Recording>,
     ) -> Result<(), NodeError> {
         let found = discovered(&self.ctx.domain_participant());
@@ -76,9 +80,7 @@ impl Subscribing<'_> {
                     String::new()
                 }
             };
-            let id = bag
-                .add_topic_raw(&name, &d.type_name, &schema, &offered_yaml(&d.offered))
-                .map_err(|e| NodeError::Core(format!("recorder: {e}")))?;
+            let id = bag.add_topic(&name, &d.type_name, &schema, &offered_yaml(&d.offered));
             let mut want = adapted(&d.offered, self.depth);
             if let Some(o) = self.overrides.get(&name) {
                 want = o.apply(want);
@@ -90,7 +92,13 @@ impl Subscribing<'_> {
                 &d.type_name,
                 &want.profile(),
             )?;
-            recs.push(Recording { id, name, reader });
+            recs.push(Recording {
+                id,
+                name,
+                reader,
+                refused: 0,
+                refused_unreported: 0,
+            });
         }
         Ok(())
     }
