@@ -142,7 +142,9 @@ fn bad_samples_and_configurations_are_refused_by_name() {
         sig(ChannelKind::Command, "ppca_1"),
         sig(ChannelKind::Command, "ppca_1"),
     ];
-    assert!(cfg(4, 0, Trigger::None, twice).contains("cmd:ppca_1 chosen twice"));
+    assert!(
+        cfg(4, 0, Trigger::None, twice).contains("recorder.signals = cmd:ppca_1 is chosen twice")
+    );
 }
 
 #[test]
@@ -219,7 +221,7 @@ fn parameters_pick_signals_by_name_and_name_what_they_refuse() {
         .unwrap();
     }
     assert_eq!(indices(&r), (3..13).collect::<Vec<_>>());
-    let bad = |q: RecorderParams| q.build(&catalogue).unwrap_err();
+    let bad = |q: RecorderParams| q.build(&catalogue).unwrap_err().to_string();
     let e = bad(RecorderParams {
         signals: vec!["nonsense".into()],
         ..p.clone()

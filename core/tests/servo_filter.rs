@@ -160,7 +160,7 @@ fn filters_are_per_axis_and_start_without_a_transient() {
 fn bad_parameters_are_refused_with_the_field_named() {
     let mut p = notch_at_280();
     p.notch1.frequency_hz = vec![600.0]; // > 0.45 × 1240 = 558 Hz
-    let e = ServoFilters::new(&p, 3, RATE).unwrap_err();
+    let e = ServoFilters::new(&p, 3, RATE).unwrap_err().to_string();
     assert!(
         e.contains("notch1.frequency_hz") && e.contains("558"),
         "{e}"
@@ -169,10 +169,11 @@ fn bad_parameters_are_refused_with_the_field_named() {
     p.notch1.rejection = vec![0.0];
     assert!(ServoFilters::new(&p, 3, RATE)
         .unwrap_err()
+        .to_string()
         .contains("notch1.rejection"));
     let mut p = notch_at_280();
     p.notch1.width_hz = vec![10.0, 20.0];
-    let e = ServoFilters::new(&p, 3, RATE).unwrap_err();
+    let e = ServoFilters::new(&p, 3, RATE).unwrap_err().to_string();
     assert!(
         e.contains("notch1.width_hz") && e.contains("one per axis"),
         "{e}"
@@ -186,6 +187,7 @@ fn bad_parameters_are_refused_with_the_field_named() {
     };
     assert!(ServoFilters::new(&p, 1, RATE)
         .unwrap_err()
+        .to_string()
         .contains("sensor_lowpass.cutoff_hz"));
     assert!(!ServoFilters::new(&ServoFilterParams::default(), 3, RATE)
         .unwrap()

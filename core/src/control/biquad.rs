@@ -6,6 +6,8 @@
 
 use nalgebra::Complex;
 
+use super::filter_error::FilterError;
+
 /// A continuous-time second-order prototype: numerator and denominator coefficients of
 /// s², s¹, s⁰, with s in [rad/s].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,17 +63,22 @@ pub struct Biquad {
 impl Biquad {
     /// Discretise `proto` at period `dt` [s], pre-warped at `warp_omega` [rad/s], which must
     /// lie in (0, π/dt) (below Nyquist).
-    pub fn from_prototype(proto: &Prototype, warp_omega: f64, dt: f64) -> Result<Self, String> {
+    pub fn from_prototype(
+        proto: &Prototype,
+        warp_omega: f64,
+        dt: f64,
+    ) -> Result<Self, FilterError> {
         if !(dt > 0.0
             && dt.is_finite()
             && warp_omega > 0.0
             && warp_omega * dt < std::f64::consts::PI)
         {
-            return Err(format!(
-                "biquad: frequency {} Hz must be in (0, {} Hz) at period {dt} s",
-                warp_omega / (2.0 * std::f64::consts::PI),
-                0.5 / dt
-            ));
+            return Err(FilterError::Frequency {
+                filter: "biquad",
+                frequency_hz: warp_omega / (2.0 * std::f64::consts::PI),
+                nyquist_hz: 0.5 / dt,
+                period_s: dt,
+            });
         }
         // s = c·(1 − z⁻¹)/(1 + z⁻¹) with c chosen so that Ω = warp_omega ↦ ω = warp_omega.
         let c = warp_omega / (warp_omega * dt / 2.0).tan();
@@ -81,7 +88,7 @@ impl Biquad {
         };
         let (n, d) = (expand(&proto.num), expand(&proto.den));
         if !(d[0].abs() > 0.0 && d.iter().chain(&n).all(|v| v.is_finite())) {
-            return Err("biquad: degenerate prototype (zero or non-finite denominator)".into());
+            return Err(FilterError::Degenerate);
         }
         Ok(Biquad {
             b: [n[0] / d[0], n[1] / d[0], n[2] / d[0]],

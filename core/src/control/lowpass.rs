@@ -6,6 +6,7 @@
 use nalgebra::DVector;
 
 use super::biquad::{Biquad, Prototype};
+use super::filter_error::FilterError;
 
 /// A biquad low-pass over n channels (direct form II transposed).
 #[derive(Debug, Clone)]
@@ -15,12 +16,14 @@ pub struct Lowpass2 {
 
 impl Lowpass2 {
     /// Cut-off `fc` [Hz] at sample period `dt` [s]; `fc` must be below Nyquist.
-    pub fn new(channels: usize, fc: f64, dt: f64) -> Result<Self, String> {
+    pub fn new(channels: usize, fc: f64, dt: f64) -> Result<Self, FilterError> {
         if !(fc > 0.0 && dt > 0.0 && fc < 0.5 / dt) {
-            return Err(format!(
-                "low-pass cut-off {fc} Hz must be in (0, {} Hz)",
-                0.5 / dt
-            ));
+            return Err(FilterError::Frequency {
+                filter: "low-pass cut-off",
+                frequency_hz: fc,
+                nyquist_hz: 0.5 / dt,
+                period_s: dt,
+            });
         }
         let omega = 2.0 * std::f64::consts::PI * fc;
         let one = Biquad::from_prototype(

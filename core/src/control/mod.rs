@@ -3,6 +3,7 @@
 //! control for repeated motion.
 
 pub mod biquad;
+pub mod filter_error;
 pub mod ilc;
 pub mod ilc_lifted;
 pub mod lowpass;

@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::biquad::{Biquad, Prototype};
+use super::filter_error::FilterError;
 
 /// Highest filter frequency as a fraction of the servo rate (E-727: notch ≤ 0.45 × rate).
 pub const MAX_FRACTION_OF_RATE: f64 = 0.45;
@@ -50,23 +51,35 @@ pub struct ServoFilterParams {
 
 /// Value of per-axis vector `v` on `axis`, `default` if empty; an error naming `field` if its
 /// length is neither 0, 1 nor `axes`.
-fn per_axis(v: &[f64], axis: usize, axes: usize, field: &str, default: f64) -> Result<f64, String> {
+fn per_axis(
+    v: &[f64],
+    axis: usize,
+    axes: usize,
+    field: &str,
+    default: f64,
+) -> Result<f64, FilterError> {
     match v.len() {
         0 => Ok(default),
         1 => Ok(v[0]),
         n if n == axes => Ok(v[axis]),
-        n => Err(format!(
-            "servo filter `{field}` has {n} values; give 0, 1 or {axes} (one per axis)"
-        )),
+        n => Err(FilterError::AxisCount {
+            field: field.into(),
+            given: n,
+            axes,
+        }),
     }
 }
 
-fn check_frequency(f: f64, rate_hz: f64, field: &str) -> Result<(), String> {
+fn check_frequency(f: f64, rate_hz: f64, field: &str) -> Result<(), FilterError> {
     let max = MAX_FRACTION_OF_RATE * rate_hz;
     if !(f.is_finite() && (0.0..=max).contains(&f)) {
-        return Err(format!(
-            "servo filter `{field}` = {f} Hz must be 0 (off) or in (0, {max} Hz] (0.45 × the servo rate {rate_hz} Hz)"
-        ));
+        return Err(FilterError::Range {
+            field: field.into(),
+            value: f,
+            rule: format!(
+                "Hz must be 0 (off) or in (0, {max} Hz] (0.45 × the servo rate {rate_hz} Hz)"
+            ),
+        });
     }
     Ok(())
 }
@@ -77,7 +90,7 @@ fn notch(
     axis: usize,
     axes: usize,
     rate_hz: f64,
-) -> Result<Option<Biquad>, String> {
+) -> Result<Option<Biquad>, FilterError> {
     let f = per_axis(
         &p.frequency_hz,
         axis,
@@ -98,15 +111,18 @@ fn notch(
         return Ok(None);
     }
     if !(r > 0.0 && r <= 1.0) {
-        return Err(format!(
-            "servo filter `{name}.rejection` = {r} must be in (0, 1]"
-        ));
+        return Err(FilterError::Range {
+            field: format!("{name}.rejection"),
+            value: r,
+            rule: "must be in (0, 1]".into(),
+        });
     }
     if !(w > 0.0 && w <= 2.0 * f) {
-        return Err(format!(
-            "servo filter `{name}.width_hz` = {w} Hz must be in (0, {} Hz] (2 × its frequency)",
-            2.0 * f
-        ));
+        return Err(FilterError::Range {
+            field: format!("{name}.width_hz"),
+            value: w,
+            rule: format!("Hz must be in (0, {} Hz] (2 × its frequency)", 2.0 * f),
+        });
     }
     let omega = 2.0 * std::f64::consts::PI * f;
     Biquad::from_prototype(
@@ -122,7 +138,7 @@ fn lowpass(
     axis: usize,
     axes: usize,
     rate_hz: f64,
-) -> Result<Option<Biquad>, String> {
+) -> Result<Option<Biquad>, FilterError> {
     let f = per_axis(&p.cutoff_hz, axis, axes, "sensor_lowpass.cutoff_hz", 0.0)?;
     check_frequency(f, rate_hz, "sensor_lowpass.cutoff_hz")?;
     let zeta = per_axis(
@@ -136,9 +152,11 @@ fn lowpass(
         return Ok(None);
     }
     if !(zeta > 0.0 && zeta <= 10.0) {
-        return Err(format!(
-            "servo filter `sensor_lowpass.damping` = {zeta} must be in (0, 10]"
-        ));
+        return Err(FilterError::Range {
+            field: "sensor_lowpass.damping".into(),
+            value: zeta,
+            rule: "must be in (0, 10]".into(),
+        });
     }
     let omega = 2.0 * std::f64::consts::PI * f;
     Biquad::from_prototype(&Prototype::lowpass(omega, zeta), omega, 1.0 / rate_hz).map(Some)
@@ -161,9 +179,13 @@ pub struct ServoFilters {
 
 impl ServoFilters {
     /// Build from parameters for `axes` axes at `rate_hz` [Hz]; the error names the field.
-    pub fn new(p: &ServoFilterParams, axes: usize, rate_hz: f64) -> Result<Self, String> {
+    pub fn new(p: &ServoFilterParams, axes: usize, rate_hz: f64) -> Result<Self, FilterError> {
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
-            return Err(format!("servo filters: rate {rate_hz} Hz must be positive"));
+            return Err(FilterError::Range {
+                field: "rate".into(),
+                value: rate_hz,
+                rule: "Hz must be finite and > 0".into(),
+            });
         }
         let axes = (0..axes)
             .map(|i| {
@@ -178,7 +200,7 @@ impl ServoFilters {
                     sensor_primed: false,
                 })
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, FilterError>>()?;
         Ok(ServoFilters { axes })
     }
 

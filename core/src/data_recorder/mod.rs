@@ -29,9 +29,16 @@ pub const MAX_SIGNALS: usize = 64;
 /// Errors of the recorder, naming the place.
 #[derive(Debug, Error, PartialEq)]
 pub enum RecorderError {
-    /// Bad configuration.
-    #[error("data recorder: {0}")]
-    Config(String),
+    /// A setting the recorder cannot take.
+    #[error("data recorder: {key} = {value} {reason}")]
+    Config {
+        /// The setting, e.g. `recorder.points`.
+        key: String,
+        /// Its value as given.
+        value: String,
+        /// The rule it breaks.
+        reason: String,
+    },
     /// A sample that cannot be recorded.
     #[error("data recorder sample at t = {t} s: {why}")]
     Sample {
@@ -40,6 +47,17 @@ pub enum RecorderError {
         /// Why.
         why: String,
     },
+}
+
+impl RecorderError {
+    /// A [`RecorderError::Config`].
+    pub fn config(key: &str, value: impl Into<String>, reason: impl Into<String>) -> Self {
+        RecorderError::Config {
+            key: key.into(),
+            value: value.into(),
+            reason: reason.into(),
+        }
+    }
 }
 
 /// One recorded signal.
@@ -91,31 +109,38 @@ impl DataRecorder {
         pre_trigger: usize,
         trigger: Trigger,
     ) -> Result<Self, RecorderError> {
-        let cfg = |m: String| Err(RecorderError::Config(m));
+        let cfg = |key: &str, value: String, reason: String| {
+            Err(RecorderError::config(key, value, reason))
+        };
         if signals.is_empty() || signals.len() > MAX_SIGNALS {
-            return cfg(format!(
-                "{} signals: choose 1..={MAX_SIGNALS}",
-                signals.len()
-            ));
+            return cfg(
+                "recorder.signals",
+                format!("{} signals", signals.len()),
+                format!("must be 1..={MAX_SIGNALS}"),
+            );
         }
         if !(1..=MAX_POINTS).contains(&points) {
-            return cfg(format!("points = {points} must be in 1..={MAX_POINTS}"));
+            return cfg(
+                "recorder.points",
+                points.to_string(),
+                format!("must be in 1..={MAX_POINTS}"),
+            );
         }
         if pre_trigger >= points {
-            return cfg(format!(
-                "pre_trigger = {pre_trigger} must be below points = {points}"
-            ));
+            return cfg(
+                "recorder.pre_trigger",
+                pre_trigger.to_string(),
+                format!("must be below recorder.points = {points}"),
+            );
         }
-        trigger
-            .check(signals.len())
-            .map_err(RecorderError::Config)?;
+        trigger.check(signals.len())?;
         let mut keys: Vec<String> = signals
             .iter()
             .map(|s| format!("{}:{}", s.kind.prefix(), s.name))
             .collect();
         keys.sort();
         if let Some(w) = keys.windows(2).find(|w| w[0] == w[1]) {
-            return cfg(format!("signal {} chosen twice", w[0]));
+            return cfg("recorder.signals", w[0].clone(), "is chosen twice".into());
         }
         Ok(DataRecorder {
             signals,

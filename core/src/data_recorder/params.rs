@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{DataRecorder, Signal, Trigger, MAX_POINTS};
+use super::{DataRecorder, RecorderError, Signal, Trigger, MAX_POINTS};
 
 /// `recorder.*` parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -74,7 +74,7 @@ impl RecorderParams {
 
     /// The recorder these parameters ask for, its signals picked by name from `catalogue`
     /// (None when off); the message names the parameter.
-    pub fn build(&self, catalogue: &[Signal]) -> Result<Option<DataRecorder>, String> {
+    pub fn build(&self, catalogue: &[Signal]) -> Result<Option<DataRecorder>, RecorderError> {
         if !self.is_on() {
             return Ok(None);
         }
@@ -84,9 +84,10 @@ impl RecorderParams {
                 .position(|s| s.name == name)
                 .ok_or_else(|| {
                     let names: Vec<&str> = catalogue.iter().map(|s| s.name.as_str()).collect();
-                    format!(
-                        "recorder.{field}: {name:?} is not a recordable signal ({})",
-                        names.join(", ")
+                    RecorderError::config(
+                        &format!("recorder.{field}"),
+                        format!("{name:?}"),
+                        format!("is not a recordable signal ({})", names.join(", ")),
                     )
                 })
         };
@@ -94,16 +95,17 @@ impl RecorderParams {
         for n in &self.signals {
             signals.push(catalogue[index_of(n, "signals")?].clone());
         }
-        let watched = || -> Result<usize, String> {
+        let watched = || -> Result<usize, RecorderError> {
             index_of(&self.trigger_signal, "trigger_signal")?;
             Ok(self
                 .signals
                 .iter()
                 .position(|n| *n == self.trigger_signal)
                 .ok_or_else(|| {
-                    format!(
-                        "recorder.trigger_signal: {:?} must be one of recorder.signals",
-                        self.trigger_signal
+                    RecorderError::config(
+                        "recorder.trigger_signal",
+                        format!("{:?}", self.trigger_signal),
+                        "must be one of recorder.signals",
                     )
                 })?)
         };
@@ -120,15 +122,18 @@ impl RecorderParams {
                 rising: self.trigger_rising,
             },
             other => {
-                return Err(format!(
-                    "recorder.trigger = {other:?} must be none, wave, step or threshold"
+                return Err(RecorderError::config(
+                    "recorder.trigger",
+                    format!("{other:?}"),
+                    "must be none, wave, step or threshold",
                 ))
             }
         };
         if self.points as usize > MAX_POINTS {
-            return Err(format!(
-                "recorder.points = {} must be in 1..={MAX_POINTS}",
-                self.points
+            return Err(RecorderError::config(
+                "recorder.points",
+                self.points.to_string(),
+                format!("must be in 1..={MAX_POINTS}"),
             ));
         }
         DataRecorder::new(
@@ -138,6 +143,5 @@ impl RecorderParams {
             trigger,
         )
         .map(Some)
-        .map_err(|e| format!("recorder: {e}"))
     }
 }

@@ -2,6 +2,8 @@
 //! generator's start), a step of one signal between consecutive samples, or a threshold
 //! crossing of one signal.
 
+use super::RecorderError;
+
 /// A trigger condition; signals are referred to by their index in the recorder's list.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Trigger {
@@ -42,13 +44,29 @@ impl Trigger {
     }
 
     /// Check the signal index and levels against `signals` signals.
-    pub fn check(&self, signals: usize) -> Result<(), String> {
+    pub fn check(&self, signals: usize) -> Result<(), RecorderError> {
+        let of = |signal: usize| format!("signal {signal} of {signals}");
         match *self {
-            Trigger::Step { signal, min_step } if signal >= signals || !(min_step.is_finite() && min_step > 0.0) => Err(format!(
-                "step trigger: signal {signal} of {signals}, min_step {min_step} must be a signal and > 0"
-            )),
-            Trigger::Threshold { signal, level, .. } if signal >= signals || !level.is_finite() => Err(format!(
-                "threshold trigger: signal {signal} of {signals}, level {level} must be a signal and finite"
+            Trigger::Step { signal, .. } | Trigger::Threshold { signal, .. }
+                if signal >= signals =>
+            {
+                Err(RecorderError::config(
+                    "recorder.trigger_signal",
+                    of(signal),
+                    "must be a recorded signal",
+                ))
+            }
+            Trigger::Step { min_step, .. } if !(min_step.is_finite() && min_step > 0.0) => {
+                Err(RecorderError::config(
+                    "recorder.trigger_level",
+                    min_step.to_string(),
+                    "must be finite and > 0 (the step trigger's least step)",
+                ))
+            }
+            Trigger::Threshold { level, .. } if !level.is_finite() => Err(RecorderError::config(
+                "recorder.trigger_level",
+                level.to_string(),
+                "must be finite (the threshold trigger's level)",
             )),
             _ => Ok(()),
         }

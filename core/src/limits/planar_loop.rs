@@ -36,7 +36,7 @@ impl PlanarLoop {
     pub fn open_loop(&self) -> Result<Tf, String> {
         let dt = 1.0 / self.rate_hz;
         let tau = 1.0 / (2.0 * std::f64::consts::PI * self.derivative_filter_hz);
-        let lp = Lowpass2::new(1, self.output_lowpass_hz, dt)?;
+        let lp = Lowpass2::new(1, self.output_lowpass_hz, dt).map_err(|e| e.to_string())?;
         let (b, a) = lp.coefficients();
         Ok(Tf::pid(self.kp, self.ki, self.kd, tau, dt)
             .series(&Tf::biquad(b, a))

@@ -66,7 +66,10 @@ pub fn catalogue() -> Vec<Signal> {
 
 /// The live-parameter check of `recorder.*` (the signal names against the catalogue).
 pub fn check(p: &ControllerParams) -> Result<(), String> {
-    p.recorder.build(&catalogue()).map(|_| ())
+    p.recorder
+        .build(&catalogue())
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// How a subscription of the recorder is made (declared by the controller, which owns the
@@ -163,7 +166,9 @@ impl PlanarRecorder {
     /// The recorder of `p` on `inputs`, subscribed to what it records.
     pub fn new(sh: &mut Shell, mut inputs: Inputs, p: &RecorderParams) -> Result<Self, NodeError> {
         let catalogue = catalogue();
-        let rec = p.build(&catalogue).map_err(NodeError::Core)?;
+        let rec = p
+            .build(&catalogue)
+            .map_err(|e| NodeError::Core(e.to_string()))?;
         let index = positions(&rec, &catalogue);
         inputs.follow(sh, &rec)?;
         Ok(PlanarRecorder {
@@ -180,7 +185,9 @@ impl PlanarRecorder {
     /// Apply `np`: a changed record re-arms (a fresh ring); a new dump path writes.
     pub fn retune(&mut self, sh: &mut Shell, t: f64, np: &RecorderParams) -> Result<(), NodeError> {
         if !np.same_record(&self.params) {
-            self.rec = np.build(&self.catalogue).map_err(NodeError::Core)?;
+            self.rec = np
+                .build(&self.catalogue)
+                .map_err(|e| NodeError::Core(e.to_string()))?;
             self.index = positions(&self.rec, &self.catalogue);
             self.inputs.follow(sh, &self.rec)?;
             let what = match &self.rec {

@@ -32,7 +32,7 @@ impl TaskController {
                 DVector::from_element(3, -TASK_LIMIT),
                 DVector::from_element(3, TASK_LIMIT),
             ),
-            lowpass: Lowpass2::new(3, lowpass_hz, dt).map_err(PlanarError::Invalid)?,
+            lowpass: Lowpass2::new(3, lowpass_hz, dt)?,
             filters: None,
             dt,
         })

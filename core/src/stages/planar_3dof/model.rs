@@ -32,6 +32,9 @@ pub enum PlanarError {
     /// A params-file value out of its range.
     #[error("planar_3dof: {0}")]
     Param(#[from] crate::rules::BadParam),
+    /// A controller filter that cannot be built.
+    #[error("planar_3dof: {0}")]
+    Filter(#[from] crate::control::filter_error::FilterError),
 }
 
 /// FE nodes of one actuation chain (paper 000's names, chain index i = 1..3).

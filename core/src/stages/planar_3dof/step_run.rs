@@ -104,7 +104,7 @@ pub fn run_step(
     let comp = DlmCompensator::new(kin.clone(), cfg.stroke, cfg.calibration.as_ref())?;
     let mid = comp.working_pose();
     let mut ctrl = TaskController::new(gains, cfg.output_lowpass_hz, dt)?;
-    let filters = ServoFilters::new(servo, 3, cfg.control_rate_hz).map_err(PlanarError::Invalid)?;
+    let filters = ServoFilters::new(servo, 3, cfg.control_rate_hz)?;
     ctrl.set_filters(filters.is_active().then_some(filters))?;
     let layout: ProbeLayout = *plant.layout();
     plant.zero_probes_at(mid);
