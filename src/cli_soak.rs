@@ -80,6 +80,22 @@ fn trajectory_params(a: &SoakArgs) -> String {
 }
 
 /// Resident set of this process [kB], from /proc/self/status.
+/// Bytes the allocator has handed out [kB] (glibc's mallinfo2: in-use chunks + mmapped
+/// blocks).
+fn heap_used_kb() -> u64 {
+    // SAFETY: mallinfo2 only reads the allocator's counters.
+    let m = unsafe { libc::mallinfo2() };
+    ((m.uordblks + m.hblkhd) / 1024) as u64
+}
+
+fn sample(t_s: f64) -> Result<Sample, String> {
+    Ok(Sample {
+        t_s,
+        rss_kb: rss_kb()?,
+        heap_used_kb: heap_used_kb(),
+    })
+}
+
 fn rss_kb() -> Result<u64, String> {
     let s = std::fs::read_to_string("/proc/self/status")
         .map_err(|e| format!("/proc/self/status: {e}"))?;
@@ -116,27 +132,21 @@ fn sample_memory(
     stop: &AtomicBool,
 ) -> Result<Vec<Sample>, String> {
     let mut f = std::fs::File::create(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
-    writeln!(f, "t_s,rss_kb").map_err(|e| format!("{}: {e}", csv.display()))?;
+    writeln!(f, "t_s,rss_kb,heap_used_kb").map_err(|e| format!("{}: {e}", csv.display()))?;
     let start = Instant::now();
     let mut next = start;
     let mut samples = Vec::new();
     while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
         if Instant::now() >= next {
-            let s = Sample {
-                t_s: start.elapsed().as_secs_f64(),
-                rss_kb: rss_kb()?,
-            };
-            writeln!(f, "{:.1},{}", s.t_s, s.rss_kb)
+            let s = sample(start.elapsed().as_secs_f64())?;
+            writeln!(f, "{:.1},{},{}", s.t_s, s.rss_kb, s.heap_used_kb)
                 .map_err(|e| format!("{}: {e}", csv.display()))?;
             samples.push(s);
             next += interval;
         }
         std::thread::sleep(Duration::from_millis(50));
     }
-    samples.push(Sample {
-        t_s: start.elapsed().as_secs_f64(),
-        rss_kb: rss_kb()?,
-    });
+    samples.push(sample(start.elapsed().as_secs_f64())?);
     Ok(samples)
 }
 

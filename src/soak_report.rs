@@ -25,6 +25,10 @@ pub struct Sample {
     pub t_s: f64,
     /// Resident set [kB].
     pub rss_kb: u64,
+    /// Of it, what the allocator has handed out and not had back [kB] (glibc's mallinfo2:
+    /// small chunks in use + mmapped blocks). Flat while the resident set grows means the
+    /// growth is the allocator's free space (fragmentation), not data kept.
+    pub heap_used_kb: u64,
 }
 
 /// One revolution's paper metrics [m] and start [s, bag series time].
@@ -74,6 +78,9 @@ pub struct SoakFigures {
     pub rss_end_kb: u64,
     /// Largest resident set after the warm-up [kB].
     pub rss_max_kb: u64,
+    /// Heap in use (see [`Sample::heap_used_kb`]), medians over the same first and last
+    /// tenths as the resident set [kB].
+    pub heap_used_kb: (u64, u64),
     /// Warm-up [s] (memory baseline, and revolutions starting earlier are not compared).
     pub warmup_s: f64,
     /// End of the warm-up on the bag series' time base [s]: the series runs on simulated
@@ -235,6 +242,8 @@ impl SoakFigures {
             "rss_baseline_kb": self.rss_baseline_kb,
             "rss_end_kb": self.rss_end_kb,
             "rss_max_kb": self.rss_max_kb,
+            "heap_used_baseline_kb": self.heap_used_kb.0,
+            "heap_used_end_kb": self.heap_used_kb.1,
             "rss_growth_percent": self.rss_growth_percent(),
             "revolutions": revs,
             "revolution_gaps": self.revolution_gaps.iter().map(|(t, r)| json!({"time_s": t, "reason": r})).collect::<Vec<_>>(),
@@ -257,12 +266,14 @@ impl SoakFigures {
             self.stale_holds
         );
         s += &format!(
-            "resident memory (medians of the first and last tenth after the {:.0} s warm-up): {} kB, {} kB ({:+.2} %), max {} kB\n",
+            "resident memory (medians of the first and last tenth after the {:.0} s warm-up): {} kB, {} kB ({:+.2} %), max {} kB; heap in use {} kB, {} kB\n",
             self.warmup_s,
             self.rss_baseline_kb,
             self.rss_end_kb,
             self.rss_growth_percent(),
-            self.rss_max_kb
+            self.rss_max_kb,
+            self.heap_used_kb.0,
+            self.heap_used_kb.1
         );
         s += &format!(
             "revolutions: {} found, {} compared\n",
@@ -452,6 +463,16 @@ pub fn evaluate(
         .filter(|s| s.t_s >= last.t_s - w)
         .map(|s| s.rss_kb)
         .collect();
+    let heap = |from: f64, to: f64| {
+        median(
+            after
+                .iter()
+                .filter(|s| (from..=to).contains(&s.t_s))
+                .map(|s| s.heap_used_kb)
+                .collect(),
+        )
+    };
+    let heap_used_kb = (heap(first.t_s, first.t_s + w), heap(last.t_s - w, last.t_s));
     Ok(SoakFigures {
         duration_s: bag.duration_s(),
         counts: summary.counts.clone(),
@@ -467,6 +488,7 @@ pub fn evaluate(
         rss_baseline_kb: median(head),
         rss_end_kb: median(tail),
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
+        heap_used_kb,
         warmup_s,
         warmup_series_s,
         revolutions,

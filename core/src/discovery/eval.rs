@@ -28,7 +28,7 @@ pub struct CaseResult {
     pub excitation: String,
     /// Hidden (id, component label).
     pub truth: Vec<(String, String)>,
-    /// Found (id, component label), in acceptance order.
+    /// Found (id, component label), largest share of the discrepancy first.
     pub found: Vec<(String, String)>,
     /// Every hidden effect found with its component (for one effect: and it came first).
     pub correct: bool,

@@ -148,7 +148,8 @@ pub fn discover(
         sim = new_sim;
     }
     let dropped = prune(&ctx, &fixed, &mut accepted);
-    // The causes in acceptance order, each with the gain it brings on top of the ones
+    order_by_share(&ctx, &fixed, &mut accepted);
+    // The causes largest share first, each with the gain it brings on top of the ones
     // before it (final parameters).
     let before = summarise(model, &data, &residual(&data, &nominal.meas), &nominal.meas);
     if !before.heldout_rms.is_finite() {
@@ -345,6 +346,33 @@ fn prune(ctx: &Ctx, fixed: &[Effect], accepted: &mut Vec<Accepted>) -> Vec<Strin
         }
     }
     notes
+}
+
+/// Order the causes by how much of the held-out residual each one explains with the others
+/// in place (the growth of the held-out SSE when it alone is taken out, final parameters), the
+/// largest first: the greedy acceptance order is the search's, and on a record whose loop the
+/// fitted hysteresis form matches only in part a sensor drift can rank first in round one
+/// while the hysteresis, once accepted, carries most of the discrepancy.
+fn order_by_share(ctx: &Ctx, fixed: &[Effect], accepted: &mut [Accepted]) {
+    if accepted.len() < 2 {
+        return;
+    }
+    let all = current(fixed, accepted);
+    let Some(base) = ctx.full(&all).map(|s| sse(&ctx.held_residual(&s))) else {
+        return;
+    };
+    let share: Vec<f64> = (0..accepted.len())
+        .map(|i| {
+            let mut rest = all.clone();
+            rest.remove(fixed.len() + i);
+            ctx.full(&rest)
+                .map_or(f64::INFINITY, |s| sse(&ctx.held_residual(&s)) - base)
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..accepted.len()).collect();
+    order.sort_by(|&a, &b| share[b].total_cmp(&share[a]));
+    let sorted: Vec<Accepted> = order.iter().map(|&i| accepted[i].clone()).collect();
+    accepted.clone_from_slice(&sorted);
 }
 
 /// The honest interval of every parameter of the cause at `k` in `effects` ([`interval`]).
