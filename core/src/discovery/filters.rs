@@ -256,7 +256,13 @@ pub fn fractional_delay(x: &[f64], delay_s: f64, dt_s: f64) -> Vec<f64> {
 
 /// Play operator F_r of half-width `r` [m], memory starting centred on the first sample.
 pub fn play(x: &[f64], r: f64) -> Vec<f64> {
-    let mut z = x.first().copied().unwrap_or(0.0);
+    play_from(x, r, x.first().copied().unwrap_or(0.0))
+}
+
+/// Play operator F_r of half-width `r` [m] with its memory starting at `z0` [m] (clamped
+/// into the band [x₀ − r, x₀ + r] at the first sample).
+pub fn play_from(x: &[f64], r: f64, z0: f64) -> Vec<f64> {
+    let mut z = z0;
     x.iter()
         .map(|&xi| {
             z = (xi - r).max((xi + r).min(z));

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 
 use super::effect::{Effect, Form};
 use super::filters::{
-    first_order_lag, fractional_delay, held, line_response, nonlinear_mode, play, preisach,
+    first_order_lag, fractional_delay, held, line_response, nonlinear_mode, play_from, preisach,
     AddedMode, Mode, ModeForces,
 };
 use super::model::{ActuatorSpec, CurrentDrive, ReplayModel};
@@ -242,10 +242,24 @@ impl<'a> Compiled<'a> {
             match &e.form {
                 Form::PlayHysteresis { thresholds_m } => {
                     let base = x.clone();
+                    // A stack's hysteresis is the deviation from its major loop's chord (the
+                    // datasheet stroke per volt is that chord's slope), and a stack at rest
+                    // last came down to its first command. So each operator starts on the
+                    // descending branch (memory x₀ + r) and its deviation is taken from the
+                    // chord over the record's swing: zero at rest and at the top, as the loop
+                    // closes at both ends. A play deviation F_r(x) − x instead steps by r at
+                    // the first reversal, which a sensor drift then takes.
+                    let (lo, hi) = base
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                            (a.min(v), b.max(v))
+                        });
+                    let swing = (hi - lo).max(1e-300);
+                    let x0 = base.first().copied().unwrap_or(0.0);
                     for (w, &r) in e.params.iter().zip(thresholds_m) {
-                        let f = play(&base, r);
+                        let f = play_from(&base, r, x0 + r);
                         for (xi, (fi, bi)) in x.iter_mut().zip(f.iter().zip(&base)) {
-                            *xi += w * (fi - bi);
+                            *xi += w * (fi - bi - r + 2.0 * r * (bi - x0) / swing);
                         }
                     }
                 }
