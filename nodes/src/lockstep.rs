@@ -35,6 +35,42 @@ pub fn next_input<M: DeserializeOwned + 'static>(
     (wait_for(sh, sub, |_| true, WAIT_S), 0.0)
 }
 
+/// Every input since the last call, oldest first, for a node that transforms each sample on
+/// its own (sensor fusion): on the wall clock the newest at the tick, as [`next_input`];
+/// under `use_sim_time` every waiting message once one has arrived, so that when the chain
+/// ran late (stage_sim went on after [`WAIT_S`]) every sample is still passed on, none
+/// overwritten by the next.
+pub fn next_inputs<M: DeserializeOwned + 'static>(
+    sh: &Shell,
+    sub: &Subscription<M>,
+    rate: &mut Rate,
+) -> Vec<M> {
+    if !sh.use_sim_time() {
+        rate.wait();
+        return take_last(sub).into_iter().collect();
+    }
+    let end = Instant::now() + Duration::from_secs_f64(WAIT_S);
+    let mut got = Vec::new();
+    loop {
+        while let Ok(Some((m, _))) = sub.take() {
+            got.push(m);
+        }
+        let now = Instant::now();
+        if !got.is_empty() || now >= end || sh.stopping() {
+            return got;
+        }
+        let slice = (end - now).min(Duration::from_millis(10));
+        let arrived = smol::block_on(smol::future::or(
+            async { sub.async_take().await.ok().map(|(m, _)| m) },
+            async {
+                smol::Timer::after(slice).await;
+                None
+            },
+        ));
+        got.extend(arrived);
+    }
+}
+
 /// Wait at most `timeout_s` of wall time for a message on `sub` that `accept` takes; returns
 /// the newest accepted one (older or rejected messages are consumed). Returns early, with
 /// `None`, when the node is stopping.

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
 use serde::{Deserialize, Serialize};
 
-use crate::lockstep::next_input;
+use crate::lockstep::next_inputs;
 use crate::pose_axes::{to_pose, Axis};
 use crate::shell::{header, sensor_qos, Rate, Shell};
 use crate::NodeError;
@@ -40,7 +40,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let pose = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(params.get().0.rate_hz);
     while !sh.stopping() {
-        if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
+        for m in next_inputs(&sh, &sub, &mut rate) {
             match m.value.first() {
                 Some(x) if x.is_finite() => {
                     let mut out = PoseStamped {

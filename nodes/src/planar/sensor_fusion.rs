@@ -8,7 +8,7 @@ use flexstage_core::stages::planar_3dof::fusion::ProbeLayout;
 use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
 use serde::{Deserialize, Serialize};
 
-use crate::lockstep::next_input;
+use crate::lockstep::next_inputs;
 use crate::shell::{sensor_qos, Rate, Shell};
 use crate::NodeError;
 
@@ -52,7 +52,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     // Flagged (non-finite) readings: reported when they start and when they end, not per sample.
     let mut bad = 0u64;
     while !sh.stopping() {
-        if let (Some(m), _) = next_input(&sh, &sub, &mut rate) {
+        for m in next_inputs(&sh, &sub, &mut rate) {
             if m.value.len() == 3 && m.value.iter().all(|v| v.is_finite()) {
                 if bad > 0 {
                     sh.diagnose(
