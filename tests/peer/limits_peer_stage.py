@@ -43,20 +43,19 @@ STAGES = {
     ),
     # The six pose axes from home, the box ±5 µm, ±50 µrad. 1e9 1/s is past the leg-loop
     # crossover (the params rule); 10 1/s is under it but past the loop model's ultimate gain
-    # (9.9 1/s at 10 periods), 9 1/s stable with a margin under 1.2. Pitch and yaw at 50 µrad
-    # lie inside the box but ask leg 3 for 21.97 µm of its 20.77 µm usable stroke. The legs
-    # settle in about a second (11 rad/s leg loops).
+    # (9.9 1/s at 10 periods), 9 1/s stable with a margin under 1.2. The controller keeps
+    # accepted set-points the model's margin (0.55-0.58 µm, 5.5-6.0 µrad: overshoot and probe
+    # noise) inside the box, so the measured pose stays inside it with no slack here. A 4 µm
+    # lift with pitch and yaw at 44 µrad lies inside that but asks leg 3 for ≈ 23 µm of its
+    # 20.77 µm usable stroke. The legs settle in about a second (11 rad/s leg loops).
     "hexapod_6dof": dict(
         axes=["x", "y", "z", "roll", "pitch", "yaw"], limit=[5e-6] * 3 + [5e-5] * 3,
         gains=[("pose_gain_per_s", 1e9, "crossover"), ("pose_gain_per_s", 10.0, "unstable"),
                ("pose_gain_per_s", 9.0, "below the required")],
         hard=("max_translation_m", 1.0, "may not exceed"),
-        unreachable=[0.0, 0.0, 0.0, 0.0, 5e-5, 5e-5], beyond=[50e-6, 0.0, 0.0, 0.0, 0.0, 0.0],
+        unreachable=[0.0, 0.0, 4e-6, 0.0, 4.4e-5, 4.4e-5], beyond=[50e-6, 0.0, 0.0, 0.0, 0.0, 0.0],
         moves=[[1e-6, 0.0, 3e-6, 5e-6, 0.0, 0.0], [-2e-6, 1e-6, 0.0, 0.0, -10e-6, 0.0]],
         flood=[5e-6] * 3 + [5e-5] * 3, move_timeout=10.0,
-        # A target at the box's edge: the probes' 15 nm noise and the leg loops' overshoot
-        # carry the measured pose up to 1 % (50 nm, 0.5 µrad) past it (1.004 seen).
-        slack=0.01,
     ),
 }
 STAGE = os.environ.get("FLEXSTAGE_STAGE", "dfm_1dof")
@@ -181,8 +180,7 @@ for i in range(n):
 rate = n / (time.perf_counter() - start)
 spin(2.0)
 w, npose = worst(t0)
-slack = 1.0 + C.get("slack", 0.0)
-check(w <= slack, f"10000 set-points at {rate/1e3:.1f} kHz: worst |axis|/limit {w:.3f} over {npose} poses (inside: <= {slack:g})")
+check(w <= 1.0, f"10000 set-points at {rate/1e3:.1f} kHz: worst |axis|/limit {w:.3f} over {npose} poses (inside: <= 1)")
 
 n_nan = refused("non_finite")
 # NaN on the stage's first axis (a field the stage reads).

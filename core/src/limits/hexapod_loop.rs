@@ -83,11 +83,20 @@ impl HexapodLoop {
         Ok(HexapodLoop { plant, dt })
     }
 
+    /// The plant the integral sees through `delay` periods of node-chain delay: pose command →
+    /// measured pose.
+    pub fn plant_delayed(&self, delay: usize) -> Tf {
+        Tf::delay(delay.min(1000)).series(&self.plant)
+    }
+
+    /// Control period T0 [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
     /// The open loop k_i·T0/(1 − q) · delay · plant for `k_i` [1/s], `delay` periods.
     pub fn open_loop(&self, k_i: f64, delay: usize) -> Tf {
-        Tf::pid(0.0, k_i, 0.0, 0.0, self.dt)
-            .series(&Tf::delay(delay.min(1000)))
-            .series(&self.plant)
+        Tf::pid(0.0, k_i, 0.0, 0.0, self.dt).series(&self.plant_delayed(delay))
     }
 
     /// The gain margin of `k_i` [1/s] with `delay` periods (0 = unstable).

@@ -81,6 +81,30 @@ impl HexapodReach {
         }
         Ok(())
     }
+
+    /// The pose command `v` scaled towards home until every leg, under every mapping, lies
+    /// `travel_margin_pa`·k_p inside its stroke (the legs are linear in the pose, so the
+    /// command keeps its direction): None if `v` is already inside, else the clamped command.
+    pub fn clamp(&self, v: &[f64; 6], travel_margin_pa: f64) -> Option<[f64; 6]> {
+        let (lo, hi) = self.stroke;
+        let m = travel_margin_pa * self.kp_m_per_pa;
+        let mut scale = 1.0f64;
+        for (map_k, _) in self.maps.iter().enumerate() {
+            let d = self.elongations(map_k, v);
+            for di in d.iter() {
+                let dev = di - self.d_bias;
+                let room = if dev > 0.0 {
+                    hi - m - self.d_bias
+                } else {
+                    lo + m - self.d_bias
+                };
+                if dev != 0.0 && room / dev < scale {
+                    scale = (room / dev).max(0.0);
+                }
+            }
+        }
+        (scale < 1.0).then(|| v.map(|x| x * scale))
+    }
 }
 
 #[cfg(test)]
@@ -143,6 +167,18 @@ mod tests {
         assert!(e.contains("leg_3") && e.contains("mapping fe"), "{e}");
         box_corner = [0.0, 0.0, 5e-6, 0.0, 0.0, 5e-5];
         assert!(r.check(&box_corner, c.travel_margin_pa).is_ok());
+        // The clamp: inside untouched; beyond, scaled to the usable stroke's end.
+        assert!(r.clamp(&box_corner, c.travel_margin_pa).is_none());
+        let far = [0.0, 0.0, 2.0 * z_top, 0.0, 0.0, 0.0];
+        let cl = r.clamp(&far, c.travel_margin_pa).unwrap();
+        // z_top is the FE mapping's; the nominal one may stop the lift a little earlier.
+        assert!(cl[2] <= z_top && cl[2] > 0.99 * z_top, "{cl:?} vs {z_top}");
+        assert!(r.check(&cl, c.travel_margin_pa * 0.999).is_ok());
+        let tilt = r
+            .clamp(&[0.0, 0.0, 0.0, 0.0, 5e-5, 5e-5], c.travel_margin_pa)
+            .unwrap();
+        assert!((tilt[4] - tilt[5]).abs() < 1e-18 && tilt[4] < 5e-5);
+        assert!(r.check(&tilt, c.travel_margin_pa * 0.999).is_ok());
         assert!(r.check(&[f64::NAN; 6], 0.0).is_err());
         assert!(r.check(&[0.0; 5], 0.0).is_err());
     }

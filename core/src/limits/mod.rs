@@ -8,6 +8,7 @@ pub mod dfm_loop;
 pub mod divergence;
 pub mod hexapod;
 pub mod hexapod_loop;
+pub mod hexapod_margin;
 pub mod hexapod_reach;
 pub mod motion;
 pub mod on_target;

@@ -9,8 +9,11 @@
 //! Sec. 7. A stale pose (`stale_periods`) freezes the integral and holds the command. A live
 //! `pose_gain_per_s` needs the loop model's gain margin. A divergence guard trips to the safe
 //! state: the home command (every leg at `bias_pressure_pa`), integral reset; a new accepted
-//! set-point re-arms it. On-target status on `on_target`; loop period and overruns on
-//! `/diagnostics`.
+//! set-point re-arms it. Accepted set-points keep the model's margin inside the box (the loop's
+//! overshoot and the probe noise); the pose command is clamped so that every leg stays
+//! `travel_margin_pa` inside its stroke (the integral holds while it clamps), counted as
+//! `command_clamped_periods` on /diagnostics. On-target status on `on_target`; loop period and
+//! overruns on `/diagnostics`.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -44,20 +47,21 @@ fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
     }
 }
 
-/// One period of the pose loop: the command (home while tripped, the safe state), or None
-/// while no pose has arrived yet. `fresh` is the pose if it is not stale; `target` is the
-/// slewed reference with the coarse correction.
+/// One period of the pose loop: the command (home while tripped, the safe state) and whether
+/// it was clamped to the legs' usable strokes. `fresh` is the pose if it is not stale;
+/// `target` is the slewed reference with the coarse correction.
 fn command(
-    sh: &Shell,
+    (sh, lim): (&Shell, &HexapodLimits),
     (t, dt): (f64, f64),
     p: &ControllerParams,
     fresh: Option<&Vector6<f64>>,
     target: &Vector6<f64>,
     (m, integral): (&mut Motion, &mut Vector6<f64>),
-) -> Vector6<f64> {
+) -> (Vector6<f64>, bool) {
     if m.guard.tripped().is_some() {
-        return Vector6::zeros();
+        return (Vector6::zeros(), false);
     }
+    let before = *integral;
     if let Some(y) = fresh {
         for i in 0..6 {
             m.error[i] = m.target[i] - y[i];
@@ -69,7 +73,7 @@ fn command(
             let msg = format!("divergence guard tripped: {why}; safe state: home command (legs at the operating pressure), integral reset; a new set-point re-arms");
             sh.diagnose(t, DiagnosticStatus::ERROR, &msg, &[]);
             *integral = Vector6::zeros();
-            return Vector6::zeros();
+            return (Vector6::zeros(), false);
         }
         *integral += (target - y) * (p.pose_gain_per_s * dt);
         // Anti-windup: the correction never exceeds the workspace itself.
@@ -78,7 +82,15 @@ fn command(
             integral[i] = integral[i].clamp(lo[i], hi[i]);
         }
     }
-    target + *integral
+    let cmd = target + *integral;
+    match lim.clamp_command(p, &std::array::from_fn(|i| cmd[i])) {
+        // Clamped: the integral holds (it would only wind up against the stroke's end).
+        Some(c) => {
+            *integral = before;
+            (Vector6::from(c), true)
+        }
+        None => (cmd, false),
+    }
 }
 
 /// Run until `stop`.
@@ -95,6 +107,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         HexapodLimits::live_check,
     ));
     let dt = s.dt_s();
+    let mut margin = lim.setpoint_margin(&p).map_err(NodeError::Params)?;
+    let (mut clamped_periods, mut was_clamped) = (0u64, false);
     let mut m = Motion::new(&motion_limits(&p)).map_err(NodeError::Core)?;
     let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
@@ -114,6 +128,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let (np, nv) = params.get();
         if nv != version {
             m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
+            // The live rule checked it; the start-up margin stays if it ever fails here.
+            margin = lim.setpoint_margin(&np).unwrap_or(margin);
             let gm = lim.margin(&np).unwrap_or(0.0);
             let msg = format!(
                 "pose_gain_per_s now {} 1/s (gain margin {gm:.3})",
@@ -122,7 +138,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
             (p, version) = (np, nv);
         }
-        let check = |raw: &PoseStamped| limits::setpoint(&lim, &p, raw).map(|v| v.to_vec());
+        let check =
+            |raw: &PoseStamped| limits::setpoint(&lim, &p, &margin, raw).map(|v| v.to_vec());
         if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, (&mut m, &[0.0; 6])) {
             integral = Vector6::zeros();
         }
@@ -155,7 +172,20 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         let r = Vector6::from_row_slice(m.slew.step(&m.target, dt));
         let target = if p.coarse_correction { r - coarse } else { r };
-        let cmd = command(&sh, (t, dt), &p, fresh, &target, (&mut m, &mut integral));
+        let (cmd, clamped) = command(
+            (&sh, &lim),
+            (t, dt),
+            &p,
+            fresh,
+            &target,
+            (&mut m, &mut integral),
+        );
+        clamped_periods += u64::from(clamped && active);
+        if clamped && active && !was_clamped {
+            let msg = format!("pose command {:?} clamped to the legs' strokes less travel_margin_pa; integral held ({clamped_periods} periods clamped so far)", cmd.as_slice());
+            sh.diagnose(t, DiagnosticStatus::WARN, &msg, &[]);
+        }
+        was_clamped = clamped && active;
         m.flags = match fresh.is_some() && m.guard.tripped().is_none() {
             true => m.on_target.update(&m.error, m.slew.arrived(&m.target), dt),
             false => m.on_target.update(&[f64::NAN; 6], false, dt),
@@ -170,6 +200,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         publish_every_tenth(&sh, &status, k, t, super::FRAME, &AXIS_NAMES, &m);
         if let Some(mut values) = stats.record(sh.tick(&mut rate)) {
             values.extend(motion_report(&m, &refusals));
+            values.push(("command_clamped_periods", clamped_periods.to_string()));
             sh.diagnose(t, DiagnosticStatus::OK, "running", &values);
         }
         k += 1;

@@ -16,14 +16,15 @@ pub fn new(s: &HexapodSetup, file: &ControllerParams) -> Result<HexapodLimits, N
     HexapodLimits::new(s, file).map_err(|e| NodeError::Params(format!("controller: {e}")))
 }
 
-/// The set-point (x, y, z, roll, pitch, yaw) of `raw` (finite, then the core's checks), or why
-/// it is refused.
+/// The set-point (x, y, z, roll, pitch, yaw) of `raw` (finite, then the core's checks with
+/// `margin` kept free inside the box), or why it is refused.
 pub fn setpoint(
     l: &HexapodLimits,
     p: &ControllerParams,
+    margin: &[f64; 6],
     raw: &PoseStamped,
 ) -> Result<[f64; 6], Refusal> {
     crate::setpoint_guard::finite(raw)?;
     let v = from_pose(&super::AXES, &raw.pose);
-    l.check_setpoint(p, std::array::from_fn(|i| v[i]))
+    l.check_setpoint(p, margin, std::array::from_fn(|i| v[i]))
 }

@@ -42,6 +42,9 @@ use crate::linear_dynamics::DiscreteMechanics;
 use crate::modal;
 use crate::sensor::capacitive::{CapacitiveParams, CapacitiveProbe};
 
+/// ADC resolution of the six pose probes [bit].
+pub const PROBE_ADC_BITS: u32 = 16;
+
 /// What the simulator really is (for checks and notes; never given to an estimator).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantTruth {
@@ -183,7 +186,7 @@ impl HexapodPlant {
                     zero_offset_m: 0.5 * sim.probe_range_m,
                     bandwidth_hz: sim.probe_bandwidth_hz,
                     noise_rms_m: sim.probe_noise_rms_m,
-                    adc_bits: 16,
+                    adc_bits: PROBE_ADC_BITS,
                 },
                 seed.wrapping_add(201 + i as u64),
             )?);
