@@ -33,4 +33,6 @@ pub mod stages;
 pub mod timeseries;
 pub mod trajectory;
 pub mod urdf;
+#[cfg(test)]
+pub(crate) mod urdf_fk;
 pub mod wave;

@@ -35,6 +35,7 @@ pub mod fine_feed;
 pub mod geometry;
 pub mod identification;
 pub mod influence;
+pub mod joints;
 pub mod leg_control;
 pub mod lsq;
 pub mod mechanics;

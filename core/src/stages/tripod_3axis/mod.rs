@@ -37,6 +37,7 @@ pub mod flatness;
 pub mod fusion;
 pub mod geometry;
 pub mod hysteresis_comp;
+pub mod joints;
 pub mod line_network;
 pub mod params;
 pub mod plant;
