@@ -420,7 +420,7 @@ pub const TRIPOD: StageInterface = StageInterface {
         Topic {
             name: "joint_states",
             ty: ty::<JointState>(),
-            content: "platform_z [m], platform_theta_x/y [rad], apa_a..c [m]",
+            content: "all 15 movable URDF joints: platform_z [m], platform_theta_x/y [rad]; flexure_1/3/4_a..c [rad], apa_a..c [m]",
             publishers: &["stage_sim"],
             subscribers: &[USER],
             rate: "100 Hz",
@@ -513,7 +513,7 @@ pub const HEXAPOD: StageInterface = StageInterface {
         Topic {
             name: "joint_states",
             ty: ty::<JointState>(),
-            content: "leg1_actuator … leg6_actuator [m]",
+            content: "all 27 movable URDF joints: leg1..6_base_weld_rx/ry/rz [rad], leg1..6_actuator (leg length change) [m], leg1_top_weld_rx/ry/rz [rad]",
             publishers: &["stage_sim"],
             subscribers: &[USER],
             rate: "100 Hz",

@@ -80,3 +80,13 @@ fn planar_joint_states_are_the_urdf_joints() {
 fn dfm_joint_states_are_the_urdf_joints() {
     check("dfm_1dof", 32);
 }
+
+#[test]
+fn tripod_joint_states_are_the_urdf_joints() {
+    check("tripod_3axis", 33);
+}
+
+#[test]
+fn hexapod_joint_states_are_the_urdf_joints() {
+    check("hexapod_6dof", 34);
+}

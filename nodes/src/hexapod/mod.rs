@@ -10,7 +10,7 @@
 //! | `actuator_state` | flexstage_msgs/ActuatorState (coil current [A], LVDT [m], pressure demand [Pa], status) | `hydraulic_valve_driver` → `stage_sim` | 1 kHz | best effort |
 //! | `sensors` | flexstage_msgs/SensorReadings (lvdt_1..6, probe_1..6 [m], gauge_1..6 [Pa]) | `stage_sim` → `sensor_fusion`, `hydraulic_valve_driver` | 1 kHz | best effort |
 //! | `coarse_axis` | flexstage_msgs/SensorReadings (programmed x, y, z; error x, y, z; measured error x, y, z [m]) | `cnc_coarse_axis` → `controller` (fine-feed correction), user | 100 Hz | best effort |
-//! | `joint_states` | sensor_msgs/JointState (leg1_actuator … leg6_actuator [m]) | `stage_sim` → user | 100 Hz | best effort |
+//! | `joint_states` | sensor_msgs/JointState (all 27 movable URDF joints: legN_base_weld_rx/ry/rz [rad], legN_actuator [m], leg1_top_weld_rx/ry/rz [rad]) | `stage_sim` → user | 100 Hz | best effort |
 //! | `/diagnostics` | diagnostic_msgs/DiagnosticArray | all | 2 Hz and on events | reliable |
 //!
 //! Poses are relative to home: the platform with every leg at the operating pressure

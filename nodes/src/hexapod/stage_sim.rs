@@ -1,13 +1,18 @@
 //! `stage_sim`: the real hexapod ([`flexstage_core::stages::hexapod_6dof::plant`]: valves W1
 //! with their characteristic errors, hysteretic legs, welded-leg platform dynamics, LVDTs,
 //! probes, pressure gauges), stepped every T0 with the valve coil currents from
-//! `actuator_state`; the readings on `sensors`, the leg elongations on `joint_states`.
+//! `actuator_state`; the readings on `sensors`, every movable URDF joint (leg lengths and weld
+//! angles from the true pose, [`flexstage_core::stages::hexapod_6dof::joints`]) on
+//! `joint_states`.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::stages::hexapod_6dof::geometry::LEGS;
+use flexstage_core::stages::hexapod_6dof::joints::HexapodJoints;
 use flexstage_core::stages::hexapod_6dof::params::StageSimParams;
+use flexstage_core::stages::hexapod_6dof::HexapodError;
+use flexstage_core::urdf::StageUrdf;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 
 use crate::loop_stats::LoopStats;
@@ -39,7 +44,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     for kind in ["lvdt", "probe", "gauge"] {
         names.extend((1..=LEGS).map(|i| format!("{kind}_{i}")));
     }
-    let joint_names: Vec<String> = (0..LEGS).map(super::leg_joint).collect();
+    let urdf =
+        StageUrdf::parse(super::URDF, "urdf/hexapod_6dof.urdf").map_err(HexapodError::from)?;
+    let leg_joints = HexapodJoints::from_urdf(&urdf)?;
+    let joint_names = leg_joints.names().to_vec();
     let mut current = [0.0; LEGS];
     let mut rate = Rate::new(rate_hz * p.real_time_factor);
     let mut stats = LoopStats::new(rate_hz * p.real_time_factor);
@@ -71,7 +79,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                     sh.sent(joints.publish(JointState {
                         header: header(stamp, ""),
                         name: joint_names.clone(),
-                        position: smp.elongation_m.iter().copied().collect(),
+                        position: leg_joints.positions(&smp.pose),
                         velocity: vec![],
                         effort: vec![],
                     }));

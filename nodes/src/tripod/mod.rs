@@ -9,7 +9,7 @@
 //! | `actuator_command` | flexstage_msgs/ActuatorCommand (APA voltages a, b, c [V]) | `kinematics` → `apa_driver` | 1 kHz | reliable |
 //! | `actuator_state` | flexstage_msgs/ActuatorState (applied voltages [V], status) | `apa_driver` → `stage_sim`, `controller` | 1 kHz | best effort |
 //! | `sensors` | flexstage_msgs/SensorReadings (strain gauges sg_a..c [m], accelerometers accel_a..c [m/s²]) | `stage_sim` → `sensor_fusion` | 1 kHz | best effort |
-//! | `joint_states` | sensor_msgs/JointState (platform_z, platform_theta_x, platform_theta_y, apa_a..c) | `stage_sim` → user | 100 Hz | best effort |
+//! | `joint_states` | sensor_msgs/JointState (all 15 movable URDF joints: platform_z, platform_theta_x, platform_theta_y [m, rad]; per line flexure_1, apa [m], flexure_3, flexure_4 [rad]) | `stage_sim` → user | 100 Hz | best effort |
 //! | `/diagnostics` | diagnostic_msgs/DiagnosticArray | all | 2 Hz and on events | reliable |
 //!
 //! The flatness law (paper 001 Eqs. 32–33) is split where the maths splits: `controller` forms
@@ -42,7 +42,7 @@ pub const FRAME: &str = "tripod_3axis_rest";
 /// Task axes (z, θx, θy).
 pub const AXES: [Axis; 3] = [Axis::Z, Axis::Roll, Axis::Pitch];
 /// URDF joints of the platform's three DOF.
-pub const PLATFORM_JOINTS: [&str; 3] = ["platform_z", "platform_theta_x", "platform_theta_y"];
+pub use flexstage_core::stages::tripod_3axis::joints::PLATFORM_JOINTS;
 /// URDF joints (and actuator names) of the three APAs, lines a, b, c.
 pub const APA_JOINTS: [&str; 3] = ["apa_a", "apa_b", "apa_c"];
 const URDF: &str = flexstage_core::stages::tripod_3axis::stage::URDF.text;

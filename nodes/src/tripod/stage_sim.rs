@@ -1,12 +1,14 @@
 //! `stage_sim`: the tripod simulator (model (27) integrated exactly, APA hysteresis, strain
 //! gauges, accelerometers; [`flexstage_core::stages::tripod_3axis::TripodPlant`]). Takes the
 //! applied APA voltages from `actuator_state`, publishes the sensors on `sensors` every node
-//! period and the platform and APA joints on `joint_states`. The physics keeps the in-process
+//! period and every movable URDF joint on `joint_states` (the core's
+//! [`flexstage_core::stages::tripod_3axis::joints`] from the true state). The physics keeps the in-process
 //! step (controller.sample_time_s / physics_substeps of the params file, 50 µs) by substepping.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use flexstage_core::stages::tripod_3axis::joints::{joint_positions, TripodJoints};
 use flexstage_core::stages::tripod_3axis::params::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 use nalgebra::Vector3;
@@ -45,11 +47,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let names: Vec<String> = ["sg_a", "sg_b", "sg_c", "accel_a", "accel_b", "accel_c"]
         .map(String::from)
         .to_vec();
-    let joint_names: Vec<String> = super::PLATFORM_JOINTS
-        .iter()
-        .chain(&super::APA_JOINTS)
-        .map(|n| n.to_string())
-        .collect();
+    let joint_names = TripodJoints::names();
     let mut v = Vector3::zeros();
     let mut rate = Rate::new(p.rate_hz * p.real_time_factor);
     let mut stats = LoopStats::new(p.rate_hz * p.real_time_factor);
@@ -85,11 +83,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         if k % 10 == 0 {
             let truth = plant.truth();
-            let apa = plant.model().apa_elongations(&truth.x, &truth.q);
+            let position = joint_positions(&s.geometry, plant.model(), &truth.x, &truth.q);
             sh.sent(joints.publish(JointState {
                 header: header(stamp, ""),
                 name: joint_names.clone(),
-                position: truth.x.iter().chain(apa.iter()).copied().collect(),
+                position: position.positions(),
                 velocity: vec![],
                 effort: vec![],
             }));
