@@ -13,8 +13,10 @@
     P1  flexure_1  r 220 mm, z 10 mm   base -> beam_outer           (horizontal beam, outer end)
         apa        r 190 mm, z 10 mm   beam_outer -> beam_inner     (APA 120ML between unions
                                                                      Pp1 r 212 mm, Pp2 r 168 mm;
-                                                                     prismatic, value = free
-                                                                     displacement delta_p,
+                                                                     prismatic, value = the
+                                                                     APA's own elongation
+                                                                     delta_p - F1/k_p (what its
+                                                                     strain gauge reads),
                                                                      extension pushes inwards)
     P2  flexure_2  r 160 mm, z 10 mm   beam_inner -> lever          (loop joint)
     P3  flexure_3  r 160 mm, z 50 mm   base -> lever                (pivot; input arm a = 40 mm)
