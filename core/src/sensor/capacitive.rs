@@ -137,6 +137,24 @@ impl CapacitiveProbe {
     /// shows no start-up transient). Errors, without changing the state, if the displacement is
     /// not finite or outside the range, or if `dt_s` is negative or not finite.
     pub fn sample(&mut self, dt_s: f64, displacement_m: f64) -> Result<f64, SensorError> {
+        self.sample_checked(dt_s, displacement_m)
+    }
+
+    /// As [`Self::sample`], but a reading the probe cannot give is a flag instead of an error,
+    /// as a controller's ADC input shows it: +∞ above the range, −∞ below it, NaN for a
+    /// non-finite displacement or time step [m]. The state is unchanged on a flag, so the
+    /// probe reads on when the target is back in range.
+    pub fn sample_flagged(&mut self, dt_s: f64, displacement_m: f64) -> f64 {
+        let (lo, hi) = self.limits_m();
+        match self.sample_checked(dt_s, displacement_m) {
+            Ok(v) => v,
+            Err(_) if displacement_m > hi => f64::INFINITY,
+            Err(_) if displacement_m < lo => f64::NEG_INFINITY,
+            Err(_) => f64::NAN,
+        }
+    }
+
+    fn sample_checked(&mut self, dt_s: f64, displacement_m: f64) -> Result<f64, SensorError> {
         let probe = || self.params.name.clone();
         if !displacement_m.is_finite() {
             return Err(SensorError::NotFinite {
@@ -203,6 +221,24 @@ mod tests {
         assert!((std / 40e-9 - 1.0).abs() < 0.02, "noise std {std:e}");
         // Noise dithers the ADC, so the mean is unbiased: within 3σ/√n ≈ 0.4 nm (+ margin).
         assert!((mean - x).abs() < 1e-9, "mean {mean:e}");
+    }
+
+    #[test]
+    fn out_of_range_is_flagged_by_side_and_the_probe_reads_on_when_back() {
+        let mut p = CapacitiveProbe::new(quiet(), 0).unwrap();
+        let (lo, hi) = p.limits_m();
+        let inside = 0.5 * (lo + hi);
+        let before = p.sample_flagged(1e-3, inside);
+        assert!((before - inside).abs() <= p.quantisation_step_m());
+        assert_eq!(p.sample_flagged(1e-3, hi + 1e-6), f64::INFINITY);
+        assert_eq!(p.sample_flagged(1e-3, lo - 1e-6), f64::NEG_INFINITY);
+        assert!(p.sample_flagged(1e-3, f64::NAN).is_nan());
+        // The flags left the filter where it was: back in range, the reading is the target's.
+        let after = p.sample_flagged(1e-3, inside);
+        assert!(
+            (after - inside).abs() <= p.quantisation_step_m(),
+            "{after:e}"
+        );
     }
 
     #[test]

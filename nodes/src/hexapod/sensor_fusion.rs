@@ -44,10 +44,23 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(1.0 / s.dt_s());
+    // Flagged or malformed readings: reported when they start and when they end.
+    let mut bad = 0u64;
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             let probes = m.value.get(LEGS..2 * LEGS).unwrap_or(&[]);
             if probes.len() == LEGS && probes.iter().all(|v| v.is_finite()) {
+                if bad > 0 {
+                    sh.diagnose(
+                        m.header.stamp.as_secs(),
+                        DiagnosticStatus::OK,
+                        &format!(
+                            "probe readings valid again after {bad} flagged samples; pose resumed"
+                        ),
+                        &[],
+                    );
+                    bad = 0;
+                }
                 let d = rm_inv * Vector6::from_fn(|i, _| probes[i]) - home;
                 let v: Vec<f64> = d.iter().copied().collect();
                 let mut out = PoseStamped {
@@ -57,12 +70,15 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 out.header.stamp = m.header.stamp;
                 sh.sent(pose.publish(out));
             } else {
-                sh.diagnose(
-                    m.header.stamp.as_secs(),
-                    DiagnosticStatus::WARN,
-                    "probe readings malformed (need probe_1..6, finite); pose not updated",
-                    &[],
-                );
+                if bad == 0 {
+                    sh.diagnose(
+                        m.header.stamp.as_secs(),
+                        DiagnosticStatus::WARN,
+                        &format!("probe readings flagged or malformed ({probes:?}; need probe_1..6, finite); pose not updated, the controller holds"),
+                        &[],
+                    );
+                }
+                bad += 1;
             }
         }
         sh.tick(&mut rate);

@@ -47,11 +47,21 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let state = sh.publisher::<SensorReadings>("state_estimate", &sensor_qos())?;
     let names: Vec<String> = STATE_NAMES.iter().map(|n| n.to_string()).collect();
     let mut last_stamp: Option<f64> = None;
+    let mut bad = 0u64;
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             let ts = m.header.stamp.as_secs();
             if m.value.len() == 6 && m.value.iter().all(|v| v.is_finite()) {
+                if bad > 0 {
+                    sh.diagnose(
+                        ts,
+                        DiagnosticStatus::OK,
+                        &format!("sensor readings valid again after {bad} flagged samples; estimate resumed"),
+                        &[],
+                    );
+                    bad = 0;
+                }
                 let sg = Vector3::new(m.value[0], m.value[1], m.value[2]);
                 let acc = Vector3::new(m.value[3], m.value[4], m.value[5]);
                 let dt = last_stamp.map(|t0| ts - t0).unwrap_or(0.0);
@@ -78,12 +88,16 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 st.header.stamp = m.header.stamp;
                 sh.sent(state.publish(st));
             } else {
-                sh.diagnose(
-                    ts,
-                    DiagnosticStatus::WARN,
-                    "sensor readings malformed (need 3 gauges + 3 accelerometers, finite); estimate not updated",
-                    &[],
-                );
+                // Reported when it starts and when it ends, not per sample.
+                if bad == 0 {
+                    sh.diagnose(
+                        ts,
+                        DiagnosticStatus::WARN,
+                        &format!("sensor readings flagged or malformed ({:?}; need 3 gauges + 3 accelerometers, finite); estimate not updated, the controller holds", m.value),
+                        &[],
+                    );
+                }
+                bad += 1;
             }
         }
         sh.tick(&mut rate);

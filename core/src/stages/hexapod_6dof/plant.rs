@@ -77,11 +77,11 @@ pub struct PlantSample {
     pub gauge_pa: [f64; LEGS],
     /// Free elongation of each leg δ [m].
     pub elongation_m: Vector6<f64>,
-    /// LVDT readings [m].
+    /// LVDT readings [m] (±∞: out of the LVDT's range).
     pub lvdt_m: Vector6<f64>,
     /// True platform displacement Δ [m, rad].
     pub pose: Vector6<f64>,
-    /// Probe readings d_m [m].
+    /// Probe readings d_m [m] (±∞: out of the probe's range).
     pub probes_m: Vector6<f64>,
 }
 
@@ -280,8 +280,10 @@ impl HexapodPlant {
         let mut lvdt_m = Vector6::zeros();
         let mut probes_m = Vector6::zeros();
         for i in 0..LEGS {
-            lvdt_m[i] = self.lvdts[i].sample(self.dt_s, self.delta[i])?;
-            probes_m[i] = self.probes[i].sample(self.dt_s, dm[i])?;
+            // A sensor out of its range is a flagged reading (±∞), not a plant fault: the stage
+            // goes on and the reading returns when the target is back in range.
+            lvdt_m[i] = self.lvdts[i].sample_flagged(self.dt_s, self.delta[i]);
+            probes_m[i] = self.probes[i].sample_flagged(self.dt_s, dm[i]);
         }
         Ok(PlantSample {
             t_s: self.t_s,
@@ -292,5 +294,43 @@ impl HexapodPlant {
             pose,
             probes_m,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stages::hexapod_6dof::setup::HexapodSetup;
+    use crate::stages::hexapod_6dof::stage::{PARAMS, URDF};
+
+    /// A probe pushed out of its range reads ±∞ and the platform goes on stepping; when the
+    /// legs come back the readings are finite again (the stage used to stop on the first
+    /// out-of-range sample, and stage_sim with it).
+    #[test]
+    fn a_probe_out_of_range_is_flagged_and_reads_again_when_back() {
+        let mut s = HexapodSetup::load(URDF.text, URDF.path, PARAMS.text, PARAMS.path).unwrap();
+        // ±1 µm around the probes' zero: a few bar of leg pressure takes them out.
+        s.params.stage_sim.probe_range_m = 2e-6;
+        let mut plant = s.plant(0).unwrap();
+        let (i_up, _) = s.driver.current_for(100e5);
+        let mut flagged = 0;
+        for _ in 0..2000 {
+            let smp = plant
+                .step(&[i_up; LEGS])
+                .expect("a flagged probe is no plant fault");
+            flagged += usize::from(smp.probes_m.iter().any(|v| v.is_infinite()));
+        }
+        assert!(
+            flagged > 1000,
+            "{flagged} of 2000 samples flagged at 100 bar"
+        );
+        let mut last = Vector6::zeros();
+        for _ in 0..20_000 {
+            last = plant.step(&[0.0; LEGS]).unwrap().probes_m;
+        }
+        assert!(
+            last.iter().all(|v| v.is_finite()),
+            "back at 0 bar: {last:?}"
+        );
     }
 }

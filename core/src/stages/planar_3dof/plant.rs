@@ -242,13 +242,7 @@ impl PlanarPlant {
         let mut out = [0.0; 3];
         for i in 0..3 {
             let d = s[i] - self.probe_zero[i];
-            let (lo, hi) = self.probes[i].limits_m();
-            out[i] = match self.probes[i].sample(dt, d) {
-                Ok(v) => v,
-                Err(_) if d > hi => f64::INFINITY,
-                Err(_) if d < lo => f64::NEG_INFINITY,
-                Err(_) => f64::NAN,
-            };
+            out[i] = self.probes[i].sample_flagged(dt, d);
         }
         out
     }

@@ -115,6 +115,19 @@ impl Accelerometer {
         2.0 * self.params.range_m_per_s2 / 2f64.powi(self.params.adc_bits as i32)
     }
 
+    /// As [`Self::sample`], but an acceleration outside the range reads as a flag, +∞ above
+    /// and −∞ below, and a non-finite input or time step as NaN [m/s²]; the filter state is
+    /// unchanged on a flag, so the sensor reads on when the platform is back in range.
+    pub fn sample_flagged(&mut self, dt_s: f64, accel: f64) -> f64 {
+        let r = self.params.range_m_per_s2;
+        match self.sample(dt_s, accel) {
+            Ok(v) => v,
+            Err(_) if accel > r => f64::INFINITY,
+            Err(_) if accel < -r => f64::NEG_INFINITY,
+            Err(_) => f64::NAN,
+        }
+    }
+
     /// Sample the true vertical acceleration `accel` [m/s²] `dt_s` [s] after the previous
     /// sample. The high-pass is the step-invariant discretisation of s/(s + ω_hp).
     pub fn sample(&mut self, dt_s: f64, accel: f64) -> Result<f64, TripodError> {
@@ -178,6 +191,12 @@ mod tests {
         let mut a = Accelerometer::new("acc_c", AccelerometerParams::default(), 1).unwrap();
         let e = a.sample(1e-4, 1e4).unwrap_err().to_string();
         assert!(e.contains("acc_c"), "{e}");
+        // Flagged instead: by side, and the filter reads on afterwards.
+        let r = AccelerometerParams::default().range_m_per_s2;
+        assert_eq!(a.sample_flagged(1e-4, 2.0 * r), f64::INFINITY);
+        assert_eq!(a.sample_flagged(1e-4, -2.0 * r), f64::NEG_INFINITY);
+        assert!(a.sample_flagged(1e-4, f64::NAN).is_nan());
+        assert!(a.sample_flagged(1e-4, 0.0).abs() < 0.05);
         let p = AccelerometerParams {
             highpass_hz: -1.0,
             ..Default::default()

@@ -282,7 +282,8 @@ impl TripodPlant {
         let mut m = Measurements::default();
         for i in 0..3 {
             m.sg[i] = self.apas[i].strain_gauge(t.q[i], t.f1[i]);
-            m.accel[i] = self.accels[i].sample(self.cfg.dt_s, acc_true[i])?;
+            // Out of range reads ±∞ (flagged), not an error: the gauges still read.
+            m.accel[i] = self.accels[i].sample_flagged(self.cfg.dt_s, acc_true[i]);
         }
         Ok(m)
     }
