@@ -14,7 +14,7 @@ import os
 import time
 
 from peer_common import spin, wait_for
-from stage_peer import Stage
+from stage_peer import Stage, urdf_movable_joints
 
 NS = "/hexapod_6dof"
 LEVER_M = 0.1
@@ -34,7 +34,7 @@ print(f"ok: hexapod set-point reached within {t_err*1e9:.2f} nm (translation), {
 
 n_nodes, n_topics = st.check_graph()
 names = set(st.joints[-1][1]) if st.joints else set()
-want = {f"leg{i}_actuator" for i in range(1, 7)}
+want = urdf_movable_joints("hexapod_6dof")
 if names != want:
     st.fail(f"joint_states names {sorted(names)}, expected the URDF joints {sorted(want)}")
 print(f"ok: hexapod graph: {n_nodes} nodes, {n_topics} topics with the documented types, URDF joint names", flush=True)
@@ -50,7 +50,8 @@ spin(0.35)
 held = [j for t, j in st.joints if t_kill + 0.1 < t < t_kill + 0.4]
 if not held:
     st.fail("joint_states stopped after the controller was killed")
-drift = max(abs(j[k] - legs_before[k]) for j in held for k in legs_before)
+legs = [k for k in legs_before if k.endswith("_actuator")]
+drift = max(abs(j[k] - legs_before[k]) for j in held for k in legs)
 # 100 nm: the held demand still carries the last PI output's noise through the valve and
 # leg hysteresis (26 nm seen), against legs standing 3 um and more from rest.
 if drift > 100e-9:

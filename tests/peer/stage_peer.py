@@ -14,6 +14,15 @@ import expected_graph
 from peer_common import node, spin, fail, wait_for  # noqa: F401
 
 
+def urdf_movable_joints(stage):
+    """The non-fixed joints of urdf/<stage>.urdf (read here, not through the stage code)."""
+    import os
+    import xml.etree.ElementTree as ET
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "urdf", f"{stage}.urdf")
+    root = ET.parse(path).getroot()
+    return {j.get("name") for j in root.iter("joint") if j.get("type") != "fixed"}
+
+
 def rpy(q):
     """Roll, pitch, yaw of a quaternion (REP 103, fixed axes)."""
     roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))

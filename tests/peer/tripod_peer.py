@@ -11,7 +11,7 @@ import os
 import time
 
 from peer_common import spin
-from stage_peer import Stage
+from stage_peer import Stage, urdf_movable_joints
 
 NS = "/tripod_3axis"
 R_LINE_M = 0.12
@@ -41,7 +41,7 @@ print(f"ok: tripod set-point reached within {err*1e9:.2f} nm (z error {abs(p[2]-
 
 n_nodes, n_topics = st.check_graph()
 names = set(st.joints[-1][1]) if st.joints else set()
-want = {"platform_z", "platform_theta_x", "platform_theta_y", "apa_a", "apa_b", "apa_c"}
+want = urdf_movable_joints("tripod_3axis")
 if names != want:
     st.fail(f"joint_states names {sorted(names)}, expected the URDF joints {sorted(want)}")
 print(f"ok: tripod graph: {n_nodes} nodes, {n_topics} topics with the documented types, URDF joint names", flush=True)
