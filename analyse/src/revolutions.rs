@@ -185,6 +185,15 @@ mod tests {
         }
     }
 
+    /// `s` without the samples `gone` (a recording that lost them).
+    fn drop_samples(s: &mut TimeSeries, gone: std::ops::Range<usize>) {
+        let keep: Vec<usize> = (0..s.len()).filter(|k| !gone.contains(k)).collect();
+        s.time = keep.iter().map(|&k| s.time[k]).collect();
+        for c in &mut s.channels {
+            c.values = keep.iter().map(|&k| c.values[k]).collect();
+        }
+    }
+
     #[test]
     fn every_revolution_of_repeated_cycles_is_found_with_its_own_metrics() {
         let s = cycles(4, 5e-9);
@@ -222,13 +231,7 @@ mod tests {
             }
         }
         // Cycle 3's circle runs 18.5–20.5 s: no samples at all 19.0–19.5 s.
-        let keep: Vec<usize> = (0..s.len())
-            .filter(|&k| !(19_000..19_500).contains(&k))
-            .collect();
-        s.time = keep.iter().map(|&k| s.time[k]).collect();
-        for c in &mut s.channels {
-            c.values = keep.iter().map(|&k| c.values[k]).collect();
-        }
+        drop_samples(&mut s, 19_000..19_500);
         let opts = CircleOptions {
             homing_window_s: 1.0,
             preload_ratio: None,
@@ -264,13 +267,7 @@ mod tests {
         let mut s = cycles(4, 5e-9);
         // Cycle 2's circle runs 13.0–15.0 s, its closing dwell (the homing window's data)
         // 15.0–16.5 s: no samples 15.2–15.6 s.
-        let keep: Vec<usize> = (0..s.len())
-            .filter(|&k| !(15_200..15_600).contains(&k))
-            .collect();
-        s.time = keep.iter().map(|&k| s.time[k]).collect();
-        for c in &mut s.channels {
-            c.values = keep.iter().map(|&k| c.values[k]).collect();
-        }
+        drop_samples(&mut s, 15_200..15_600);
         let opts = CircleOptions {
             homing_window_s: 1.0,
             preload_ratio: None,

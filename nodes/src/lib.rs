@@ -8,6 +8,7 @@
 
 pub mod dds;
 pub mod dfm;
+pub mod flag_span;
 pub mod hexapod;
 pub mod interface;
 pub mod interface_doc;

@@ -59,15 +59,7 @@ pub fn next_inputs<M: DeserializeOwned + 'static>(
         if !got.is_empty() || now >= end || sh.stopping() {
             return got;
         }
-        let slice = (end - now).min(Duration::from_millis(10));
-        let arrived = smol::block_on(smol::future::or(
-            async { sub.async_take().await.ok().map(|(m, _)| m) },
-            async {
-                smol::Timer::after(slice).await;
-                None
-            },
-        ));
-        got.extend(arrived);
+        got.extend(await_one(sub, (end - now).min(Duration::from_millis(10))));
     }
 }
 
@@ -97,19 +89,23 @@ pub fn wait_for<M: DeserializeOwned + 'static>(
         }
         // Sleep until a sample arrives (ros2-client wakes the future), at most 10 ms at a time
         // so that a stop request is seen promptly.
-        let slice = (end - now).min(Duration::from_millis(10));
-        let arrived = smol::block_on(smol::future::or(
-            async { sub.async_take().await.ok().map(|(m, _)| m) },
-            async {
-                smol::Timer::after(slice).await;
-                None
-            },
-        ));
-        if let Some(m) = arrived {
+        if let Some(m) = await_one(sub, (end - now).min(Duration::from_millis(10))) {
             if accept(&m) {
                 // Newer samples may already be queued behind it.
                 return take_last(sub).filter(&accept).or(Some(m));
             }
         }
     }
+}
+
+/// The next message on `sub`, or None after `slice` of wall time (ros2-client wakes the
+/// future when one arrives: no polling).
+fn await_one<M: DeserializeOwned + 'static>(sub: &Subscription<M>, slice: Duration) -> Option<M> {
+    smol::block_on(smol::future::or(
+        async { sub.async_take().await.ok().map(|(m, _)| m) },
+        async {
+            smol::Timer::after(slice).await;
+            None
+        },
+    ))
 }

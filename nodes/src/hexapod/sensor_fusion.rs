@@ -5,10 +5,11 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::stages::hexapod_6dof::geometry::LEGS;
-use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
+use flexstage_msgs::{PoseStamped, SensorReadings};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
+use crate::flag_span::FlagSpan;
 use crate::pose_axes::to_pose;
 use crate::shell::{header, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
@@ -44,23 +45,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(1.0 / s.dt_s());
-    // Flagged or malformed readings: reported when they start and when they end.
-    let mut bad = 0u64;
+    let mut span = FlagSpan::default();
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             let probes = m.value.get(LEGS..2 * LEGS).unwrap_or(&[]);
-            if probes.len() == LEGS && probes.iter().all(|v| v.is_finite()) {
-                if bad > 0 {
-                    sh.diagnose(
-                        m.header.stamp.as_secs(),
-                        DiagnosticStatus::OK,
-                        &format!(
-                            "probe readings valid again after {bad} flagged samples; pose resumed"
-                        ),
-                        &[],
-                    );
-                    bad = 0;
-                }
+            let ok = probes.len() == LEGS && probes.iter().all(|v| v.is_finite());
+            span.update(
+                &sh,
+                m.header.stamp.as_secs(),
+                !ok,
+                || format!("probe readings flagged or malformed ({probes:?}; need probe_1..6, finite); pose not updated, the controller holds"),
+                "probe readings valid again",
+            );
+            if ok {
                 let d = rm_inv * Vector6::from_fn(|i, _| probes[i]) - home;
                 let v: Vec<f64> = d.iter().copied().collect();
                 let mut out = PoseStamped {
@@ -69,16 +66,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 };
                 out.header.stamp = m.header.stamp;
                 sh.sent(pose.publish(out));
-            } else {
-                if bad == 0 {
-                    sh.diagnose(
-                        m.header.stamp.as_secs(),
-                        DiagnosticStatus::WARN,
-                        &format!("probe readings flagged or malformed ({probes:?}; need probe_1..6, finite); pose not updated, the controller holds"),
-                        &[],
-                    );
-                }
-                bad += 1;
             }
         }
         sh.tick(&mut rate);

@@ -15,6 +15,7 @@ use flexstage_core::stages::hexapod_6dof::HexapodError;
 use flexstage_core::urdf::StageUrdf;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 
+use crate::flag_span::FlagSpan;
 use crate::loop_stats::LoopStats;
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
@@ -52,7 +53,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(rate_hz * p.real_time_factor);
     let mut stats = LoopStats::new(rate_hz * p.real_time_factor);
     let (mut k, mut fault) = (0u64, false);
-    let (mut out_of_range, mut flagged_samples) = (false, 0u64);
+    let mut span = FlagSpan::default();
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             if m.output.len() == LEGS && m.output.iter().all(|v| v.is_finite()) {
@@ -73,26 +74,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 value.extend(smp.gauge_pa);
                 // A sensor out of range reads ±∞ and is still published (fusion holds the
                 // pose); said when it starts and when it ends, not per sample.
-                let out = value.iter().any(|v| !v.is_finite());
-                if out != out_of_range {
-                    let (level, what) = if out {
-                        (
-                            DiagnosticStatus::WARN,
-                            format!("sensor out of range (readings {value:?}: ±inf flags it); fusion holds the pose"),
-                        )
-                    } else {
-                        (
-                            DiagnosticStatus::OK,
-                            format!(
-                                "sensors back in range after {flagged_samples} flagged samples"
-                            ),
-                        )
-                    };
-                    sh.diagnose(stamp, level, &what, &[]);
-                    out_of_range = out;
-                    flagged_samples = 0;
-                }
-                flagged_samples += u64::from(out);
+                span.update(
+                    &sh,
+                    stamp,
+                    value.iter().any(|v| !v.is_finite()),
+                    || format!("sensor out of range (readings {value:?}: ±inf flags it); fusion holds the pose"),
+                    "sensors back in range",
+                );
                 sh.sent(sensors.publish(SensorReadings {
                     header: header(stamp, "base"),
                     name: names.clone(),

@@ -5,9 +5,10 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::stages::planar_3dof::fusion::ProbeLayout;
-use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
+use flexstage_msgs::{PoseStamped, SensorReadings};
 use serde::{Deserialize, Serialize};
 
+use crate::flag_span::FlagSpan;
 use crate::lockstep::next_inputs;
 use crate::shell::{sensor_qos, Rate, Shell};
 use crate::NodeError;
@@ -49,22 +50,18 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let sub = sh.subscription::<SensorReadings>("sensors", &sensor_qos())?;
     let pose_pub = sh.publisher::<PoseStamped>("pose", &sensor_qos())?;
     let mut rate = Rate::new(params.get().0.rate_hz);
-    // Flagged (non-finite) readings: reported when they start and when they end, not per sample.
-    let mut bad = 0u64;
+    let mut span = FlagSpan::default();
     while !sh.stopping() {
         for m in next_inputs(&sh, &sub, &mut rate) {
-            if m.value.len() == 3 && m.value.iter().all(|v| v.is_finite()) {
-                if bad > 0 {
-                    sh.diagnose(
-                        m.header.stamp.as_secs(),
-                        DiagnosticStatus::OK,
-                        &format!(
-                            "probe readings valid again after {bad} flagged samples; pose resumed"
-                        ),
-                        &[],
-                    );
-                    bad = 0;
-                }
+            let ok = m.value.len() == 3 && m.value.iter().all(|v| v.is_finite());
+            span.update(
+                &sh,
+                m.header.stamp.as_secs(),
+                !ok,
+                || format!("probe readings flagged or malformed ({:?}; need 3 finite values); pose not updated, the controller holds", m.value),
+                "probe readings valid again",
+            );
+            if ok {
                 let r = [m.value[0], m.value[1], m.value[2]];
                 let p = if params.get().0.small_angle {
                     layout.fuse(r)
@@ -75,16 +72,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 let mut out = super::to_pose(m.header.stamp.as_secs(), rel);
                 out.header.stamp = m.header.stamp;
                 sh.sent(pose_pub.publish(out));
-            } else {
-                if bad == 0 {
-                    sh.diagnose(
-                        m.header.stamp.as_secs(),
-                        DiagnosticStatus::WARN,
-                        &format!("probe readings flagged or malformed ({:?}; need 3 finite values); pose not updated, the controller holds", m.value),
-                        &[],
-                    );
-                }
-                bad += 1;
             }
         }
     }

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use flexstage_core::stages::planar_3dof::setup::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 
+use crate::flag_span::FlagSpan;
 use crate::lockstep::{wait_for, WAIT_S};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
@@ -65,7 +66,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     // answering step k; real_time_factor is then a cap.
     let lockstep = s.sim.publish_clock;
     let (mut k, mut overruns, mut misses) = (0u64, 0u64, 0u64);
-    let (mut out_of_range, mut flagged_samples) = (false, 0u64);
+    let mut span = FlagSpan::default();
     while !sh.stopping() {
         let state = if lockstep && k > 0 {
             // 1 µs tolerance: stamps pass through Time (ns) and back.
@@ -100,17 +101,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         // Out of range: the probe's reading is flagged ±∞ and still published (the others
         // are valid); the event and the return into range are reported once each.
         let r = plant.sample_probes_flagged(1.0 / rate_hz);
-        let flagged = r.iter().any(|v| !v.is_finite());
-        if flagged != out_of_range {
-            let (level, what) = if flagged {
-                (DiagnosticStatus::WARN, format!("probe out of range (readings {r:?}: ±inf flags the probe); fusion holds the pose"))
-            } else {
-                (DiagnosticStatus::OK, "probes back in range".to_string())
-            };
-            sh.diagnose(stamp, level, &what, &[]);
-            out_of_range = flagged;
-        }
-        flagged_samples += u64::from(flagged);
+        span.update(
+            &sh,
+            stamp,
+            r.iter().any(|v| !v.is_finite()),
+            || format!("probe out of range (readings {r:?}: ±inf flags the probe); fusion holds the pose"),
+            "probes back in range",
+        );
         let value = (0..3).map(|i| r[i] + zero[i]).collect();
         sh.sent(sensors_pub.publish(SensorReadings {
             header: header(stamp, "base"),
@@ -143,7 +140,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 &[
                     ("overruns", overruns.to_string()),
                     ("lockstep_misses", misses.to_string()),
-                    ("probe_out_of_range_samples", flagged_samples.to_string()),
+                    ("probe_out_of_range_samples", span.total.to_string()),
                     ("sim_time_s", format!("{t:.3}")),
                 ],
             );

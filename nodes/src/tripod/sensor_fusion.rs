@@ -8,9 +8,10 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::stages::tripod_3axis::params::FusionParams;
-use flexstage_msgs::{DiagnosticStatus, PoseStamped, SensorReadings};
+use flexstage_msgs::{PoseStamped, SensorReadings};
 use nalgebra::Vector3;
 
+use crate::flag_span::FlagSpan;
 use crate::pose_axes::to_pose;
 use crate::shell::{header, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
@@ -47,21 +48,20 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let state = sh.publisher::<SensorReadings>("state_estimate", &sensor_qos())?;
     let names: Vec<String> = STATE_NAMES.iter().map(|n| n.to_string()).collect();
     let mut last_stamp: Option<f64> = None;
-    let mut bad = 0u64;
+    let mut span = FlagSpan::default();
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             let ts = m.header.stamp.as_secs();
-            if m.value.len() == 6 && m.value.iter().all(|v| v.is_finite()) {
-                if bad > 0 {
-                    sh.diagnose(
-                        ts,
-                        DiagnosticStatus::OK,
-                        &format!("sensor readings valid again after {bad} flagged samples; estimate resumed"),
-                        &[],
-                    );
-                    bad = 0;
-                }
+            let ok = m.value.len() == 6 && m.value.iter().all(|v| v.is_finite());
+            span.update(
+                &sh,
+                ts,
+                !ok,
+                || format!("sensor readings flagged or malformed ({:?}; need 3 gauges + 3 accelerometers, finite); estimate not updated, the controller holds", m.value),
+                "sensor readings valid again",
+            );
+            if ok {
                 let sg = Vector3::new(m.value[0], m.value[1], m.value[2]);
                 let acc = Vector3::new(m.value[3], m.value[4], m.value[5]);
                 let dt = last_stamp.map(|t0| ts - t0).unwrap_or(0.0);
@@ -87,17 +87,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 };
                 st.header.stamp = m.header.stamp;
                 sh.sent(state.publish(st));
-            } else {
-                // Reported when it starts and when it ends, not per sample.
-                if bad == 0 {
-                    sh.diagnose(
-                        ts,
-                        DiagnosticStatus::WARN,
-                        &format!("sensor readings flagged or malformed ({:?}; need 3 gauges + 3 accelerometers, finite); estimate not updated, the controller holds", m.value),
-                        &[],
-                    );
-                }
-                bad += 1;
             }
         }
         sh.tick(&mut rate);

@@ -13,6 +13,7 @@ use flexstage_core::stages::tripod_3axis::params::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 use nalgebra::Vector3;
 
+use crate::flag_span::FlagSpan;
 use crate::loop_stats::LoopStats;
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
@@ -52,7 +53,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(p.rate_hz * p.real_time_factor);
     let mut stats = LoopStats::new(p.rate_hz * p.real_time_factor);
     let (mut k, mut sensor_fault) = (0u64, false);
-    let (mut out_of_range, mut flagged_samples) = (false, 0u64);
+    let mut span = FlagSpan::default();
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             if m.output.len() == 3 && m.output.iter().all(|x| x.is_finite()) {
@@ -73,26 +74,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 let value: Vec<f64> = m.sg.iter().chain(m.accel.iter()).copied().collect();
                 // A sensor out of range reads ±∞ and is still published; said when it starts
                 // and when it ends, not per sample.
-                let out = value.iter().any(|v| !v.is_finite());
-                if out != out_of_range {
-                    let (level, what) = if out {
-                        (
-                            DiagnosticStatus::WARN,
-                            format!("sensor out of range (readings {value:?}: ±inf flags it)"),
-                        )
-                    } else {
-                        (
-                            DiagnosticStatus::OK,
-                            format!(
-                                "sensors back in range after {flagged_samples} flagged samples"
-                            ),
-                        )
-                    };
-                    sh.diagnose(stamp, level, &what, &[]);
-                    out_of_range = out;
-                    flagged_samples = 0;
-                }
-                flagged_samples += u64::from(out);
+                span.update(
+                    &sh,
+                    stamp,
+                    value.iter().any(|v| !v.is_finite()),
+                    || format!("sensor out of range (readings {value:?}: ±inf flags it)"),
+                    "sensors back in range",
+                );
                 sh.sent(sensors.publish(SensorReadings {
                     header: header(stamp, "base"),
                     name: names.clone(),
