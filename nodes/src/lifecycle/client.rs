@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use flexstage_msgs::lifecycle::{Transition, TransitionDescription};
+use flexstage_msgs::lifecycle::{State, Transition, TransitionDescription};
 use ros2_client::{
     Client, Context, Name, Node, NodeName, NodeOptions, ServiceMapping, ServiceTypeName,
 };
@@ -128,24 +128,54 @@ impl LifecycleClient {
     }
 
     /// Take transition `id` on `fqn` (waiting for its service first); Err if refused.
+    ///
+    /// A matched service can still lose its first answer: `wait_for_service` sees our side of
+    /// both topics matched, but the node's response writer may not have matched our reader
+    /// yet, and a volatile writer drops what it has no reader for. So an attempt that gets no
+    /// answer within [`ATTEMPT`] asks `get_state` whether the transition was taken after all
+    /// (a transition is not idempotent: sending it again to a node that took it is refused)
+    /// and only sends it again when it was not.
     pub fn change(&self, fqn: &str, id: u8, timeout: Duration) -> Result<(), NodeError> {
         let t = self.target(fqn)?;
         let what = format!("{fqn}/change_state (transition {id})");
-        let ok = self.within(&what, timeout, async {
-            t.change_state.wait_for_service(&self.node).await;
-            let req = ChangeStateRequest {
-                transition: Transition {
-                    id,
-                    label: String::new(),
-                },
-            };
-            let r = t.change_state.async_call_service(req).await;
-            r.map(|r| r.success).map_err(|e| format!("{e:?}"))
-        })?;
-        if ok {
-            Ok(())
-        } else {
-            Err(NodeError::Ros(format!("{what}: refused by the node")))
+        let end = Instant::now() + timeout;
+        let mut sent = 0;
+        loop {
+            let left = end.saturating_duration_since(Instant::now());
+            let attempt = self.within(&what, left.min(ATTEMPT), async {
+                t.change_state.wait_for_service(&self.node).await;
+                let req = ChangeStateRequest {
+                    transition: Transition {
+                        id,
+                        label: String::new(),
+                    },
+                };
+                let r = t.change_state.async_call_service(req).await;
+                r.map(|r| r.success).map_err(|e| format!("{e:?}"))
+            });
+            match attempt {
+                Ok(true) => return Ok(()),
+                // A refusal of a resent transition may mean the first one arrived late.
+                Ok(false) if sent > 0 && self.reached(fqn, id, end) => return Ok(()),
+                Ok(false) => return Err(NodeError::Ros(format!("{what}: refused by the node"))),
+                Err(e) if Instant::now() >= end || self.stop.load(Ordering::Relaxed) => {
+                    return Err(e)
+                }
+                Err(_) => {}
+            }
+            if self.reached(fqn, id, end) {
+                return Ok(());
+            }
+            sent += 1;
+        }
+    }
+
+    /// Whether `fqn` is in the state transition `id` leads to (asked within one attempt).
+    fn reached(&self, fqn: &str, id: u8, end: Instant) -> bool {
+        let left = end.saturating_duration_since(Instant::now());
+        match (goal_state(id), self.state(fqn, left.min(ATTEMPT))) {
+            (Some(goal), Ok(now)) => now == goal,
+            _ => false,
         }
     }
 
@@ -178,6 +208,26 @@ impl LifecycleClient {
             r.map(|r| r.available_transitions)
                 .map_err(|e| format!("{e:?}"))
         })
+    }
+}
+
+/// How long one service call waits for its answer before [`LifecycleClient::change`] looks
+/// whether it was lost.
+const ATTEMPT: Duration = Duration::from_secs(3);
+
+/// The primary state transition `id` ends in when it succeeds (REP-2006), if it is one the
+/// client can check for.
+fn goal_state(id: u8) -> Option<u8> {
+    match id {
+        Transition::TRANSITION_CONFIGURE | Transition::TRANSITION_DEACTIVATE => {
+            Some(State::PRIMARY_STATE_INACTIVE)
+        }
+        Transition::TRANSITION_ACTIVATE => Some(State::PRIMARY_STATE_ACTIVE),
+        Transition::TRANSITION_CLEANUP => Some(State::PRIMARY_STATE_UNCONFIGURED),
+        Transition::TRANSITION_UNCONFIGURED_SHUTDOWN
+        | Transition::TRANSITION_INACTIVE_SHUTDOWN
+        | Transition::TRANSITION_ACTIVE_SHUTDOWN => Some(State::PRIMARY_STATE_FINALIZED),
+        _ => None,
     }
 }
 

@@ -162,6 +162,16 @@ impl Lifecycle {
         }
     }
 
+    /// Note an answer that could not be sent (the caller will not hear it).
+    fn answered<E: std::fmt::Debug>(&self, service: &str, r: Result<(), E>) {
+        if let Err(e) = r {
+            self.note(
+                false,
+                format!("lifecycle: {service} answer not sent: {e:?}"),
+            );
+        }
+    }
+
     async fn run(self, s: Servers, events: Publisher<TransitionEvent>) {
         loop {
             // Each branch only completes once it holds a request, so the futures dropped
@@ -169,26 +179,26 @@ impl Lifecycle {
             futures::select! {
                 r = s.change_state.async_receive_request().fuse() => if let Ok((id, req)) = r {
                     let success = self.change(&req.transition, &events);
-                    let _ = s.change_state.send_response(id, ChangeStateResponse { success });
+                    self.answered("change_state", s.change_state.send_response(id, ChangeStateResponse { success }));
                 },
                 r = s.get_state.async_receive_request().fuse() => if let Ok((id, _)) = r {
                     let current_state = machine::state(self.state());
-                    let _ = s.get_state.send_response(id, GetStateResponse { current_state });
+                    self.answered("get_state", s.get_state.send_response(id, GetStateResponse { current_state }));
                 },
                 r = s.get_available_states.async_receive_request().fuse() => if let Ok((id, _)) = r {
                     let available_states = machine::states();
-                    let _ = s.get_available_states
-                        .send_response(id, GetAvailableStatesResponse { available_states });
+                    self.answered("get_available_states", s.get_available_states
+                        .send_response(id, GetAvailableStatesResponse { available_states }));
                 },
                 r = s.get_available_transitions.async_receive_request().fuse() => if let Ok((id, _)) = r {
                     let available_transitions = machine::available(self.state());
-                    let _ = s.get_available_transitions
-                        .send_response(id, GetAvailableTransitionsResponse { available_transitions });
+                    self.answered("get_available_transitions", s.get_available_transitions
+                        .send_response(id, GetAvailableTransitionsResponse { available_transitions }));
                 },
                 r = s.get_transition_graph.async_receive_request().fuse() => if let Ok((id, _)) = r {
                     let available_transitions = machine::graph();
-                    let _ = s.get_transition_graph
-                        .send_response(id, GetAvailableTransitionsResponse { available_transitions });
+                    self.answered("get_transition_graph", s.get_transition_graph
+                        .send_response(id, GetAvailableTransitionsResponse { available_transitions }));
                 },
             }
         }
