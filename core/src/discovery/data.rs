@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use super::model::ReplayModel;
-use super::noise::{estimate, NoiseEstimate};
+use super::noise::{estimate_with, NoiseEstimate};
 use super::report::NoiseFloor;
 use super::resample::{jitter, to_uniform};
 use super::simulate::Signals;
@@ -140,14 +140,16 @@ impl Prepared {
     }
 
     /// Estimate each channel's noise from the record ([`super::noise`]; `residual` is the
-    /// nominal replay's) and judge against it from now on. A channel whose record gives no
+    /// nominal replay's, `staircase` the scale of a DAC-rounded replay's residual per sensor,
+    /// [`super::staircase`]) and judge against it from now on. A channel whose record gives no
     /// estimate (a constant reading) keeps the params' value.
-    pub fn set_noise_from_data(&mut self, residual: &[Vec<f64>]) {
+    pub fn set_noise_from_data(&mut self, residual: &[Vec<f64>], staircase: &[Option<f64>]) {
         self.noise = self
             .meas
             .iter()
             .zip(residual)
-            .map(|(m, r)| estimate(m, r))
+            .enumerate()
+            .map(|(s, (m, r))| estimate_with(m, r, staircase.get(s).copied().flatten()))
             .collect();
         for (s, e) in self.noise.iter().enumerate() {
             self.sigma[s] = if e.rms > 0.0 {

@@ -64,8 +64,10 @@ pub enum Form {
         /// Element time constants τᵢ [s].
         taus_s: Vec<f64>,
     },
-    /// Coulomb friction on the actuator: x − F·tanh(ẋ/v_s); params `[friction_m]` [m]
-    /// (friction force over stiffness).
+    /// Coulomb friction on the actuator; params `[friction_m]` [m] (friction force over
+    /// stiffness, F/k). On a line with a mode in the record's band a force F·tanh(q̇/v_s) on
+    /// the moving part; on a quasi-static line the stick band it leaves, a play operator of
+    /// half-width |F/k| (rate independent, `v_s` unused).
     Friction {
         /// Smoothing velocity v_s [m/s].
         v_s_m_per_s: f64,

@@ -136,15 +136,24 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
         ));
         let v = super::diagnostics::rate(x, d.dt_s);
         let vr = rms(&v).max(1e-15);
+        // On a quasi-static line friction is a stick band of half-width F/k ≥ 0 (the
+        // replay's play operator); with a mode in the band a signed force on the mass.
+        let quasi_static = !(spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / d.dt_s);
+        let fs = 0.01 * rms(x).max(1e-15);
+        let (starts, lo) = if quasi_static {
+            (vec![vec![0.0], vec![fs]], 0.0)
+        } else {
+            (vec![vec![0.0]], -half)
+        };
         out.push(cand(
             "friction",
             name,
             Form::Friction {
                 v_s_m_per_s: 0.05 * vr,
             },
-            vec![vec![0.0]],
-            vec![0.01 * rms(x).max(1e-15)],
-            vec![(-half, half)],
+            starts,
+            vec![fs],
+            vec![(lo, half)],
         ));
         out.push(cand(
             "nonlinear_stiffness",

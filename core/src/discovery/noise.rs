@@ -81,13 +81,22 @@ pub fn lattice_step(x: &[f64]) -> Option<f64> {
 /// The noise of a measured channel from its reading `meas` and the nominal replay's
 /// residual `residual` (same length).
 pub fn estimate(meas: &[f64], residual: &[f64]) -> NoiseEstimate {
-    let raw = third_difference_scale(meas);
-    let res = third_difference_scale(residual);
-    let mut rms = match (raw > 0.0, res > 0.0) {
-        (true, true) => raw.min(res),
-        (true, false) => raw,
-        _ => res,
-    };
+    estimate_with(meas, residual, None)
+}
+
+/// [`estimate`] with a further scale `other` [sensor unit] taken on another residual of the
+/// same reading (the command rounded to a DAC step, [`super::staircase`]): the smallest
+/// positive scale stands, then the lattice floor.
+pub fn estimate_with(meas: &[f64], residual: &[f64], other: Option<f64>) -> NoiseEstimate {
+    let mut rms = [
+        Some(third_difference_scale(meas)),
+        Some(third_difference_scale(residual)),
+        other,
+    ]
+    .into_iter()
+    .flatten()
+    .filter(|v| *v > 0.0)
+    .fold(0.0f64, |m, v| if m == 0.0 { v } else { m.min(v) });
     let lsb = lattice_step(meas);
     if let Some(q) = lsb {
         rms = rms.max(q / 12f64.sqrt());

@@ -16,6 +16,7 @@ use super::model::ReplayModel;
 use super::report::{Cause, DiscoveryReport, Estimate, Gain};
 use super::round::{rival_sentence, score_round, sse, Ctx};
 use super::simulate::{simulate, Sim};
+use super::staircase::staircase_scales;
 use super::support::{interval, names, unsupported};
 
 pub use super::round::FIT_SAMPLES;
@@ -97,7 +98,8 @@ pub fn discover(
         )));
     }
     data.check_magnitudes(model, &nominal.meas);
-    data.set_noise_from_data(&residual(&data, &nominal.meas));
+    let staircase = staircase_scales(model, &data, &fixed, &nominal);
+    data.set_noise_from_data(&residual(&data, &nominal.meas), &staircase);
     let mut ctx = Ctx::new(model, &data);
     let failed = || DiscoveryError::Model {
         model: model.id.clone(),

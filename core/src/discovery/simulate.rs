@@ -12,8 +12,8 @@ use nalgebra::DMatrix;
 
 use super::effect::{Effect, Form};
 use super::filters::{
-    first_order_lag, fractional_delay, held, line_response, nonlinear_mode, play_from, preisach,
-    AddedMode, Mode, ModeForces,
+    first_order_lag, fractional_delay, held, line_response, nonlinear_mode, play, play_from,
+    preisach, AddedMode, Mode, ModeForces,
 };
 use super::model::{ActuatorSpec, CurrentDrive, ReplayModel};
 
@@ -243,12 +243,16 @@ impl<'a> Compiled<'a> {
                 Form::PlayHysteresis { thresholds_m } => {
                     let base = x.clone();
                     // A stack's hysteresis is the deviation from its major loop's chord (the
-                    // datasheet stroke per volt is that chord's slope), and a stack at rest
-                    // last came down to its first command. So each operator starts on the
-                    // descending branch (memory x₀ + r) and its deviation is taken from the
-                    // chord over the record's swing: zero at rest and at the top, as the loop
-                    // closes at both ends. A play deviation F_r(x) − x instead steps by r at
-                    // the first reversal, which a sensor drift then takes.
+                    // datasheet stroke per volt is that chord's slope): the chord runs from
+                    // the descending branch's end at the bottom of the swing to the
+                    // ascending branch's end at its top, so the loop closes at both ends.
+                    // At rest a stack sits at the bottom of its range, having come down;
+                    // the record's first command was reached by driving it up from there.
+                    // Each operator's memory starts where that history leaves it,
+                    // max(lo + r, x₀ − r), and the deviation at the first sample is taken
+                    // as zero (the nominal model holds there). A play deviation F_r(x) − x
+                    // centred on x₀ instead steps by r at the first reversal, which a sensor
+                    // drift then takes.
                     let (lo, hi) = base
                         .iter()
                         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
@@ -257,9 +261,12 @@ impl<'a> Compiled<'a> {
                     let swing = (hi - lo).max(1e-300);
                     let x0 = base.first().copied().unwrap_or(0.0);
                     for (w, &r) in e.params.iter().zip(thresholds_m) {
-                        let f = play_from(&base, r, x0 + r);
+                        let chord = |f: f64, b: f64| f - b - r + 2.0 * r * (b - lo) / swing;
+                        let z0 = (lo + r).max(x0 - r);
+                        let at_start = chord(z0, x0);
+                        let f = play_from(&base, r, z0);
                         for (xi, (fi, bi)) in x.iter_mut().zip(f.iter().zip(&base)) {
-                            *xi += w * (fi - bi - r + 2.0 * r * (bi - x0) / swing);
+                            *xi += w * (chord(*fi, *bi) - at_start);
                         }
                     }
                 }
@@ -318,13 +325,12 @@ impl<'a> Compiled<'a> {
         }
         for e in mine.iter().filter(|_| !in_mode) {
             match &e.form {
-                Form::Friction { v_s_m_per_s } => {
-                    let base = x.clone();
-                    for n in 1..x.len() {
-                        let v = (base[n] - base[n - 1]) / dt;
-                        x[n] -= e.params[0] * (v / v_s_m_per_s).tanh();
-                    }
-                }
+                // On a quasi-static line (no mass in the band) Coulomb friction is rate
+                // independent: the line sticks until the drive's force moves it past ±F,
+                // so it follows its drive with a stick band ±F/k — a play operator (a
+                // stop) — not with a force in the velocity's sign, which under a dither
+                // flips every sample. At rest it is centred (no memory of a side).
+                Form::Friction { .. } => x = play(&x, e.params[0].abs()),
                 Form::CubicStiffness { x_ref_m } => {
                     let k = e.params[0] / (x_ref_m * x_ref_m);
                     x.iter_mut().for_each(|v| *v += k * *v * *v * *v);
