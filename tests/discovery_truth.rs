@@ -127,16 +127,12 @@ fn independent_hidden_effects_are_named_with_component_parameters_and_gain() {
     }
     eprintln!("right cause+component {right}/{n}; params within 10 % {within}/{compared}; excess reduced >= 90 % {reduced}/{n}; false discoveries {false_found}/{found}");
     // Issue 13 targets on independent truth: right ≥ 95 %, params within 10 % ≥ 95 %, excess
-    // reduced ≥ 90 % in 90 %, false discoveries ≤ 15 %. NOT MET: measured 48/56, 41/46, 49/56,
-    // 10/61 with the DFM's secondary stage in the replay, a discovered DAC step replacing the
-    // nominal one and the DFM's DAC records on a long stroke (before: 44/56, 39/44, 48/56,
-    // 13/60; before the current limit acted after the back-EMF term: 40/56, 35/42, 44/56,
-    // 9/55; on the Tustin replay 21/56, 27/33, 39/56, 68/108). Left: the PI fit of a Preisach
-    // loop (with a drift beside it), the APA's DAC step (its staircase is taken for sensor
-    // noise by the noise estimate), hydraulic seal friction.
-    // Guarded at the measured level so that a regression fails.
+    // reduced ≥ 90 % in 90 %, false discoveries ≤ 15 %. Measured 55/56, 44/49, 51/56, 5/60
+    // (before the staircase noise estimate, the quasi-static friction band and the stack's
+    // start from the bottom of its range: 52/56, 41/47, 47/56, 8/60). Parameters NOT MET
+    // (90 %): guarded at the measured level; the others at their targets.
     assert!(
-        rate(right, n) >= 0.82,
+        rate(right, n) >= 0.95,
         "right cause and component in {right}/{n}"
     );
     assert!(
@@ -144,11 +140,11 @@ fn independent_hidden_effects_are_named_with_component_parameters_and_gain() {
         "parameters within 10 % in {within}/{compared}"
     );
     assert!(
-        rate(reduced, n) >= 0.82,
+        rate(reduced, n) >= 0.90,
         "held-out excess reduced >= 90 % in {reduced}/{n}"
     );
     assert!(
-        rate(false_found, found) <= 0.20,
+        rate(false_found, found) <= 0.15,
         "false discoveries {false_found}/{found}"
     );
 }
@@ -172,8 +168,8 @@ fn two_independent_effects_are_both_found() {
         );
     }
     // Issue target 80 %. NOT MET: measured 3/10 (4/10 on the Tustin replay, 2/10 before the
-    // in-mode forces): the head's friction beside a current limit or under steps, the APA's
-    // Preisach loop under an offset, the hydraulic leg's friction beside a delay. Guarded at
-    // the measured level.
+    // in-mode forces): the head's friction beside a current limit, an offset or under steps,
+    // the APA's Preisach loop under an offset (only the offset named), the hydraulic leg's
+    // friction beside a delay (only the delay named). Guarded at the measured level.
     assert!(rate(ok, n) >= 0.3, "both effects found in {ok}/{n}");
 }

@@ -27,6 +27,15 @@ pub fn staircase_scales(
     fixed: &[Effect],
     nominal: &Sim,
 ) -> Vec<Option<f64>> {
+    let mut best: Vec<Option<f64>> = vec![None; model.sensors.len()];
+    // Only an electrical drive (V or A) has a DAC; skip building the library otherwise.
+    if !model
+        .actuators
+        .iter()
+        .any(|a| matches!(a.cmd_unit.as_str(), "V" | "A"))
+    {
+        return best;
+    }
     let (a, b) = data.train;
     let res = residual(data, &nominal.meas);
     let stats = DataStats {
@@ -37,7 +46,6 @@ pub fn staircase_scales(
         residual: res.iter().map(|c| &c[a..b]).collect(),
         meas_rms: data.meas.iter().map(|m| rms(&m[a..b])).collect(),
     };
-    let mut best: Vec<Option<f64>> = vec![None; model.sensors.len()];
     for c in candidates(model, &stats, fixed)
         .into_iter()
         .filter(|c| c.effect.id == "quantization")
