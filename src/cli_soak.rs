@@ -179,9 +179,13 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
     let traj = a.output.join("trajectory.yaml");
     std::fs::write(&traj, trajectory_params(&a)).map_err(|e| format!("{}: {e}", traj.display()))?;
     let bag = a.output.join("bag");
+    // The recorder stops before the node set: taking the set down deactivates the drivers
+    // (safe state, drives ramped to zero), and that ramp is not part of any revolution.
     let stop = Arc::new(AtomicBool::new(false));
-    let s = stop.clone();
-    ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))
+    let stop_recorder = Arc::new(AtomicBool::new(false));
+    let stop_suite = Arc::new(AtomicBool::new(false));
+    let all = [stop.clone(), stop_recorder.clone(), stop_suite.clone()];
+    ctrlc::set_handler(move || all.iter().for_each(|s| s.store(true, Ordering::Relaxed)))
         .map_err(|e| format!("signal handler: {e}"))?;
     let started = Instant::now();
     let deadline = started + Duration::from_secs_f64(a.duration);
@@ -200,22 +204,24 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
         }
         v
     };
-    let st = stop.clone();
+    let st = stop_suite.clone();
     let suite = std::thread::spawn(move || {
         flexstage_nodes::launch::embedded_with("planar_3dof", args_of, st)
     });
-    let (st, argv) = (stop.clone(), recorder_argv(&bag, a.split_duration));
+    let (st, argv) = (stop_recorder.clone(), recorder_argv(&bag, a.split_duration));
     let recorder =
         std::thread::spawn(move || flexstage_nodes::recorder::record("/planar_3dof", &argv, st));
     let interval = Duration::from_secs_f64(a.sample_interval);
     let sampled = sample_memory(&a.output.join("rss.csv"), interval, deadline, &stop);
     let interrupted = stop.swap(true, Ordering::Relaxed);
-    let suite = suite
-        .join()
-        .map_err(|_| "the node set panicked".to_string())?;
+    stop_recorder.store(true, Ordering::Relaxed);
     let summary = recorder
         .join()
         .map_err(|_| "the recorder panicked".to_string())?;
+    stop_suite.store(true, Ordering::Relaxed);
+    let suite = suite
+        .join()
+        .map_err(|_| "the node set panicked".to_string())?;
     let samples = sampled?;
     suite.map_err(|e| format!("node set: {e}"))?;
     let summary = summary.map_err(|e| format!("recorder: {e}"))?;

@@ -110,12 +110,10 @@ impl SoakFigures {
     }
 
     /// The revolutions compared: those starting after the warm-up (its end mapped onto the
-    /// series' simulated time through the pose log times), except the last one: the run's end
-    /// deactivates the drivers (safe state, drives ramped to zero), which can fall in its
-    /// closing dwell and move the stage there (a 463 nm "homing accuracy" once).
+    /// series' simulated time through the pose log times). The recording stops before the
+    /// drivers are deactivated, so the last whole revolution is as good as the others.
     pub fn compared(&self) -> Vec<Revolution> {
-        let n = self.revolutions.len().saturating_sub(1);
-        self.revolutions[..n]
+        self.revolutions
             .iter()
             .copied()
             .filter(|r| r.start_s >= self.warmup_series_s)
