@@ -1,7 +1,8 @@
 //! Issue 17 part 4 from a real ROS 2 peer: the planar `controller`'s data recorder armed,
 //! triggered (a set-point step, the trajectory node's wave start) and dumped by parameter
-//! (tests/peer/recorder_peer.py checks the CSVs); then `flexstage discover --stage planar_3dof
-//! --data step.csv` must read the step dump and replay it.
+//! (tests/peer/recorder_peer.py checks the CSVs, the `~/recorder/dump` service and the bag
+//! dump); then `flexstage discover --stage planar_3dof --data …` must read the step dump, as
+//! CSV and as a bag, and replay it.
 
 mod harness;
 
@@ -42,10 +43,24 @@ fn the_recorder_dumps_a_triggered_record_that_discover_reads() {
     peer(&dom, "recorder_peer.py", &env);
     assert_alive(&mut nodes, "");
 
-    let json = dir.join("discover.json");
-    let out = Command::new(&cli)
+    // The same record as a CSV and as a bag: discover reads both alike.
+    discover_reads_the_dump(&cli, &dir, &dir.join("step.csv"), "csv");
+    discover_reads_the_dump(&cli, &dir, &dir.join("step_bag"), "bag");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `flexstage discover --stage planar_3dof --data <data>` on the step dump: the probes' noise
+/// as the params give it, the nominal replay explaining the probes within 5 % of the step.
+fn discover_reads_the_dump(
+    cli: &std::path::Path,
+    dir: &std::path::Path,
+    data: &std::path::Path,
+    what: &str,
+) {
+    let json = dir.join(format!("discover-{}.json", what));
+    let out = Command::new(cli)
         .args(["discover", "--stage", "planar_3dof", "--data"])
-        .arg(dir.join("step.csv"))
+        .arg(data)
         .arg("--json")
         .arg(&json)
         .output()
@@ -83,5 +98,4 @@ fn the_recorder_dumps_a_triggered_record_that_discover_reads() {
         "nominal replay residual {before:.3e} m"
     );
     assert!(report.residual_after.heldout_rms <= before);
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -9,6 +9,10 @@ Run by nodes/tests/recorder_peer.rs with the planar node set and the trajectory 
 2. Wave trigger: the trajectory node's 2 Hz, 2 um sine (one cycle); the record must start
    (row 62 of 62 pre-trigger rows) within a few servo periods of the wave's cycle_start event,
    the pre-trigger rows hold the old 5 um set-point and the rest follow the sine.
+   The same record is then dumped by the ~/recorder/dump service (std_srvs/Trigger) and as a
+   rosbag2 bag (a dump path that is not .csv), read back with the rosbags reader: one
+   sensors, actuator_command and pose message per row, the values of the CSV; a dump service
+   call onto the existing bag is refused by name.
 3. A bad signal name is refused by the parameter service naming recorder.signals.
 The dump paths are in FLEXSTAGE_DUMP_DIR (the Rust test then runs `flexstage discover` on
 the step dump).
@@ -23,6 +27,8 @@ from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosbags.highlevel import AnyReader
+from std_srvs.srv import Trigger
 
 from peer_common import fail, node, spin, wait_for
 
@@ -46,7 +52,8 @@ node.create_subscription(DiagnosticArray, NS + "/wave_trigger", on_trig, reliabl
 sp_pub = node.create_publisher(PoseStamped, NS + "/setpoint", reliable)
 cset = node.create_client(SetParameters, NS + "/controller/set_parameters")
 tset = node.create_client(SetParameters, NS + "/trajectory/set_parameters")
-for c in (cset, tset):
+dump_srv = node.create_client(Trigger, NS + "/controller/recorder/dump")
+for c in (cset, tset, dump_srv):
     if not c.wait_for_service(timeout_sec=10):
         fail("parameter services not available")
 
@@ -151,6 +158,43 @@ if not 4e-6 < px[-1] < 6e-6:
     fail(f"step.csv: pose_x {px[-1]*1e6:.3f} um 0.4 s after a 5 um step")
 if abs(probe[-1] - probe[PRE - 1]) < 1e-6:
     fail("step.csv: probe_1 did not move with a 5 um step")
+
+
+
+def dump_call():
+    fut = dump_srv.call_async(Trigger.Request())
+    wait_for(fut.done, 10, "recorder/dump answer")
+    return fut.result()
+
+
+# The same record by the dump service (to the same path), then as a bag.
+r = dump_call()
+if not (r.success and f"{N} samples" in r.message):
+    fail(f"recorder/dump: {r.success} {r.message!r}")
+print("recorder/dump:", r.message, flush=True)
+bag = os.path.join(DIR, "step_bag")
+call(cset, [("recorder.dump_path", bag)])
+wait_for(lambda: os.path.exists(os.path.join(bag, "metadata.yaml")), 5, f"bag {bag}")
+spin(0.5)
+with AnyReader([__import__("pathlib").Path(bag)]) as reader:
+    got = {}
+    for conn, _, raw in reader.messages():
+        got.setdefault(conn.topic, []).append(reader.deserialize(raw, conn.msgtype))
+counts = {t: len(v) for t, v in got.items()}
+print("step_bag (rosbags reader):", counts, flush=True)
+for t in ("sensors", "actuator_command", "pose", "controller/recorder"):
+    if counts.get(f"{NS}/{t}") != N:
+        fail(f"step_bag: {NS}/{t} has {counts.get(NS + '/' + t)} messages, want {N}")
+probe_bag = [m.value[0] for m in got[NS + "/sensors"]]
+if max(abs(a - b) for a, b in zip(probe_bag, probe)) > 0.0:
+    fail("step_bag: probe_1 differs from the CSV dump of the same record")
+px_bag = [m.pose.position.x for m in got[NS + "/pose"]]
+if max(abs(a - b) for a, b in zip(px_bag, px)) > 0.0:
+    fail("step_bag: pose x differs from the CSV dump of the same record")
+r = dump_call()
+if r.success or "exists" not in r.message:
+    fail(f"recorder/dump onto an existing bag was not refused by name: {r.message!r}")
+print("recorder/dump refused:", r.message, flush=True)
 
 # Wave trigger: the trajectory node's sine starts the record.
 N2, PRE2, AMP, F = 620, 62, 2e-6, 2.0

@@ -254,6 +254,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             rearm_if_tripped(&sh, t, &p, dt, &mut ctrl, &mut m)?;
         }
         rec.take_inputs();
+        rec.serve(&sh, t);
         refusals.note_params(params.refused());
         refusals.report(&sh, t);
         match pose_msg {

@@ -2,8 +2,10 @@
 //! parameters choose signals from [`catalogue`] (set-point, reference, pose, error, task
 //! command, PPCA commands, probe readings), sampled once per pose (the servo rate) into the
 //! core ring with its trigger; `wave` triggers on the trajectory node's `wave_trigger`
-//! cycle starts. Setting `recorder.dump_path` writes the record there as the CSV
-//! `flexstage discover --data` reads. Changing any other `recorder.*` parameter re-arms.
+//! cycle starts. Setting `recorder.dump_path`, or calling `~/recorder/dump`
+//! (std_srvs/Trigger), writes the record there: a `.csv` as `flexstage discover --data`
+//! reads it, any other path a rosbag2 bag it reads as well. Changing any other `recorder.*`
+//! parameter re-arms.
 
 use flexstage_core::data_recorder::{DataRecorder, RecorderParams, Signal, State};
 use flexstage_core::discovery::csv;
@@ -13,6 +15,7 @@ use flexstage_msgs::{ActuatorCommand, DiagnosticArray, DiagnosticStatus, SensorR
 use ros2_client::Subscription;
 
 use crate::shell::Shell;
+use crate::trigger_service::{self, TriggerServer};
 use crate::NodeError;
 
 /// What the controller knows in one period, in catalogue order: set-point, slewed
@@ -137,6 +140,8 @@ pub struct PlanarRecorder {
     ppca: [f64; 3],
     probe: [f64; 3],
     inputs: Inputs,
+    /// `~/recorder/dump` (std_srvs/Trigger): dump to `recorder.dump_path` on request.
+    dump_service: TriggerServer,
 }
 
 /// Values of `names` found in (`name`, `value`) pairs, into `out` (others left as they were).
@@ -171,6 +176,7 @@ impl PlanarRecorder {
             .map_err(|e| NodeError::Core(e.to_string()))?;
         let index = positions(&rec, &catalogue);
         inputs.follow(sh, &rec)?;
+        let dump_service = trigger_service::server(sh, "recorder/dump")?;
         Ok(PlanarRecorder {
             rec,
             index,
@@ -179,6 +185,7 @@ impl PlanarRecorder {
             ppca: [0.0; 3],
             probe: [0.0; 3],
             inputs,
+            dump_service,
         })
     }
 
@@ -201,10 +208,32 @@ impl PlanarRecorder {
             sh.diagnose(t, DiagnosticStatus::OK, &what, &[]);
         }
         if !np.dump_path.is_empty() && np.dump_path != self.params.dump_path {
-            self.dump(sh, t, &np.dump_path);
+            // The outcome is on /diagnostics; a parameter set has no answer to carry it.
+            let _reported = self.dump(sh, t, &np.dump_path);
         }
         self.params = np.clone();
         Ok(())
+    }
+
+    /// Answer `~/recorder/dump` requests: each writes the record to `recorder.dump_path`
+    /// (refused while it is empty, or when a bag directory of that name exists).
+    pub fn serve(&self, sh: &Shell, t: f64) {
+        let path = &self.params.dump_path;
+        let served = trigger_service::serve(&self.dump_service, || {
+            if path.is_empty() {
+                Err("recorder.dump_path is empty: set it to a .csv file or a bag directory".into())
+            } else {
+                self.dump(sh, t, path)
+            }
+        });
+        if let Err(e) = served {
+            sh.diagnose(
+                t,
+                DiagnosticStatus::WARN,
+                &format!("recorder/dump: {e}"),
+                &[],
+            );
+        }
     }
 
     /// Take the latest PPCA commands and probe readings; fire on a wave cycle start.
@@ -249,17 +278,15 @@ impl PlanarRecorder {
         let _refused_and_counted = r.push(t, &values);
     }
 
-    /// Write the record to `path` as CSV (through a temporary file, so a reader never sees
-    /// half of it); the outcome on /diagnostics.
-    fn dump(&self, sh: &Shell, t: f64, path: &str) {
+    /// Write the record to `path`: a `.csv` file as `flexstage discover --data` reads it
+    /// (through a temporary file, so a reader never sees half of it), anything else a rosbag2
+    /// bag directory shaped like a node-set recording (`crate::record_dump`; never over an
+    /// existing one). The outcome on /diagnostics, and returned (Ok: what was written).
+    pub fn dump(&self, sh: &Shell, t: f64, path: &str) -> Result<String, String> {
         let Some(r) = &self.rec else {
-            sh.diagnose(
-                t,
-                DiagnosticStatus::WARN,
-                &format!("data recorder off: nothing dumped to {path}"),
-                &[],
-            );
-            return;
+            let why = format!("data recorder off: nothing dumped to {path}");
+            sh.diagnose(t, DiagnosticStatus::WARN, &why, &[]);
+            return Err(why);
         };
         let state = match r.state() {
             State::Armed => "armed",
@@ -269,35 +296,50 @@ impl PlanarRecorder {
         let trig = r
             .trigger_time()
             .map_or("none".into(), |t| format!("{t:.9}"));
-        let text = format!(
-            "# flexstage data recorder, {}/controller: {} samples, trigger {} at t = {trig} s, state {state}, {} samples offered after completion, {} refused\n{}",
-            sh.namespace.trim_end_matches('/'),
+        let node = format!("{}/controller", sh.namespace.trim_end_matches('/'));
+        let summary = format!(
+            "flexstage data recorder, {node}: {} samples, trigger {} at t = {trig} s, state {state}, {} samples offered after completion, {} refused",
             r.len(),
             self.params.trigger,
             r.not_recorded,
             r.refused,
-            csv::write(&r.dump())
         );
-        let tmp = format!("{path}.part");
-        let done = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
+        let is_csv = std::path::Path::new(path)
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+        let done = if is_csv {
+            let text = format!("# {summary}\n{}", csv::write(&r.dump()));
+            let tmp = format!("{path}.part");
+            std::fs::write(&tmp, text)
+                .and_then(|_| std::fs::rename(&tmp, path))
+                .map_err(|e| e.to_string())
+        } else {
+            let custom = [("flexstage_data_recorder".to_string(), summary.clone())].into();
+            crate::record_dump::write_bag(
+                std::path::Path::new(path),
+                &sh.namespace,
+                "controller",
+                &r.dump(),
+                &custom,
+            )
+            .map(|_| ())
+        };
         let values = [
             ("samples", r.len().to_string()),
             ("trigger_time_s", trig),
             ("state", state.to_string()),
         ];
         match done {
-            Ok(()) => sh.diagnose(
-                t,
-                DiagnosticStatus::OK,
-                &format!("data recorder dumped to {path}"),
-                &values,
-            ),
-            Err(e) => sh.diagnose(
-                t,
-                DiagnosticStatus::ERROR,
-                &format!("data recorder: writing {path} failed: {e}"),
-                &values,
-            ),
+            Ok(()) => {
+                let what = format!("data recorder dumped to {path}");
+                sh.diagnose(t, DiagnosticStatus::OK, &what, &values);
+                Ok(format!("{what}: {summary}"))
+            }
+            Err(e) => {
+                let why = format!("data recorder: writing {path} failed: {e}");
+                sh.diagnose(t, DiagnosticStatus::ERROR, &why, &values);
+                Err(why)
+            }
         }
     }
 }

@@ -5,42 +5,17 @@
 
 use std::collections::VecDeque;
 
-use ros2_client::{Name, ServiceMapping, ServiceTypeName};
-use serde::{Deserialize, Serialize};
-
-use crate::lifecycle::EmptyRequest;
-use crate::shell::{reliable_qos, Shell};
+use crate::shell::Shell;
 use crate::NodeError;
 
-/// std_srvs/srv/Trigger response.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct TriggerResponse {
-    /// Whether the snapshot was written.
-    pub success: bool,
-    /// What was written, or why not.
-    pub message: String,
-}
-
-impl ros2_client::Message for TriggerResponse {}
+pub use crate::trigger_service::TriggerResponse;
 
 /// The `~/snapshot` server.
-pub type SnapshotServer = ros2_client::Server<EmptyRequest, TriggerResponse>;
+pub type SnapshotServer = crate::trigger_service::TriggerServer;
 
 /// Create the recorder's `~/snapshot` service (std_srvs/srv/Trigger).
 pub fn server(sh: &mut Shell) -> Result<SnapshotServer, NodeError> {
-    let fqn = format!("{}/{}", sh.namespace.trim_end_matches('/'), sh.name);
-    let name = Name::new(&fqn, "snapshot")
-        .map_err(|e| NodeError::Ros(format!("service {fqn}/snapshot: {e:?}")))?;
-    let qos = reliable_qos();
-    sh.node
-        .create_server(
-            ServiceMapping::Enhanced,
-            &name,
-            &ServiceTypeName::new("std_srvs", "Trigger"),
-            qos.clone(),
-            qos,
-        )
-        .map_err(|e| NodeError::Ros(format!("service {fqn}/snapshot: {e:?}")))
+    crate::trigger_service::server(sh, "snapshot")
 }
 
 /// One buffered message.
