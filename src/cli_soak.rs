@@ -79,7 +79,6 @@ fn trajectory_params(a: &SoakArgs) -> String {
     )
 }
 
-/// Resident set of this process [kB], from /proc/self/status.
 /// Bytes the allocator has handed out [kB] (glibc's mallinfo2: in-use chunks + mmapped
 /// blocks).
 fn heap_used_kb() -> u64 {
@@ -96,6 +95,7 @@ fn sample(t_s: f64) -> Result<Sample, String> {
     })
 }
 
+/// Resident set of this process [kB], from /proc/self/status.
 fn rss_kb() -> Result<u64, String> {
     let s = std::fs::read_to_string("/proc/self/status")
         .map_err(|e| format!("/proc/self/status: {e}"))?;

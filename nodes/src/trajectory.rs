@@ -3,7 +3,8 @@
 //! with the `enabled` parameter (`ros2 param set /<stage>/trajectory enabled true`); a program
 //! change takes effect at the next start. Publishes "finished" on /diagnostics at the end.
 //! The wave generator (`wave.*`, `core::wave`; docs/servo.md) is started and stopped the same
-//! way with `wave_enabled`; its trigger events (cycle starts, chosen points, end) go out on
+//! way with `wave_enabled`, or by the services `~/wave/start` and `~/wave/stop`
+//! (std_srvs/Trigger); its trigger events (cycle starts, chosen points, end) go out on
 //! `wave_trigger`, stamped like the set-point of their tick.
 
 use std::sync::atomic::AtomicBool;
@@ -16,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::pose_axes::{parse_axes, to_pose};
 use crate::shell::{header, reliable_qos, setpoint_qos, Rate, Shell};
+use crate::trigger_service;
 use crate::wave_player::{trigger_msg, WavePlayer};
 use crate::NodeError;
 
@@ -89,12 +91,55 @@ pub fn run_with_defaults(
     run_in(ns, &args, stop)
 }
 
+/// Answer `~/wave/start` and `~/wave/stop` (std_srvs/Trigger) by setting `wave_enabled`
+/// through the node's parameters, so the same rules apply (refused while a program runs) and
+/// parameter clients see the change; the wave starts or stops on the next tick.
+fn serve_wave_services(
+    sh: &Shell,
+    now: f64,
+    start: &trigger_service::TriggerServer,
+    stop: &trigger_service::TriggerServer,
+    playing: bool,
+) {
+    let set = |on: bool| {
+        sh.node
+            .set_parameter("wave_enabled", ros2_client::ParameterValue::Boolean(on))
+            .map(|_| format!("wave_enabled = {on}"))
+    };
+    let served = [
+        trigger_service::serve(start, || {
+            if playing {
+                Err("a wave is already playing".into())
+            } else {
+                set(true)
+            }
+        }),
+        trigger_service::serve(stop, || {
+            if playing {
+                set(false)
+            } else {
+                Err("no wave is playing".into())
+            }
+        }),
+    ];
+    for e in served.into_iter().filter_map(Result::err) {
+        sh.diagnose(
+            now,
+            DiagnosticStatus::WARN,
+            &format!("wave service: {e}"),
+            &[],
+        );
+    }
+}
+
 /// Run until `stop`; `default_ns` is the stage namespace.
 pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<TrajectoryParams>("trajectory", default_ns, argv, validate, stop)?;
     let sp_pub = sh.publisher::<PoseStamped>("setpoint", &setpoint_qos())?;
     let trig_pub = sh.publisher::<DiagnosticArray>("wave_trigger", &reliable_qos())?;
+    let wave_start = trigger_service::server(&mut sh, "wave/start")?;
+    let wave_stop = trigger_service::server(&mut sh, "wave/stop")?;
     let (mut p, mut version) = params.get();
     let mut rate = Rate::new(p.rate_hz);
     let mut running: Option<(Program, f64)> = None;
@@ -108,6 +153,7 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
         if nv != version {
             (p, version) = (np, nv);
         }
+        serve_wave_services(&sh, now, &wave_start, &wave_stop, wave.is_some());
         let axes = parse_axes(&p.axes).map_err(NodeError::Core)?;
         if p.wave_enabled && wave.is_none() && wave_done != Some(version) {
             let w = WavePlayer::new(&p.wave, p.rate_hz, axes.len()).map_err(NodeError::Core)?;

@@ -5,8 +5,9 @@ Run by nodes/tests/wave_peer.rs with the planar trajectory node launched (1.24 k
 events must fall on ticks 0, 155, 620, 775 and 1240 (counted by hand: 0.125 s x 1240 Hz =
 155), be stamped like the set-point of their tick (the crest's set-point is 2 um), and be
 spaced in time as their ticks; the finished wave resets wave_enabled. A wave of cycles = 0
-runs until wave_enabled is set false and then stops publishing; enabled and wave_enabled
-together are refused.
+runs until wave_enabled is set false and then stops publishing; the same by the services
+~/wave/start and ~/wave/stop (std_srvs/Trigger), each refused by name when it has nothing to
+do; enabled and wave_enabled together are refused.
 """
 import math
 
@@ -15,6 +16,7 @@ from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
 
 from peer_common import fail, node, spin, wait_for
 
@@ -114,6 +116,39 @@ spin(0.5)
 if len(setpoints) != n_stopped:
     fail(f"{len(setpoints) - n_stopped} set-points after the stop")
 print(f"endless wave stopped by parameter: {n_stopped} set-points in all, none after", flush=True)
+
+# The same by the services.
+srv = {k: node.create_client(Trigger, f"{NS}/trajectory/wave/{k}") for k in ("start", "stop")}
+for c in srv.values():
+    if not c.wait_for_service(timeout_sec=10):
+        fail("wave services not available")
+
+
+def trigger(kind):
+    fut = srv[kind].call_async(Trigger.Request())
+    wait_for(fut.done, 10, f"wave/{kind} answer")
+    return fut.result()
+
+
+r = trigger("stop")
+if r.success or "no wave" not in r.message:
+    fail(f"wave/stop with no wave playing: {r.success} {r.message!r}")
+r = trigger("start")
+if not r.success:
+    fail(f"wave/start refused: {r.message!r}")
+wait_for(lambda: len(setpoints) > n_stopped + 100, 5, "set-points after wave/start")
+r = trigger("start")
+if r.success or "already playing" not in r.message:
+    fail(f"wave/start while playing: {r.success} {r.message!r}")
+r = trigger("stop")
+if not r.success:
+    fail(f"wave/stop refused: {r.message!r}")
+spin(0.2)
+n_srv = len(setpoints)
+spin(0.5)
+if len(setpoints) != n_srv:
+    fail(f"{len(setpoints) - n_srv} set-points after wave/stop")
+print(f"wave/start and wave/stop: {n_srv - n_stopped} set-points between them, none after", flush=True)
 
 r = set_params([("enabled", True), ("wave_enabled", True)])
 if all(x.successful for x in r):
