@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use flexstage_core::timeseries::{ChannelKind, TimeSeries};
 use flexstage_msgs::{ActuatorCommand, PoseStamped, SensorReadings, TaskCommand};
 use flexstage_rosbag::qos::Reliability;
-use flexstage_rosbag::{BagError, BagWriter, WriterOptions};
+use flexstage_rosbag::{BagError, BagWriter, TopicId, WriterOptions};
 
 use crate::messages::header;
 use crate::pose_axes::{parse_axes, to_pose, Axis};
@@ -22,6 +22,151 @@ fn pose_axis(name: &str) -> Option<Axis> {
     let a = name.strip_prefix("pose_")?;
     let a = if a == "theta" { "theta_z" } else { a };
     parse_axes(&[a.to_string()]).ok().map(|v| v[0])
+}
+
+/// One bag topic of the dump and the channels of the record it carries.
+struct Stream {
+    topic: TopicId,
+    channels: Vec<usize>,
+    names: Vec<String>,
+}
+
+/// The dump's topics in `bag`, each with its channels of `ts`; the node-set topics only where
+/// the record has channels for them.
+struct Streams {
+    actuator_command: Option<Stream>,
+    sensors: Option<Stream>,
+    pose: Option<(Stream, Vec<Axis>)>,
+    every: Stream,
+}
+
+impl Streams {
+    fn add(bag: &mut BagWriter, ns: &str, node: &str, ts: &TimeSeries) -> Result<Self, BagError> {
+        let of = |kind: ChannelKind, pose: bool| -> Vec<usize> {
+            let chans = ts.channels.iter().enumerate();
+            chans
+                .filter(|(_, c)| c.kind == kind && pose_axis(&c.name).is_some() == pose)
+                .map(|(i, _)| i)
+                .collect()
+        };
+        let names = |idx: &[usize]| idx.iter().map(|&i| ts.channels[i].name.clone()).collect();
+        let depth = 1000;
+        let stream = |topic: Result<TopicId, BagError>, channels: Vec<usize>| {
+            let names = names(&channels);
+            topic.map(|topic| Stream {
+                topic,
+                channels,
+                names,
+            })
+        };
+        let cmd = of(ChannelKind::Command, false);
+        let actuator_command = match cmd.is_empty() {
+            true => None,
+            false => {
+                let t = bag.add_topic::<ActuatorCommand>(
+                    &format!("{ns}/actuator_command"),
+                    Reliability::Reliable,
+                    depth,
+                );
+                Some(stream(t, cmd)?)
+            }
+        };
+        let meas = of(ChannelKind::Measurement, false);
+        let sensors = match meas.is_empty() {
+            true => None,
+            false => {
+                let t = bag.add_topic::<SensorReadings>(
+                    &format!("{ns}/sensors"),
+                    Reliability::BestEffort,
+                    depth,
+                );
+                Some(stream(t, meas)?)
+            }
+        };
+        let pose_ch = of(ChannelKind::Measurement, true);
+        let pose = match pose_ch.is_empty() {
+            true => None,
+            false => {
+                let axes = pose_ch
+                    .iter()
+                    .filter_map(|&i| pose_axis(&ts.channels[i].name))
+                    .collect();
+                let t = bag.add_topic::<PoseStamped>(
+                    &format!("{ns}/pose"),
+                    Reliability::BestEffort,
+                    depth,
+                );
+                Some((stream(t, pose_ch)?, axes))
+            }
+        };
+        let t = bag.add_topic::<TaskCommand>(
+            &format!("{ns}/{node}/recorder"),
+            Reliability::Reliable,
+            depth,
+        );
+        let mut every = stream(t, (0..ts.channels.len()).collect())?;
+        every.names = ts
+            .channels
+            .iter()
+            .map(|c| format!("{}:{}", c.kind.prefix(), c.name))
+            .collect();
+        Ok(Streams {
+            actuator_command,
+            sensors,
+            pose,
+            every,
+        })
+    }
+
+    /// Write sample `k` of `ts` on every stream, at its time.
+    fn write(
+        &self,
+        bag: &mut BagWriter,
+        ts: &TimeSeries,
+        k: usize,
+        frame: &str,
+    ) -> Result<(), BagError> {
+        let values = |s: &Stream| -> Vec<f64> {
+            s.channels
+                .iter()
+                .map(|&i| ts.channels[i].values[k])
+                .collect()
+        };
+        let t = ts.time[k];
+        // Log time = the sample's time, as the node set's bags on simulated time have it.
+        let log_ns = (t.max(0.0) * 1e9).round() as u64;
+        let h = header(t, frame);
+        if let Some(s) = &self.actuator_command {
+            let m = ActuatorCommand {
+                header: h.clone(),
+                name: s.names.clone(),
+                setpoint: values(s),
+            };
+            bag.write(s.topic, log_ns, &m)?;
+        }
+        if let Some(s) = &self.sensors {
+            let m = SensorReadings {
+                header: h.clone(),
+                name: s.names.clone(),
+                value: values(s),
+            };
+            bag.write(s.topic, log_ns, &m)?;
+        }
+        if let Some((s, axes)) = &self.pose {
+            let m = PoseStamped {
+                header: h.clone(),
+                pose: to_pose(axes, &values(s)),
+            };
+            bag.write(s.topic, log_ns, &m)?;
+        }
+        let e = &self.every;
+        let m = TaskCommand {
+            header: h,
+            axis: e.names.clone(),
+            value: values(e),
+        };
+        bag.write(e.topic, log_ns, &m)
+    }
 }
 
 /// Write `ts` (a data recorder's dump, times [s]) as the bag directory `dir` (must not
@@ -39,108 +184,12 @@ pub fn write_bag(
         ..Default::default()
     };
     let mut bag = BagWriter::create(dir, opts).map_err(|e| e.to_string())?;
-    let of = |kind: ChannelKind, pose: bool| -> Vec<usize> {
-        let chans = ts.channels.iter().enumerate();
-        chans
-            .filter(|(_, c)| c.kind == kind && pose_axis(&c.name).is_some() == pose)
-            .map(|(i, _)| i)
-            .collect()
-    };
-    let (cmd, meas) = (
-        of(ChannelKind::Command, false),
-        of(ChannelKind::Measurement, false),
-    );
-    let pose = of(ChannelKind::Measurement, true);
-    let axes: Vec<Axis> = pose
-        .iter()
-        .filter_map(|&i| pose_axis(&ts.channels[i].name))
-        .collect();
-    let depth = 1000;
-    let t_cmd = (!cmd.is_empty())
-        .then(|| {
-            bag.add_topic::<ActuatorCommand>(
-                &format!("{ns}/actuator_command"),
-                Reliability::Reliable,
-                depth,
-            )
-        })
-        .transpose();
-    let t_meas = (!meas.is_empty())
-        .then(|| {
-            bag.add_topic::<SensorReadings>(
-                &format!("{ns}/sensors"),
-                Reliability::BestEffort,
-                depth,
-            )
-        })
-        .transpose();
-    let t_pose = (!pose.is_empty())
-        .then(|| {
-            bag.add_topic::<PoseStamped>(&format!("{ns}/pose"), Reliability::BestEffort, depth)
-        })
-        .transpose();
-    let all = bag.add_topic::<TaskCommand>(
-        &format!("{ns}/{node}/recorder"),
-        Reliability::Reliable,
-        depth,
-    );
-    let (t_cmd, t_meas, t_pose, all) = match (t_cmd, t_meas, t_pose, all) {
-        (Ok(a), Ok(b), Ok(c), Ok(d)) => (a, b, c, d),
-        (a, b, c, d) => {
-            let e = [a.err(), b.err(), c.err(), d.err()]
-                .into_iter()
-                .flatten()
-                .next();
-            return Err(e.map_or("adding topics".into(), |e| e.to_string()));
-        }
-    };
-    let names = |idx: &[usize]| -> Vec<String> {
-        idx.iter().map(|&i| ts.channels[i].name.clone()).collect()
-    };
-    let (cmd_names, meas_names) = (names(&cmd), names(&meas));
-    let all_names: Vec<String> = ts
-        .channels
-        .iter()
-        .map(|c| format!("{}:{}", c.kind.prefix(), c.name))
-        .collect();
+    let streams = Streams::add(&mut bag, ns, node, ts).map_err(|e| e.to_string())?;
     let frame = format!("{}/{node}", ns.trim_start_matches('/'));
-    for (k, &t) in ts.time.iter().enumerate() {
-        let values =
-            |idx: &[usize]| -> Vec<f64> { idx.iter().map(|&i| ts.channels[i].values[k]).collect() };
-        // Log time = the sample's time, as the node set's bags on simulated time have it.
-        let ns_t = (t.max(0.0) * 1e9).round() as u64;
-        let h = header(t, &frame);
-        let put = |r: Result<(), BagError>| r.map_err(|e| e.to_string());
-        if let Some(id) = t_cmd {
-            let m = ActuatorCommand {
-                header: h.clone(),
-                name: cmd_names.clone(),
-                setpoint: values(&cmd),
-            };
-            put(bag.write(id, ns_t, &m))?;
-        }
-        if let Some(id) = t_meas {
-            let m = SensorReadings {
-                header: h.clone(),
-                name: meas_names.clone(),
-                value: values(&meas),
-            };
-            put(bag.write(id, ns_t, &m))?;
-        }
-        if let Some(id) = t_pose {
-            let m = PoseStamped {
-                header: h.clone(),
-                pose: to_pose(&axes, &values(&pose)),
-            };
-            put(bag.write(id, ns_t, &m))?;
-        }
-        let every: Vec<usize> = (0..ts.channels.len()).collect();
-        let m = TaskCommand {
-            header: h,
-            axis: all_names.clone(),
-            value: values(&every),
-        };
-        put(bag.write(all, ns_t, &m))?;
+    for k in 0..ts.time.len() {
+        streams
+            .write(&mut bag, ts, k, &frame)
+            .map_err(|e| e.to_string())?;
     }
     bag.finish().map_err(|e| e.to_string())
 }
