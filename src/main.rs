@@ -334,6 +334,7 @@ fn launch(
 }
 
 fn main() -> ExitCode {
+    flexstage_nodes::allocator::configure();
     let cli = Cli::parse();
     let res = match cli.verb {
         Verb::Demo {

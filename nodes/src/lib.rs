@@ -6,6 +6,7 @@
 //! would ignore it). One DDS `Context` per node: with loopback-only participants, two nodes
 //! sharing a Context do not hear each other (docs/design.md, "Pitfalls").
 
+pub mod allocator;
 pub mod dds;
 pub mod dfm;
 pub mod flag_span;
@@ -129,6 +130,7 @@ pub fn stage_of(argv: &[String]) -> String {
 /// `main` of a role binary (`stage_sim`, `controller`, …): runs that role of the stage the
 /// arguments name (see [`stage_of`]).
 pub fn role_main(role: &str) -> std::process::ExitCode {
+    allocator::configure();
     let argv: Vec<String> = std::env::args().skip(1).collect();
     node_main(role, &argv)
 }
