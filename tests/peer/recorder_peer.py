@@ -13,7 +13,9 @@ Run by nodes/tests/recorder_peer.rs with the planar node set and the trajectory 
    rosbag2 bag (a dump path that is not .csv), read back with the rosbags reader: one
    sensors, actuator_command and pose message per row, the values of the CSV; a dump service
    call onto the existing bag is refused by name.
-3. A bad signal name is refused by the parameter service naming recorder.signals.
+3. Threshold trigger: the pose x crossing 2.5 um upwards during a step lands between rows
+   PRE - 1 and PRE.
+4. A bad signal name is refused by the parameter service naming recorder.signals.
 The dump paths are in FLEXSTAGE_DUMP_DIR (the Rust test then runs `flexstage discover` on
 the step dump).
 """
@@ -113,7 +115,9 @@ def trigger_time(comment):
 
 def check_grid(name, rows):
     dts = [b[0] - a[0] for a, b in zip(rows, rows[1:])]
-    if not all(0.2 / RATE < d < 20 / RATE for d in dts):
+    # Strictly increasing, no gap of 20 periods; a late tick is followed by a short one (the
+    # loop keeps its schedule), so the rate itself is judged by the mean below.
+    if not all(0 < d < 20 / RATE for d in dts):
         fail(f"{name}: sample spacing {min(dts):.6f}..{max(dts):.6f} s is not the servo period")
     mean = (rows[-1][0] - rows[0][0]) / (len(rows) - 1)
     # One sample per pose: the wall-clock loop's period, which a loaded machine stretches
@@ -223,6 +227,26 @@ if any(abs(v - 5e-6) > 1e-15 for v in sx[:PRE2]):
     fail(f"wave.csv: pre-trigger set-points are not the old 5 um: {sx[:3]}")
 if dev > 0.1 * AMP:
     fail(f"wave.csv: set-points after the trigger are off the sine by {dev*1e9:.1f} nm")
+
+# Threshold trigger: the fused pose x crossing 2.5 um upwards on a 0 -> 5 um step.
+setpoint(0.0)
+spin(1.0)
+LEVEL = 2.5e-6
+call(cset, [("recorder.points", N), ("recorder.pre_trigger", PRE),
+            ("recorder.trigger_signal", "pose_x"), ("recorder.trigger_level", LEVEL),
+            ("recorder.trigger_rising", True), ("recorder.trigger", "threshold")])
+spin(0.5)
+setpoint(5e-6)
+spin(1.0)
+comment, head, rows = dump("threshold.csv")
+px = [r[1 + SIGNALS.index("pose_x")] for r in rows]
+if len(rows) != N or not (px[PRE - 1] < LEVEL <= px[PRE]):
+    fail(f"threshold.csv: {len(rows)} rows; pose_x around row {PRE}: "
+         f"{[round(v * 1e6, 3) for v in px[PRE - 2:PRE + 2]]} um, level {LEVEL * 1e6} um")
+if abs(rows[PRE][0] - trigger_time(comment)) > 1e-8:
+    fail("threshold.csv: the trigger time is not row {PRE}'s")
+print(f"threshold.csv: pose_x {px[PRE - 1] * 1e6:.3f} -> {px[PRE] * 1e6:.3f} um across row {PRE} "
+      f"(level {LEVEL * 1e6} um, rising)", flush=True)
 
 r = call(cset, [("recorder.signals", ["setpoint_x", "nonsense"])], must=False)[0]
 if r.successful or "recorder.signals" not in r.reason:
