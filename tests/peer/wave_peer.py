@@ -101,6 +101,16 @@ wait_for(fut.done, 10, "get_parameters")
 if fut.result().values[0].bool_value:
     fail("wave_enabled still true after the wave finished")
 
+def silent_after_stop(what):
+    """The set-point count once in-flight ones have arrived; none may follow for 0.5 s."""
+    spin(0.2)
+    n = len(setpoints)
+    spin(0.5)
+    if len(setpoints) != n:
+        fail(f"{len(setpoints) - n} set-points after {what}")
+    return n
+
+
 # Until stopped: cycles = 0; stop by parameter.
 r = set_params([("wave.cycles", 0), ("wave_enabled", True)])
 if not all(x.successful for x in r):
@@ -110,11 +120,7 @@ n_running = len(setpoints)
 r = set_params([("wave_enabled", False)])[0]
 if not r.successful:
     fail(f"wave_enabled false refused: {r.reason}")
-spin(0.2)
-n_stopped = len(setpoints)
-spin(0.5)
-if len(setpoints) != n_stopped:
-    fail(f"{len(setpoints) - n_stopped} set-points after the stop")
+n_stopped = silent_after_stop("the stop")
 print(f"endless wave stopped by parameter: {n_stopped} set-points in all, none after", flush=True)
 
 # The same by the services.
@@ -143,11 +149,7 @@ if r.success or "already playing" not in r.message:
 r = trigger("stop")
 if not r.success:
     fail(f"wave/stop refused: {r.message!r}")
-spin(0.2)
-n_srv = len(setpoints)
-spin(0.5)
-if len(setpoints) != n_srv:
-    fail(f"{len(setpoints) - n_srv} set-points after wave/stop")
+n_srv = silent_after_stop("wave/stop")
 print(f"wave/start and wave/stop: {n_srv - n_stopped} set-points between them, none after", flush=True)
 
 r = set_params([("enabled", True), ("wave_enabled", True)])
