@@ -70,3 +70,27 @@ fn a_live_notch_cuts_an_injected_sine_as_the_loop_model_predicts() {
     peer(&dom, "servo_peer.py", &env);
     assert_alive(&mut nodes, "");
 }
+
+/// The PPCA driver's `servo` switch (tests/peer/ppca_servo_peer.py): open loop shows the
+/// stack's hysteresis and creep at the output, the live switch to the SGS loop removes them,
+/// and the hardware parameters are refused live.
+#[test]
+fn ppca_driver_open_loop_shows_the_stack_and_the_live_servo_switch_removes_it() {
+    let _one_at_a_time = serial();
+    let env = interfaces_env();
+    let dom = domain(31);
+    let mut nodes = start(&dom, &["ppca_driver"], |_| {
+        // 200 Hz commands from Python: a 0.5 s watchdog rides out its scheduling gaps.
+        [
+            "--ros-args",
+            "-p",
+            "servo:=false",
+            "-p",
+            "watchdog_periods:=620",
+        ]
+        .map(String::from)
+        .to_vec()
+    });
+    peer(&dom, "ppca_servo_peer.py", &env);
+    assert_alive(&mut nodes, "");
+}

@@ -3,6 +3,10 @@
 //! sent, publishes nominal displacement, SGS reading and voltage on `actuator_state`.
 //! Watchdog: no command for `watchdog_periods` → safe state (hold `hold_s`, then ramp to 0 over
 //! `ramp_s`), reported in `actuator_state.status` and on `/diagnostics`.
+//! `servo` switches the SGS loop (PI's SVO): off is open loop, each set-point driven as the
+//! voltage of the datasheet scale (closed-loop stroke over the nominal span, 45 µm ↔ 100 V), so the stack's
+//! hysteresis and creep reach the output; the switch is bumpless both ways and may be made
+//! live. The other parameters are the hardware and are refused live (restart to change them).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -34,6 +38,8 @@ pub struct PpcaDriverParams {
     pub ramp_s: f64,
     /// Noise seed.
     pub seed: u64,
+    /// SGS servo on (semi-closed loop); off: open loop on the datasheet scale [-].
+    pub servo: bool,
 }
 
 impl Default for PpcaDriverParams {
@@ -46,6 +52,7 @@ impl Default for PpcaDriverParams {
             hold_s: 0.5,
             ramp_s: 2.0,
             seed: 7,
+            servo: true,
         }
     }
 }
@@ -72,7 +79,21 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
         Shell::start::<PpcaDriverParams>("ppca_driver", super::NAMESPACE, argv, validate, stop)?;
     sh.manage()?;
-    let p = params.get().0;
+    let (p, mut version) = params.get();
+    let hardware = p.clone();
+    params.set_rule(Box::new(move |q: &PpcaDriverParams| {
+        let mut same = q.clone();
+        same.servo = hardware.servo;
+        if same == hardware {
+            Ok(())
+        } else {
+            Err("only servo may change while running (the rest is the hardware: restart)".into())
+        }
+    }));
+    let mut servo = p.servo;
+    // Datasheet scale of the open loop [m/V]: the closed-loop stroke over the nominal span
+    // from 0 V (45 µm ↔ 100 V).
+    let open_loop_m_per_v = p.ppca.closed_loop_stroke_m / p.ppca.hysteresis_span_v;
     let mut ppcas: Vec<Ppca> = (0..3)
         .map(|i| Ppca::new(p.ppca.clone(), p.seed + i))
         .collect::<Result<_, _>>()?;
@@ -86,6 +107,17 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         let (cmd, _) = next_input(&sh, &cmd_sub, &mut rate);
+        let (q, v) = params.get();
+        if v != version && q.servo != servo {
+            servo = q.servo;
+            let what = if servo {
+                "servo on (SGS loop)"
+            } else {
+                "servo off: open loop"
+            };
+            sh.diagnose(sh.now(), DiagnosticStatus::OK, what, &[]);
+        }
+        version = v;
         // Not active (lifecycle): commands are ignored and the watchdog trips at once.
         let cmd = cmd.filter(|_| sh.active());
         // Under lockstep the state answers the command's step: same stamp.
@@ -128,7 +160,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let mut out = Vec::with_capacity(3);
         for _ in 0..p.substeps {
             out = (0..3)
-                .map(|i| ppcas[i].step_servo(dt, setpoint[i]))
+                .map(|i| match servo {
+                    true => ppcas[i].step_servo(dt, setpoint[i]),
+                    false => ppcas[i].step_open_loop(dt, setpoint[i] / open_loop_m_per_v),
+                })
                 .collect();
         }
         let status = (0..3)
