@@ -349,3 +349,35 @@ fn circle_metrics_and_first_dlm_from_a_recorded_style_bag() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The three reference bags of the node suite (scripts/record_reference_bags.sh: the same
+/// 50 µm circle at 8 µm/s in open, semi-closed and closed loop) through `analyse`: each loop
+/// removes what the one before leaves. Open loop (PPCA servos off) carries the stacks'
+/// hysteresis (12 % of a ~10 µm swing) and creep into the motion, micrometres; the SGS servos
+/// cut that by orders of magnitude (bound asserted: 10×); probe feedback leaves the probes'
+/// noise (closed loop ≤ semi-closed, and within paper 000's closed-loop 39.9 nm + 25 %).
+#[test]
+fn reference_bags_rank_open_semi_closed_and_closed_loop() {
+    let m = |mode: &str| {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("bags/planar_circle_8um_s_{mode}"));
+        let bag = read_bag(&dir).unwrap_or_else(|e| panic!("{mode}: {e}"));
+        let a = analyse_bag(&bag, &Options::default()).unwrap();
+        let c = a.circle.unwrap_or_else(|| panic!("{mode}: no circle"));
+        let m = c.metrics;
+        println!(
+            "{mode}: accuracy {:.3} nm, precision {:.3} nm, homing {:.3} nm",
+            m.tracking_accuracy_m * 1e9,
+            m.tracking_precision_m * 1e9,
+            m.homing_accuracy_m * 1e9
+        );
+        m
+    };
+    let (open, semi, closed) = (m("open_loop"), m("semi_closed"), m("closed"));
+    assert!(open.tracking_precision_m > 10.0 * semi.tracking_precision_m);
+    assert!(open.tracking_accuracy_m > 10.0 * semi.tracking_accuracy_m);
+    assert!(open.homing_accuracy_m > 10.0 * semi.homing_accuracy_m);
+    assert!(open.tracking_precision_m > 0.5e-6, "µm-scale hysteresis");
+    assert!(closed.tracking_precision_m <= semi.tracking_precision_m);
+    assert!(closed.tracking_precision_m < 1.25 * 39.9e-9);
+}
