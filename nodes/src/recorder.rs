@@ -326,7 +326,9 @@ fn serve_snapshot(
             message: e.clone(),
         },
     };
-    let _ = server.send_response(id, response);
+    if let Err(e) = server.send_response(id, response) {
+        eprintln!("recorder: snapshot answer not sent (the caller will time out): {e:?}");
+    }
     written.map_err(|e| NodeError::Core(format!("recorder snapshot: {e}")))
 }
 

@@ -132,6 +132,15 @@ fn serve_wave_services(
     }
 }
 
+/// A parameter the node resets itself at a program's end: a refusal means parameter clients
+/// still read `true` while nothing plays, so it is reported.
+fn reset_reported(sh: &Shell, now: f64, name: &str, r: Result<(), String>) {
+    if let Err(e) = r {
+        let what = format!("{name} not reset to false at the end: {e}");
+        sh.diagnose(now, DiagnosticStatus::WARN, &what, &[]);
+    }
+}
+
 /// Run until `stop`; `default_ns` is the stage namespace.
 pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut sh, params) =
@@ -179,9 +188,10 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
                 wave = None;
                 wave_done = Some(version);
                 sh.diagnose(now, DiagnosticStatus::OK, "wave finished", &[]);
-                let _ = sh
+                let reset = sh
                     .node
                     .set_parameter("wave_enabled", ros2_client::ParameterValue::Boolean(false));
+                reset_reported(&sh, now, "wave_enabled", reset);
             }
         }
         // Under use_sim_time the clock reads 0 until the first /clock arrives: start then, or
@@ -218,9 +228,10 @@ pub fn run_in(default_ns: &str, argv: &[String], stop: Arc<AtomicBool>) -> Resul
                 } else {
                     running = None;
                     // Through the node, so the parameter services report it too.
-                    let _ = sh
+                    let reset = sh
                         .node
                         .set_parameter("enabled", ros2_client::ParameterValue::Boolean(false));
+                    reset_reported(&sh, now, "enabled", reset);
                 }
             }
         }
