@@ -2,19 +2,43 @@
 //! planar one (nodes/tests/limits_peer.rs): huge gains and a raised hard limit set live, an
 //! unreachable set-point, 10 000 set-points at 11 kHz, 1000 NaN set-points; the stage stays
 //! inside its hard limits, every refusal is counted on /diagnostics, and it still moves and
-//! settles on target afterwards (tests/peer/limits_peer_stage.py).
+//! settles on target afterwards (tests/peer/limits_peer_stage.py). And a sensor taken out of
+//! its measuring range by a set-point, with stage_sim's range narrowed: flagged readings, a trip
+//! to the safe state, the readings back, re-armed by the next set-point
+//! (tests/peer/limits_range_peer.py).
 
 mod harness;
 
+use flexstage_nodes::hexapod;
 use harness::*;
+use nalgebra::Vector6;
 
 fn run(stage: &'static str, roles: &[&str], dom_offset: u32) {
+    run_with(stage, roles, dom_offset, "limits_peer_stage.py", &[]);
+}
+
+/// `script` against `stage`'s node set, stage_sim with the extra `-p` rules `sim`.
+fn run_with(stage: &'static str, roles: &[&str], dom_offset: u32, script: &str, sim: &[String]) {
     let _one_at_a_time = serial();
     let mut env = interfaces_env();
     env.push(("FLEXSTAGE_STAGE", stage.to_string()));
-    let dom = domain(dom_offset);
-    let mut nodes = start(&dom, roles, stage_args(stage));
-    peer(&dom, "limits_peer_stage.py", &env);
+    let mut dom = domain(dom_offset);
+    if dom == "177" {
+        // The lead engineer's soak domain this session.
+        dom = domain(dom_offset + 1);
+    }
+    let base = stage_args(stage);
+    let args = |role: &str| {
+        let mut a = base(role);
+        if role == "stage_sim" {
+            for rule in sim {
+                a.extend(["-p".to_string(), rule.clone()]);
+            }
+        }
+        a
+    };
+    let mut nodes = start(&dom, roles, args);
+    peer(&dom, script, &env);
     assert_alive(&mut nodes, "");
 }
 
@@ -52,4 +76,95 @@ fn hostile_pose_gains_setpoints_and_floods_leave_the_hexapod_inside_its_leg_stro
         "controller",
     ];
     run("hexapod_6dof", &roles, 33);
+}
+
+/// The probes' range narrowed so that home is inside it and a 4 µm lift is not: the probe
+/// displacements from rest, d = R_m·(Δ + home) (the fusion's map, inverted), put the range's
+/// half just between the largest at home and the largest after the lift.
+fn hexapod_probe_range_for_a_4um_lift() -> f64 {
+    let s = hexapod::setup().expect("hexapod setup");
+    let home = hexapod::home_pose(&s).expect("home pose");
+    let rm = s.rm();
+    let at_home = rm * home;
+    let lifted = rm * (home + Vector6::new(0.0, 0.0, 4e-6, 0.0, 0.0, 0.0));
+    let h = at_home.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let l = lifted.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        l - h > 2e-6,
+        "a 4 µm lift moves the probes only {:.3e} m past home's {h:.3e} m",
+        l - h
+    );
+    2.0 * (h + 0.5 * (l - h))
+}
+
+#[test]
+fn a_probe_out_of_range_trips_the_hexapod_home_and_a_new_setpoint_rearms_it() {
+    let roles = [
+        "stage_sim",
+        "hydraulic_valve_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    let range = hexapod_probe_range_for_a_4um_lift();
+    println!("probe_range_m {range:.4e}");
+    let sim = [format!("probe_range_m:={range:e}")];
+    run_with("hexapod_6dof", &roles, 37, "limits_range_peer.py", &sim);
+}
+
+#[test]
+fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rearms_it() {
+    let roles = [
+        "stage_sim",
+        "apa_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    let sim = [format!(
+        "accelerometer.range_m_per_s2:={TRIPOD_ACCEL_RANGE:e}"
+    )];
+    run_with("tripod_3axis", &roles, 41, "limits_range_peer.py", &sim);
+}
+
+/// The accelerometers' range for the tripod case [m/s²]: under the peak of a 40 µm move, over
+/// that of a 2 µm move.
+const TRIPOD_ACCEL_RANGE: f64 = 490.0;
+
+#[test]
+fn a_miswired_apa_trips_the_tripod_guard_to_rest_and_each_setpoint_rearms_it() {
+    let roles = [
+        "stage_sim",
+        "apa_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    let sim = ["apa_wiring:=[1.0, 1.0, -1.0]".to_string()];
+    run_with("tripod_3axis", &roles, 45, "limits_diverge_peer.py", &sim);
+}
+
+#[test]
+fn a_miswired_valve_trips_the_hexapod_guard_to_home_and_each_setpoint_rearms_it() {
+    let roles = [
+        "stage_sim",
+        "hydraulic_valve_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    let sim = ["valve_wiring:=[-1.0, 1.0, 1.0, 1.0, 1.0, 1.0]".to_string()];
+    run_with("hexapod_6dof", &roles, 49, "limits_diverge_peer.py", &sim);
+}
+
+#[test]
+fn a_move_to_the_edge_of_reach_clamps_the_hexapod_command_and_still_settles() {
+    let roles = [
+        "stage_sim",
+        "hydraulic_valve_driver",
+        "sensor_fusion",
+        "kinematics",
+        "controller",
+    ];
+    run_with("hexapod_6dof", &roles, 53, "limits_clamp_peer.py", &[]);
 }

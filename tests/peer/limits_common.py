@@ -1,7 +1,9 @@
 """What the limits peers share (tests/peer/limits_peer.py for the planar stage,
 tests/peer/limits_peer_stage.py for the others): a node that follows a stage controller's
 refusal totals on /diagnostics and its per-axis `on_target` status, publishes set-points, sets
-parameters through the controller's service, records every failed check and ends the run."""
+parameters through the controller's service, records every failed check and ends the run; and
+the conversion between a pose and a stage's task axes."""
+import math
 import sys
 import time
 
@@ -10,6 +12,36 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import Parameter, ParameterValue, ParameterType
 from rcl_interfaces.srv import SetParameters
+
+
+def pose_axes(axes, p):
+    """The values of the task `axes` (names as on `on_target`) of geometry_msgs/Pose `p`."""
+    q, o = p.orientation, p.position
+    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    all_ = {"x": o.x, "y": o.y, "z": o.z, "theta_x": roll, "theta_y": pitch, "theta_z": yaw,
+            "roll": roll, "pitch": pitch, "yaw": yaw}
+    return [all_[a] for a in axes]
+
+
+def axes_pose(axes, v):
+    """A PoseStamped with the task `axes` at values `v` (the others zero)."""
+    m = PoseStamped()
+    d = dict(zip(axes, v))
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = d.get("x", 0.0), d.get("y", 0.0), d.get("z", 0.0)
+    r = d.get("theta_x", d.get("roll", 0.0))
+    p, y = d.get("theta_y", d.get("pitch", 0.0)), d.get("theta_z", d.get("yaw", 0.0))
+    cr, sr, cp, sp, cy, sy = math.cos(r / 2), math.sin(r / 2), math.cos(p / 2), math.sin(p / 2), math.cos(y / 2), math.sin(y / 2)
+    m.pose.orientation.w = cr * cp * cy + sr * sp * sy
+    m.pose.orientation.x = sr * cp * cy - cr * sp * sy
+    m.pose.orientation.y = cr * sp * cy + sr * cp * sy
+    m.pose.orientation.z = cr * cp * sy - sr * sp * cy
+    return m
+
+
+def fmt(v):
+    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 
 
 class LimitsPeer:

@@ -8,7 +8,6 @@ Run by nodes/tests/limits_peer_stages.rs with the node set already launched and 
 naming the stage. Each case prints its figures; every failed check is recorded and the script
 exits non-zero at the end (so one run gives all the figures, before and after a change).
 """
-import math
 import os
 import random
 import sys
@@ -18,7 +17,7 @@ import rclpy
 from rclpy.qos import qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
 
-from limits_common import LimitsPeer
+from limits_common import LimitsPeer, axes_pose, fmt, pose_axes
 
 # Per stage: task axes (names as on `on_target`), the params file's hard limit per axis
 # (the stage must stay inside ±limit), the live changes that must be refused (name, value, word
@@ -68,29 +67,11 @@ poses = []
 
 
 def axis_values(p):
-    q, o = p.orientation, p.position
-    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
-    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-    all_ = {"x": o.x, "y": o.y, "z": o.z, "theta_x": roll, "theta_y": pitch, "theta_z": yaw,
-            "roll": roll, "pitch": pitch, "yaw": yaw}
-    return [all_[a] for a in AXES]
+    return pose_axes(AXES, p)
 
 
 def pose_msg(v):
-    m = PoseStamped()
-    d = dict(zip(AXES, v))
-    m.pose.position.x, m.pose.position.y, m.pose.position.z = d.get("x", 0.0), d.get("y", 0.0), d.get("z", 0.0)
-    r = d.get("theta_x", d.get("roll", 0.0))
-    p, y = d.get("theta_y", d.get("pitch", 0.0)), d.get("theta_z", d.get("yaw", 0.0))
-    cr, sr, cp, sp, cy, sy = math.cos(r / 2), math.sin(r / 2), math.cos(p / 2), math.sin(p / 2), math.cos(y / 2), math.sin(y / 2)
-    m.pose.orientation.w = cr * cp * cy + sr * sp * sy
-    m.pose.orientation.x = sr * cp * cy - cr * sp * sy
-    m.pose.orientation.y = cr * sp * cy + sr * cp * sy
-    m.pose.orientation.z = cr * cp * sy - sr * sp * cy
-    return m
-
-
+    return axes_pose(AXES, v)
 
 
 def set_double(name, v):
@@ -127,10 +108,6 @@ def worst(since):
 
 def move_and_wait(v, timeout):
     return P.move_and_wait(pose_msg(v), dict(zip(AXES, v)), timeout)
-
-
-def fmt(v):
-    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 
 
 deadline = time.time() + 30

@@ -6,7 +6,8 @@
 //! every refusal counted on /diagnostics; the reference Δ_ref follows the accepted target at
 //! `slew_rate`. With `coarse_correction` the coarse axis' measured error (topic `coarse_axis`)
 //! is subtracted from the translation reference — the fine-feed correction of paper 002
-//! Sec. 7. A stale pose (`stale_periods`) freezes the integral and holds the command. A live
+//! Sec. 7. A stale pose (`stale_periods`) freezes the integral and holds the command; a NaN
+//! pose (a probe out of its range, flagged by fusion) trips the guard to home. A live
 //! `pose_gain_per_s` needs the loop model's gain margin. A divergence guard trips to the safe
 //! state: the home command (every leg at `bias_pressure_pa`), integral reset; a new accepted
 //! set-point re-arms it. Accepted set-points keep the model's margin inside the box (the loop's
@@ -69,7 +70,13 @@ fn command(
         let r = m.slew.reference();
         let track: Vec<f64> = (0..6).map(|i| r[i] - y[i]).collect();
         let pose: [f64; 6] = std::array::from_fn(|i| y[i]);
-        if let Some(why) = m.guard.update(&track, HexapodLimits::outside(p, &pose)) {
+        // A NaN pose is fusion's flag for a probe out of its range: the platform left the
+        // probes' range, so home (inside it) is where the readings come back.
+        let outside = match y.iter().all(|v| v.is_finite()) {
+            true => HexapodLimits::outside(p, &pose),
+            false => Some("not measurable (a probe out of its range)".into()),
+        };
+        if let Some(why) = m.guard.update(&track, outside) {
             let msg = format!("divergence guard tripped: {why}; safe state: home command (legs at the operating pressure), integral reset; a new set-point re-arms");
             sh.diagnose(t, DiagnosticStatus::ERROR, &msg, &[]);
             *integral = Vector6::zeros();

@@ -1,5 +1,8 @@
 //! `sensor_fusion`: the six probes → platform pose, Δ = R_m⁻¹·d_m (paper 002 Eqs. 10–12, the
 //! nominal probe matrix), relative to home, on `pose` (x, y, z; roll α, pitch β, yaw γ).
+//! While a probe reading is flagged (out of its range, ±∞) the pose is published with every
+//! field NaN (REP 117's "no valid measurement"), so that the controller knows the pose is not
+//! measurable, not merely late, and trips to its safe state.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -54,19 +57,22 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 &sh,
                 m.header.stamp.as_secs(),
                 !ok,
-                || format!("probe readings flagged or malformed ({probes:?}; need probe_1..6, finite); pose not updated, the controller holds"),
+                || format!("probe readings flagged or malformed ({probes:?}; need probe_1..6, finite); pose published as NaN, the controller trips to home"),
                 "probe readings valid again",
             );
-            if ok {
-                let d = rm_inv * Vector6::from_fn(|i, _| probes[i]) - home;
-                let v: Vec<f64> = d.iter().copied().collect();
-                let mut out = PoseStamped {
-                    header: header(0.0, super::FRAME),
-                    pose: to_pose(&super::AXES, &v),
-                };
-                out.header.stamp = m.header.stamp;
-                sh.sent(pose.publish(out));
-            }
+            let v: Vec<f64> = match ok {
+                true => (rm_inv * Vector6::from_fn(|i, _| probes[i]) - home)
+                    .iter()
+                    .copied()
+                    .collect(),
+                false => vec![f64::NAN; LEGS],
+            };
+            let mut out = PoseStamped {
+                header: header(0.0, super::FRAME),
+                pose: to_pose(&super::AXES, &v),
+            };
+            out.header.stamp = m.header.stamp;
+            sh.sent(pose.publish(out));
         }
         sh.tick(&mut rate);
     }

@@ -57,7 +57,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             if m.output.len() == LEGS && m.output.iter().all(|v| v.is_finite()) {
-                current.copy_from_slice(&m.output);
+                // `valve_wiring`: a fault case's swapped or open leads (1 as designed).
+                for (c, (o, w)) in current.iter_mut().zip(m.output.iter().zip(p.valve_wiring)) {
+                    *c = o * w;
+                }
             }
         }
         let t = plant.t_s() + s.dt_s();

@@ -4,7 +4,8 @@
 //! inside the workspace box, reachable within the APA strokes) and every refusal counted on
 //! /diagnostics; the accepted target is approached at `slew_rate`, then through the C³
 //! smoother (`reference_smoother_hz`: the law needs y⃛_ref). A stale estimate
-//! (`stale_periods`) freezes the command; the integral is frozen while `apa_driver` clamps
+//! (`stale_periods`) freezes the command; a NaN estimate (a sensor out of its range, flagged
+//! by fusion) trips the guard to rest; the integral is frozen while `apa_driver` clamps
 //! (anti-windup). K_fl (`node_k_fl_per_s`, below Table 1's 200 1/s because of the DDS chain's
 //! delay) set live needs the loop model's gain margin. A divergence guard trips to the safe
 //! state: the rest command (0 V on every APA), law and smoother reset; a new accepted
@@ -166,10 +167,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         // Not active (lifecycle): no estimate taken (the loop holds), no command sent.
         let active = sh.active();
-        match take_last(&est_sub)
-            .filter(|_| active)
-            .and_then(|e| estimate(&e))
-        {
+        let msg = take_last(&est_sub).filter(|_| active);
+        // A NaN estimate is fusion's flag for a sensor out of its range: not measurable, so
+        // the safe state (rest, inside every sensor's range) rather than a hold.
+        let nan = msg
+            .as_ref()
+            .is_some_and(|e| e.value.iter().any(|v| v.is_nan()));
+        let why = "not measurable (a sensor out of its range)";
+        if nan && m.guard.update(&[0.0; 3], Some(why.into())).is_some() {
+            let msg = format!("divergence guard tripped: {why}; safe state: rest command (0 V), law reset; a new set-point re-arms");
+            sh.diagnose(t, DiagnosticStatus::ERROR, &msg, &[]);
+            law = Law::new(gains, &p)?;
+        }
+        match msg.and_then(|e| estimate(&e)) {
             Some(e) => (est, since, stale_reported) = (Some(e), 0, false),
             None => since += 1,
         }

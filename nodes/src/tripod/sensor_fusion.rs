@@ -2,7 +2,9 @@
 //! acceleration (paper 001 §5.3, [`flexstage_core::stages::tripod_3axis::fusion`]), from
 //! `sensors` to `pose` (z, θx, θy) and `state_estimate` (all nine, for the controller). The
 //! observer steps by the time between two sensor stamps, so a dropped sample costs accuracy,
-//! not consistency.
+//! not consistency. While a reading is flagged (out of range, ±∞) the observer is not
+//! stepped and `pose` and `state_estimate` carry NaN in every value (REP 117's "no valid
+//! measurement"): the controller then knows the estimate is not measurable, not merely late.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -58,36 +60,34 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 &sh,
                 ts,
                 !ok,
-                || format!("sensor readings flagged or malformed ({:?}; need 3 gauges + 3 accelerometers, finite); estimate not updated, the controller holds", m.value),
+                || format!("sensor readings flagged or malformed ({:?}; need 3 gauges + 3 accelerometers, finite); estimate not updated and published as NaN, the controller trips to rest", m.value),
                 "sensor readings valid again",
             );
-            if ok {
-                let sg = Vector3::new(m.value[0], m.value[1], m.value[2]);
-                let acc = Vector3::new(m.value[3], m.value[4], m.value[5]);
-                let dt = last_stamp.map(|t0| ts - t0).unwrap_or(0.0);
-                last_stamp = Some(ts);
-                let est = fusion.update(dt, &sg, &acc);
-                let x = [est.x[0], est.x[1], est.x[2]];
-                let mut out = PoseStamped {
-                    header: header(ts, super::FRAME),
-                    pose: to_pose(&super::AXES, &x),
-                };
-                out.header.stamp = m.header.stamp;
-                sh.sent(pose.publish(out));
-                let mut st = SensorReadings {
-                    header: header(ts, super::FRAME),
-                    name: names.clone(),
-                    value: est
-                        .x
-                        .iter()
-                        .chain(est.xd.iter())
-                        .chain(est.xdd.iter())
-                        .copied()
-                        .collect(),
-                };
-                st.header.stamp = m.header.stamp;
-                sh.sent(state.publish(st));
-            }
+            let value: Vec<f64> = match ok {
+                true => {
+                    let sg = Vector3::new(m.value[0], m.value[1], m.value[2]);
+                    let acc = Vector3::new(m.value[3], m.value[4], m.value[5]);
+                    let dt = last_stamp.map(|t0| ts - t0).unwrap_or(0.0);
+                    last_stamp = Some(ts);
+                    let est = fusion.update(dt, &sg, &acc);
+                    let (x, xd, xdd) = (est.x.iter(), est.xd.iter(), est.xdd.iter());
+                    x.chain(xd).chain(xdd).copied().collect()
+                }
+                false => vec![f64::NAN; STATE_NAMES.len()],
+            };
+            let mut out = PoseStamped {
+                header: header(ts, super::FRAME),
+                pose: to_pose(&super::AXES, &value[..3]),
+            };
+            out.header.stamp = m.header.stamp;
+            sh.sent(pose.publish(out));
+            let mut st = SensorReadings {
+                header: header(ts, super::FRAME),
+                name: names.clone(),
+                value,
+            };
+            st.header.stamp = m.header.stamp;
+            sh.sent(state.publish(st));
         }
         sh.tick(&mut rate);
     }

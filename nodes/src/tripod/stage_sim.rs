@@ -57,7 +57,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     while !sh.stopping() {
         if let Some(m) = take_last(&sub) {
             if m.output.len() == 3 && m.output.iter().all(|x| x.is_finite()) {
-                v = Vector3::new(m.output[0], m.output[1], m.output[2]);
+                // `apa_wiring`: a fault case's swapped or open leads (1 as designed).
+                let w = p.apa_wiring;
+                v = Vector3::new(w[0] * m.output[0], w[1] * m.output[1], w[2] * m.output[2]);
             }
         }
         plant.step(&v, &Vector3::zeros());

@@ -52,6 +52,10 @@ pub struct StageSimParams {
     pub lvdt_range_m: f64,
     /// Bandwidth of the LVDT electronics (Militron), first order [Hz].
     pub lvdt_bandwidth_hz: f64,
+    /// Node set, fault case: factor on each valve's coil current between the driver and the
+    /// valve [-], in [−1, 1]: 1 wired as designed, −1 the coil leads swapped (a miswired leg
+    /// the controller's loop model does not cover), 0 disconnected.
+    pub valve_wiring: [f64; 6],
     /// Node set: publish /clock (rosgraph_msgs/Clock) with the simulated time.
     pub publish_clock: bool,
     /// Node set: simulated seconds per wall second [-].
@@ -75,6 +79,7 @@ impl Default for StageSimParams {
             lvdt_noise_rms_m: 10e-9,
             lvdt_range_m: 100e-6,
             lvdt_bandwidth_hz: 300.0,
+            valve_wiring: [1.0; 6],
             publish_clock: false,
             real_time_factor: 1.0,
         }

@@ -80,6 +80,14 @@ impl HexapodParams {
 impl StageSimParams {
     fn validate(&self, n: &Section) -> Result<(), BadParam> {
         let s = self;
+        for (i, w) in s.valve_wiring.iter().enumerate() {
+            n.check(
+                &format!("valve_wiring[{i}]"),
+                *w,
+                Rule::closed(-1.0, 1.0),
+                "",
+            )?;
+        }
         n.check_all(
             Rule::Positive,
             "m",

@@ -39,6 +39,10 @@ pub struct StageSimParams {
     pub accelerometer: AccelerometerParams,
     /// Node set: publication rate of the sensors [Hz] (the physics substeps inside).
     pub rate_hz: f64,
+    /// Node set, fault case: factor on each APA's voltage between the amplifier and the APA
+    /// [-], in [−1, 1]: 1 wired as designed, −1 the leads swapped (a miswired actuator the
+    /// controller's loop model does not cover), 0 disconnected.
+    pub apa_wiring: [f64; 3],
     /// Node set: publish /clock (rosgraph_msgs/Clock) with the simulated time.
     pub publish_clock: bool,
     /// Node set: simulated seconds per wall second [-].
@@ -55,6 +59,7 @@ impl Default for StageSimParams {
             hysteresis: true,
             accelerometer: AccelerometerParams::default(),
             rate_hz: NODE_RATE_HZ,
+            apa_wiring: [1.0; 3],
             publish_clock: false,
             real_time_factor: 1.0,
         }
@@ -268,6 +273,9 @@ impl StageSimParams {
     /// The node-set fields' ranges.
     pub fn validate_node(&self, n: &Section) -> Result<(), BadParam> {
         n.check("rate_hz", self.rate_hz, NODE_RATE, "Hz")?;
+        for (i, w) in self.apa_wiring.iter().enumerate() {
+            n.check(&format!("apa_wiring[{i}]"), *w, Rule::closed(-1.0, 1.0), "")?;
+        }
         n.check(
             "real_time_factor",
             self.real_time_factor,
