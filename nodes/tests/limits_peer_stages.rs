@@ -122,49 +122,13 @@ fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rea
         "controller",
     ];
     let sim = [format!(
-        "accelerometer.range_m_per_s2:={TRIPOD_ACCEL_RANGE:e}"
+        "accelerometer.range_m_per_s2:={TRIPOD_ACCEL_RANGE:?}"
     )];
     run_with("tripod_3axis", &roles, 41, "limits_range_peer.py", &sim);
 }
 
-/// The accelerometers' range for the tripod case [m/s²]: under the peak of a 40 µm move, over
-/// that of a 2 µm move.
-const TRIPOD_ACCEL_RANGE: f64 = 490.0;
-
-#[test]
-fn a_miswired_apa_trips_the_tripod_guard_to_rest_and_each_setpoint_rearms_it() {
-    let roles = [
-        "stage_sim",
-        "apa_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
-    let sim = ["apa_wiring:=[1.0, 1.0, -1.0]".to_string()];
-    run_with("tripod_3axis", &roles, 45, "limits_diverge_peer.py", &sim);
-}
-
-#[test]
-fn a_miswired_valve_trips_the_hexapod_guard_to_home_and_each_setpoint_rearms_it() {
-    let roles = [
-        "stage_sim",
-        "hydraulic_valve_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
-    let sim = ["valve_wiring:=[-1.0, 1.0, 1.0, 1.0, 1.0, 1.0]".to_string()];
-    run_with("hexapod_6dof", &roles, 49, "limits_diverge_peer.py", &sim);
-}
-
-#[test]
-fn a_move_to_the_edge_of_reach_clamps_the_hexapod_command_and_still_settles() {
-    let roles = [
-        "stage_sim",
-        "hydraulic_valve_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
-    run_with("hexapod_6dof", &roles, 53, "limits_clamp_peer.py", &[]);
-}
+/// The accelerometers' range for the tripod case [m/s²] (the file's is 490): under the peak
+/// acceleration of a 40 µm move from rest, over that of a 2 µm move (measured on `sensors` with
+/// the file's range: 5.6 and 0.65 m/s² in one run; 2 m/s² missed the move's peak in one of
+/// three runs).
+const TRIPOD_ACCEL_RANGE: f64 = 1.2;

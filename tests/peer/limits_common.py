@@ -40,6 +40,12 @@ def axes_pose(axes, v):
     return m
 
 
+def level(status):
+    """A DiagnosticStatus' level as an int (rclpy gives the `byte` field as bytes)."""
+    lv = status.level
+    return lv[0] if isinstance(lv, (bytes, bytearray)) else int(lv)
+
+
 def fmt(v):
     return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 

@@ -21,7 +21,7 @@ from flexstage_msgs.msg import ActuatorCommand, SensorReadings
 
 from geometry_msgs.msg import PoseStamped
 
-from limits_common import LimitsPeer, axes_pose, fmt, pose_axes
+from limits_common import LimitsPeer, axes_pose, fmt, level, pose_axes
 
 # Per stage: axes, which `sensors` values are the ones narrowed (slice), the set-point that
 # takes one out, the move afterwards (inside the narrowed range), the actuator command limits
@@ -37,10 +37,11 @@ STAGES = {
     ),
     # The accelerometers' range is narrowed under the acceleration of a 40 µm move through the
     # 50 Hz C³ smoother; a 2 µm move stays under it (the acceleration scales with the step).
+    # At rest (0 V) the APAs' hysteresis leaves a remanent lift of a few % of the last move.
     "tripod_3axis": dict(
         axes=["z", "theta_x", "theta_y"], flagged=slice(3, 6),
         edge=[40e-6, 0.0, 0.0], after=[2e-6, 0.0, 0.0],
-        command=(-20.0, 150.0), home_within=[1e-6, 20e-6, 20e-6], timeout=3.0,
+        command=(-20.0, 150.0), home_within=[5e-6, 20e-6, 20e-6], timeout=3.0,
     ),
 }
 STAGE = os.environ["FLEXSTAGE_STAGE"]
@@ -59,12 +60,12 @@ def on_sensors(m):
 
 def on_diag(a):
     for s in a.status:
-        if s.name == NS + "/controller" and s.level == 2:
+        if s.name == NS + "/controller" and level(s) == 2:
             errors.append((time.time(), s.message))
 
 
 P.node.create_subscription(SensorReadings, NS + "/sensors", on_sensors, qos_profile_sensor_data)
-P.node.create_subscription(ActuatorCommand, NS + "/actuator_command", lambda m: commands.append((time.time(), list(m.value))), 100)
+P.node.create_subscription(ActuatorCommand, NS + "/actuator_command", lambda m: commands.append((time.time(), list(m.setpoint))), 100)
 P.node.create_subscription(PoseStamped, NS + "/pose", lambda m: poses.append((time.time(), pose_axes(AXES, m.pose))), qos_profile_sensor_data)
 P.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 1000)
 P.follow()
