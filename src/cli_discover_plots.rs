@@ -169,10 +169,11 @@ pub fn write_figures(
         simulate(m, &m.effects, &data.sig)
             .ok_or_else(|| format!("figures: model {} cannot be simulated", m.id))
     };
-    let nominal = unsim(model)?.meas;
+    let nominal_sim = unsim(model)?;
     let ext = unsim(extended)?.meas;
-    let before = residual(&data, &nominal);
-    data.set_noise_from_data(&before);
+    let before = residual(&data, &nominal_sim.meas);
+    flexstage_core::discovery::staircase::estimate_noise(model, &mut data, &nominal_sim);
+    let nominal = nominal_sim.meas;
     let after = residual(&data, &ext);
     let t = &data.sig.time;
     let (t0, t1) = (t[0], t[t.len() - 1]);

@@ -28,7 +28,7 @@ pub mod resample;
 mod round;
 pub mod select;
 pub mod simulate;
-mod staircase;
+pub mod staircase;
 pub mod summary;
 mod support;
 pub mod truth;

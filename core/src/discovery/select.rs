@@ -16,7 +16,7 @@ use super::model::ReplayModel;
 use super::report::{Cause, DiscoveryReport, Estimate, Gain};
 use super::round::{rival_sentence, score_round, sse, Ctx};
 use super::simulate::{simulate, Sim};
-use super::staircase::staircase_scales;
+use super::staircase::estimate_noise;
 use super::support::{interval, names, unsupported};
 
 pub use super::round::FIT_SAMPLES;
@@ -98,8 +98,7 @@ pub fn discover(
         )));
     }
     data.check_magnitudes(model, &nominal.meas);
-    let staircase = staircase_scales(model, &data, &fixed, &nominal);
-    data.set_noise_from_data(&residual(&data, &nominal.meas), &staircase);
+    estimate_noise(model, &mut data, &nominal);
     let mut ctx = Ctx::new(model, &data);
     let failed = || DiscoveryError::Model {
         model: model.id.clone(),

@@ -68,3 +68,11 @@ pub fn staircase_scales(
     }
     best
 }
+
+/// Judge `data` against the noise its record gives from now on: the nominal replay's residual
+/// with the DAC-staircase check ([`staircase_scales`] on `model`'s own effects), as `discover`
+/// does before any candidate is tried.
+pub fn estimate_noise(model: &ReplayModel, data: &mut Prepared, nominal: &Sim) {
+    let staircase = staircase_scales(model, data, &model.effects, nominal);
+    data.set_noise_from_data(&residual(data, &nominal.meas), &staircase);
+}
