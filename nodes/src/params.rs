@@ -243,6 +243,16 @@ impl<T: Serialize + DeserializeOwned + Clone + Send + 'static> LiveParams<T> {
         *self.rule.lock().expect("params lock") = Some(rule);
     }
 
+    /// Set the live rule of a stage's limits `l` (its `live_check` against the start-up values
+    /// `file`, [`live_rule`]) and give `l` back.
+    pub fn limited<L>(&self, l: L, file: &T, check: fn(&L, &T, &T) -> Result<(), String>) -> L
+    where
+        L: Clone + Send + 'static,
+    {
+        self.set_rule(live_rule(&l, file, check));
+        l
+    }
+
     /// Live sets refused so far and the last reason.
     pub fn refused(&self) -> (u64, String) {
         self.refused.lock().expect("params lock").clone()

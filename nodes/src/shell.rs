@@ -188,6 +188,23 @@ impl Shell {
             .map_err(|e| NodeError::Ros(format!("subscription {full}: {e:?}")))
     }
 
+    /// A stage's `controller` node in namespace `ns`, managed ([`Shell::manage`]): the shell,
+    /// its live parameters and their start-up values with their version.
+    pub fn start_controller<T>(
+        ns: &str,
+        argv: &[String],
+        validate: crate::params::Validate<T>,
+        stop: Arc<AtomicBool>,
+    ) -> Result<(Shell, LiveParams<T>, (T, u64)), NodeError>
+    where
+        T: Serialize + DeserializeOwned + Clone + Send + 'static,
+    {
+        let (mut sh, params) = Shell::start::<T>("controller", ns, argv, validate, stop)?;
+        sh.manage()?;
+        let start = params.get();
+        Ok((sh, params, start))
+    }
+
     /// Make this a managed (lifecycle) node: the REP-2006 services and `transition_event`
     /// under its name. With `--managed` on the command line it starts unconfigured and waits
     /// to be configured and activated; otherwise it starts active, as an unmanaged node.

@@ -11,8 +11,9 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::control::pid::PidGains;
-use flexstage_core::limits::motion::{Motion, MotionLimits};
-use flexstage_core::stages::dfm_1dof::controller::{DfmController, Step};
+use flexstage_core::limits::motion::{Law as _, Motion};
+use flexstage_core::motion_limits;
+use flexstage_core::stages::dfm_1dof::motion_law::DfmLaw;
 use flexstage_core::stages::dfm_1dof::params::ControllerParams;
 use flexstage_core::stages::dfm_1dof::ziegler_nichols::{classic_pid, find_ultimate_gain};
 use flexstage_core::stages::dfm_1dof::DfmSetup;
@@ -29,16 +30,6 @@ use crate::NodeError;
 
 fn validate(p: &ControllerParams) -> Result<(), String> {
     super::check_section(|all| all.controller = p.clone())
-}
-
-fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
-    MotionLimits {
-        slew_rate: std::slice::from_ref(&p.slew_rate),
-        window: std::slice::from_ref(&p.on_target_window),
-        settle_time_s: p.settle_time_s,
-        divergence_error: std::slice::from_ref(&p.divergence_error),
-        divergence_periods: p.divergence_periods,
-    }
 }
 
 /// The start-up gains: the file's, or Ziegler–Nichols on the simulated loop as this node will
@@ -62,62 +53,16 @@ fn start_gains(sh: &Shell, s: &DfmSetup, p: &ControllerParams) -> Result<PidGain
     Ok(g)
 }
 
-/// The loop's law and what it needs to rebuild it (a retune, a trip).
-struct Law {
-    limits: DfmLimits,
-    ts: f64,
-    max_force: f64,
-    travel: f64,
-}
-
-impl Law {
-    fn pid(&self, p: &ControllerParams) -> DfmController {
-        DfmController::pid(self.limits.gains(p), self.ts, self.max_force, self.travel)
-    }
-}
-
-/// One period's force command [N]: zero while tripped (the safe state), else the PID on the
-/// slewed reference; None on a stale pose (hold).
-fn command(
-    sh: &Shell,
-    law: &Law,
-    p: &ControllerParams,
-    (t, y): (f64, Option<f64>),
-    m: &mut Motion,
-    ctrl: &mut DfmController,
-) -> Option<f64> {
-    let r = m.slew.step(&m.target, law.ts)[0];
-    if m.guard.tripped().is_some() {
-        return Some(0.0);
-    }
-    let y = y?;
-    m.error[0] = m.target[0] - y;
-    if let Some(why) = m.guard.update(&[r - y], DfmLimits::outside(p, y)) {
-        sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: force zero, PID reset; a new set-point re-arms"), &[]);
-        *ctrl = law.pid(p);
-        return Some(0.0);
-    }
-    Some(ctrl.update(t, &Step(r), y))
-}
-
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
-    let (mut sh, params) =
-        Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
-    sh.manage()?;
-    let (mut p, mut version) = params.get();
+    let (mut sh, params, (mut p, mut version)) =
+        Shell::start_controller(super::NAMESPACE, argv, validate, stop)?;
     let s = super::setup()?;
     let lim = limits::new(&s, &p, start_gains(&sh, &s, &p)?)?;
-    params.set_rule(crate::params::live_rule(&lim, &p, DfmLimits::live_check));
-    let law = Law {
-        limits: lim,
-        ts: 1.0 / p.rate_hz,
-        max_force: s.chain().max_force(),
-        travel: s.model.travel,
-    };
-    let ts = law.ts;
-    let mut ctrl = law.pid(&p);
-    let mut m = Motion::new(&motion_limits(&p)).map_err(NodeError::Core)?;
+    let lim = params.limited(lim, &p, DfmLimits::live_check);
+    let mut law = DfmLaw::new(&lim, &s, &p);
+    let ts = law.period_s();
+    let mut m = Motion::new(&motion_limits!(&p)).map_err(NodeError::Core)?;
     let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
@@ -130,10 +75,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let t = k as f64 * ts;
         let (np, nv) = params.get();
         if nv != version {
-            ctrl = law.pid(&np);
-            m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
-            let gm = law.limits.margin(&np);
-            let g = law.limits.gains(&np);
+            law.retune(&np);
+            m.retune(&motion_limits!(&np)).map_err(NodeError::Core)?;
+            let (gm, g) = (lim.margin(&np), lim.gains(&np));
             let msg = format!(
                 "gains now kp {} ki {} kd {} (gain margin {gm:.3})",
                 g.kp, g.ki, g.kd
@@ -141,10 +85,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
             (p, version) = (np, nv);
         }
-        let check = |raw: &PoseStamped| limits::setpoint(&law.limits, &p, raw).map(|x| vec![x]);
+        let check = |raw: &PoseStamped| limits::setpoint(&lim, &p, raw).map(|x| vec![x]);
         let arm = (&mut m, &[0.0][..]);
         if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, arm) {
-            ctrl = law.pid(&p);
+            law.reset().map_err(NodeError::Core)?;
         }
         refusals.note_params(params.refused());
         refusals.report(&sh, t);
@@ -165,14 +109,15 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             None => since += 1,
         }
         let fresh = y.filter(|_| since < p.stale_periods);
-        if let Some(f) = command(&sh, &law, &p, (t, fresh), &mut m, &mut ctrl) {
+        let step = m
+            .step(&mut law, fresh.as_ref(), ts)
+            .map_err(NodeError::Core)?;
+        if let Some(why) = &step.tripped {
+            sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: force zero, PID reset; a new set-point re-arms"), &[]);
+        }
+        if let Some(f) = step.command {
             last = f;
         }
-        let ok = fresh.is_some() && m.guard.tripped().is_none();
-        m.flags = match ok {
-            true => m.on_target.update(&m.error, m.slew.arrived(&m.target), ts),
-            false => m.on_target.update(&[f64::NAN], false, ts),
-        };
         if active && y.is_some() {
             sh.sent(cmd.publish(TaskCommand {
                 header: header(stamp, "home"),

@@ -13,9 +13,9 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use flexstage_core::control::pid::PidGains;
-use flexstage_core::limits::motion::{Motion, MotionLimits};
-use flexstage_core::stages::planar_3dof::controller::TaskController;
+use flexstage_core::limits::motion::{Law as _, Motion};
+use flexstage_core::motion_limits;
+use flexstage_core::stages::planar_3dof::motion_law::PlanarLaw;
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
 use flexstage_msgs::{
     ActuatorCommand, DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand,
@@ -25,32 +25,15 @@ use ros2_client::Publisher;
 use super::data_recorder::{self, Inputs, Period, PlanarRecorder};
 use super::limits::{self, PlanarLimits, AXES};
 use crate::lockstep::next_input;
+use crate::on_target_status;
 use crate::params::LiveParams;
 use crate::refusals::Refusals;
+use crate::setpoint_guard::take_and_rearm;
 use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, Rate, Shell};
 use crate::NodeError;
-use crate::{on_target_status, setpoint_guard};
-
-fn gains(p: &ControllerParams) -> PidGains {
-    PidGains {
-        kp: p.kp,
-        ki: p.ki,
-        kd: p.kd,
-        derivative_filter_s: 1.0 / (2.0 * std::f64::consts::PI * p.derivative_filter_hz),
-    }
-}
 
 fn core_err(e: String) -> NodeError {
     NodeError::Core(e)
-}
-
-/// A fresh controller for `p` (PID reset) with `p`'s servo filters on.
-fn controller(p: &ControllerParams, dt: f64) -> Result<TaskController, NodeError> {
-    let mut c = TaskController::new(gains(p), p.output_lowpass_hz, dt)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
-    c.set_filters(p.servo_filters().map_err(core_err)?)
-        .map_err(|e| NodeError::Core(e.to_string()))?;
-    Ok(c)
 }
 
 /// The servo filters in words, for /diagnostics.
@@ -62,40 +45,20 @@ fn servo_summary(p: &ControllerParams) -> String {
     )
 }
 
-fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
-    MotionLimits {
-        slew_rate: &p.slew_rate,
-        window: &p.on_target_window,
-        settle_time_s: p.settle_time_s,
-        divergence_error: &p.divergence_error,
-        divergence_periods: p.divergence_periods,
-    }
-}
-
-/// Apply changed parameters `np` (previous `p`) live: gains, servo filters (rebuilt only if
-/// changed), motion limits; the new margin on /diagnostics.
+/// Apply changed parameters `np` live: gains, servo filters (rebuilt only if changed), motion
+/// limits; the new margin on /diagnostics.
 fn retune(
     sh: &Shell,
     t: f64,
-    ctrl: &mut TaskController,
-    m: &mut Motion,
+    (law, m): (&mut PlanarLaw, &mut Motion),
     lim: &PlanarLimits,
-    p: &ControllerParams,
     np: &ControllerParams,
 ) -> Result<(), NodeError> {
-    ctrl.set_gains(gains(np));
-    if np.servo != p.servo {
-        // Rebuilt filters preset on their first sample: no bump.
-        ctrl.set_filters(np.servo_filters().map_err(core_err)?)
-            .map_err(|e| NodeError::Core(e.to_string()))?;
-        sh.diagnose(
-            t,
-            DiagnosticStatus::OK,
-            &format!("servo filters now {}", servo_summary(np)),
-            &[],
-        );
+    if law.retune(np).map_err(core_err)? {
+        let msg = format!("servo filters now {}", servo_summary(np));
+        sh.diagnose(t, DiagnosticStatus::OK, &msg, &[]);
     }
-    m.retune(&motion_limits(np)).map_err(core_err)?;
+    m.retune(&motion_limits!(np)).map_err(core_err)?;
     let gm = lim.margin(np);
     sh.diagnose(
         t,
@@ -158,25 +121,6 @@ fn period(m: &Motion, r: [f64; 3], y: [f64; 3], c: [f64; 3]) -> Period {
     }
 }
 
-/// A new accepted set-point re-arms a tripped loop, from home.
-fn rearm_if_tripped(
-    sh: &Shell,
-    t: f64,
-    p: &ControllerParams,
-    dt: f64,
-    ctrl: &mut TaskController,
-    m: &mut Motion,
-) -> Result<(), NodeError> {
-    if m.guard.tripped().is_some() {
-        m.guard.rearm();
-        *ctrl = controller(p, dt)?;
-        m.slew.reset(&[0.0; 3]);
-        let why = "divergence guard re-armed by a new set-point";
-        sh.diagnose(t, DiagnosticStatus::OK, why, &[]);
-    }
-    Ok(())
-}
-
 /// What the run loop publishes with.
 struct Outputs {
     cmd: Publisher<TaskCommand>,
@@ -204,26 +148,20 @@ impl Outputs {
 
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
-    let (mut sh, params) = Shell::start::<ControllerParams>(
-        "controller",
-        super::NAMESPACE,
-        argv,
-        |p| p.validate().map_err(|e| e.to_string()),
-        stop,
-    )?;
-    sh.manage()?;
-    let (mut p, mut version) = params.get();
+    let validate = |p: &ControllerParams| p.validate().map_err(|e| e.to_string());
+    let (mut sh, params, (mut p, mut version)) =
+        Shell::start_controller(super::NAMESPACE, argv, validate, stop)?;
     let lim = limits::new(&p)?;
     let mut rec = recorder(&mut sh, &params, &lim, &p)?;
     let dt = 1.0 / p.rate_hz;
-    let mut ctrl = controller(&p, dt)?;
+    let mut law = PlanarLaw::new(&p, dt).map_err(core_err)?;
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let out = Outputs {
         cmd: sh.publisher::<TaskCommand>("task_command", &reliable_qos())?,
         status: sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?,
     };
-    let mut m = Motion::new(&motion_limits(&p)).map_err(core_err)?;
+    let mut m = Motion::new(&motion_limits!(&p)).map_err(core_err)?;
     let mut refusals = Refusals::default();
     let (mut pose, mut since_pose): (Option<[f64; 3]>, u32) = (None, 0);
     let (mut last_cmd, mut stale_reported) = ([0.0; 3], false);
@@ -241,17 +179,13 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         };
         let (np, nv) = params.get();
         if nv != version {
-            retune(&sh, t, &mut ctrl, &mut m, &lim, &p, &np)?;
+            retune(&sh, t, (&mut law, &mut m), &lim, &np)?;
             rec.retune(&mut sh, t, &np.recorder)?;
             (p, version) = (np, nv);
         }
-        if setpoint_guard::take_all(
-            &sp_sub,
-            |raw| limits::setpoint(&lim, &p, raw).map(|v| v.to_vec()),
-            &mut refusals,
-            &mut m,
-        ) {
-            rearm_if_tripped(&sh, t, &p, dt, &mut ctrl, &mut m)?;
+        let check = |raw: &PoseStamped| limits::setpoint(&lim, &p, raw).map(|v| v.to_vec());
+        if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, (&mut m, &[0.0; 3])) {
+            law.reset().map_err(core_err)?;
         }
         rec.take_inputs();
         refusals.note_params(params.refused());
@@ -264,48 +198,20 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             }
             None => since_pose += 1,
         }
-        let reference: [f64; 3] = {
-            let r = m.slew.step(&m.target, dt);
-            [r[0], r[1], r[2]]
-        };
         let fresh = pose.filter(|_| since_pose < p.stale_periods);
-        let cmd = if m.guard.tripped().is_some() {
-            Some([0.0; 3])
-        } else if p.mode == "semi_closed" {
-            Some(reference)
-        } else if let Some(y) = fresh {
-            for i in 0..3 {
-                m.error[i] = m.target[i] - y[i];
-            }
-            let track: Vec<f64> = (0..3).map(|i| reference[i] - y[i]).collect();
-            if let Some(why) = m.guard.update(&track, PlanarLimits::outside(&p, y)) {
-                sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: home, PID reset; a new set-point re-arms"), &[]);
-                ctrl = controller(&p, dt)?;
-                Some([0.0; 3])
-            } else {
-                Some(PlanarLimits::clamp_command(&p, ctrl.update(reference, y)))
-            }
-        } else {
-            if !stale_reported && pose.is_some() {
-                sh.diagnose(
-                    t,
-                    DiagnosticStatus::WARN,
-                    &format!("pose stale for {since_pose} periods; holding the last command"),
-                    &[],
-                );
-                stale_reported = true;
-            }
-            None
-        };
-        m.flags = match fresh {
-            Some(_) if m.guard.tripped().is_none() => {
-                m.on_target.update(&m.error, m.slew.arrived(&m.target), dt)
-            }
-            _ => m.on_target.update(&[f64::NAN; 3], false, dt),
-        };
-        if let Some(c) = cmd {
+        let step = m.step(&mut law, fresh.as_ref(), dt).map_err(core_err)?;
+        if let Some(why) = &step.tripped {
+            sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: home, PID reset; a new set-point re-arms"), &[]);
+        }
+        if fresh.is_none() && step.command.is_none() && !stale_reported && pose.is_some() {
+            let msg = format!("pose stale for {since_pose} periods; holding the last command");
+            sh.diagnose(t, DiagnosticStatus::WARN, &msg, &[]);
+            stale_reported = true;
+        }
+        if let Some(c) = step.command {
             last_cmd = c;
         }
+        let reference = [step.reference[0], step.reference[1], step.reference[2]];
         if let (Some(y), 0) = (pose, since_pose) {
             rec.sample(t, &period(&m, reference, y, last_cmd));
         }

@@ -27,6 +27,7 @@ pub mod experiments;
 pub mod feedforward;
 pub mod identify;
 pub mod model;
+pub mod motion_law;
 pub mod params;
 pub mod plant;
 pub mod reference;

@@ -16,6 +16,7 @@ pub mod kinematics;
 pub mod lever_model;
 pub mod levers;
 pub mod model;
+pub mod motion_law;
 mod params_check;
 pub mod plant;
 pub mod reproduce;
