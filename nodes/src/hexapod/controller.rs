@@ -1,4 +1,5 @@
-//! `controller`: the outer pose loop of the hexapod node set. The pose command is the
+//! `controller`: the outer pose loop of the hexapod node set (the law is the core's
+//! `hexapod_6dof::pose_loop`, run by `limits::motion::Motion::step`). The pose command is the
 //! reference plus the integral of the probe-measured pose error,
 //! Δ_cmd = Δ_ref + k_i·∫(Δ_ref − Δ_meas) dt (`pose_gain_per_s`), on `task_command`; the leg loops
 //! inside it run in `hydraulic_valve_driver`. Every set-point is checked (`super::limits`:
@@ -18,9 +19,10 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use flexstage_core::limits::hexapod::workspace;
-use flexstage_core::limits::motion::{Motion, MotionLimits};
+use flexstage_core::limits::motion::{Law as _, Motion};
+use flexstage_core::motion_limits;
 use flexstage_core::stages::hexapod_6dof::params::ControllerParams;
+use flexstage_core::stages::hexapod_6dof::pose_loop::PoseLoop;
 use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand};
 use nalgebra::Vector6;
 
@@ -37,79 +39,17 @@ pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
     super::validate_in(|h| h.controller = p.clone())
 }
 
-fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
-    MotionLimits {
-        slew_rate: &p.slew_rate,
-        window: &p.on_target_window,
-        settle_time_s: p.settle_time_s,
-        divergence_error: &p.divergence_error,
-        divergence_periods: p.divergence_periods,
-    }
-}
-
-/// One period of the pose loop: the command (home while tripped, the safe state) and whether
-/// it was clamped to the legs' usable strokes. `fresh` is the pose if it is not stale;
-/// `target` is the slewed reference with the coarse correction.
-fn command(
-    (sh, lim): (&Shell, &HexapodLimits),
-    (t, dt): (f64, f64),
-    p: &ControllerParams,
-    fresh: Option<&Vector6<f64>>,
-    target: &Vector6<f64>,
-    (m, integral): (&mut Motion, &mut Vector6<f64>),
-) -> (Vector6<f64>, bool) {
-    if m.guard.tripped().is_some() {
-        return (Vector6::zeros(), false);
-    }
-    let before = *integral;
-    if let Some(y) = fresh {
-        for i in 0..6 {
-            m.error[i] = m.target[i] - y[i];
-        }
-        let r = m.slew.reference();
-        let track: Vec<f64> = (0..6).map(|i| r[i] - y[i]).collect();
-        let pose: [f64; 6] = std::array::from_fn(|i| y[i]);
-        if let Some(why) = m.guard.update(&track, HexapodLimits::outside(p, &pose)) {
-            let msg = format!("divergence guard tripped: {why}; safe state: home command (legs at the operating pressure), integral reset; a new set-point re-arms");
-            sh.diagnose(t, DiagnosticStatus::ERROR, &msg, &[]);
-            *integral = Vector6::zeros();
-            return (Vector6::zeros(), false);
-        }
-        *integral += (target - y) * (p.pose_gain_per_s * dt);
-        // Anti-windup: the correction never exceeds the workspace itself.
-        let (lo, hi) = workspace(p);
-        for i in 0..6 {
-            integral[i] = integral[i].clamp(lo[i], hi[i]);
-        }
-    }
-    let cmd = target + *integral;
-    match lim.clamp_command(p, &std::array::from_fn(|i| cmd[i])) {
-        // Clamped: the integral holds (it would only wind up against the stroke's end).
-        Some(c) => {
-            *integral = before;
-            (Vector6::from(c), true)
-        }
-        None => (cmd, false),
-    }
-}
-
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
-    let (mut sh, params) =
-        Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
-    sh.manage()?;
-    let (mut p, mut version) = params.get();
+    let (mut sh, params, (mut p, mut version)) =
+        Shell::start_controller(super::NAMESPACE, argv, validate, stop)?;
     let s = super::setup()?;
-    let lim = limits::new(&s, &p)?;
-    params.set_rule(crate::params::live_rule(
-        &lim,
-        &p,
-        HexapodLimits::live_check,
-    ));
+    let lim = params.limited(limits::new(&s, &p)?, &p, HexapodLimits::live_check);
     let dt = s.dt_s();
     let mut margin = lim.setpoint_margin(&p).map_err(NodeError::Params)?;
     let (mut clamped_periods, mut was_clamped) = (0u64, false);
-    let mut m = Motion::new(&motion_limits(&p)).map_err(NodeError::Core)?;
+    let mut m = Motion::new(&motion_limits!(&p)).map_err(NodeError::Core)?;
+    let mut law = PoseLoop::new(&lim, &p);
     let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
@@ -117,7 +57,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
     let status = sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?;
     let axes: Vec<String> = super::AXIS_NAMES.iter().map(|a| a.to_string()).collect();
-    let (mut integral, mut coarse) = (Vector6::zeros(), Vector6::zeros());
     let mut pose: Option<Vector6<f64>> = None;
     let (mut since, mut stale_reported) = (0u32, false);
     let mut rate = Rate::new(1.0 / dt);
@@ -127,7 +66,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let t = sh.now();
         let (np, nv) = params.get();
         if nv != version {
-            m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
+            law.retune(&np);
+            m.retune(&motion_limits!(&np)).map_err(NodeError::Core)?;
             // The live rule checked it; the start-up margin stays if it ever fails here.
             margin = lim.setpoint_margin(&np).unwrap_or(margin);
             let gm = lim.margin(&np).unwrap_or(0.0);
@@ -141,7 +81,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let check =
             |raw: &PoseStamped| limits::setpoint(&lim, &p, &margin, raw).map(|v| v.to_vec());
         if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, (&mut m, &[0.0; 6])) {
-            integral = Vector6::zeros();
+            law.reset().map_err(NodeError::Core)?;
         }
         refusals.note_params(params.refused());
         refusals.report(&sh, t);
@@ -152,7 +92,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 .get(6..9)
                 .filter(|e| e.iter().all(|v| v.is_finite()))
             {
-                coarse = Vector6::new(e[0], e[1], e[2], 0.0, 0.0, 0.0);
+                law.coarse = Vector6::new(e[0], e[1], e[2], 0.0, 0.0, 0.0);
             }
         }
         // Not active (lifecycle): no pose taken (the integral holds), no command sent.
@@ -170,26 +110,18 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(t, DiagnosticStatus::WARN, &msg, &[]);
             stale_reported = true;
         }
-        let r = Vector6::from_row_slice(m.slew.step(&m.target, dt));
-        let target = if p.coarse_correction { r - coarse } else { r };
-        let (cmd, clamped) = command(
-            (&sh, &lim),
-            (t, dt),
-            &p,
-            fresh,
-            &target,
-            (&mut m, &mut integral),
-        );
+        let step = m.step(&mut law, fresh, dt).map_err(NodeError::Core)?;
+        if let Some(why) = &step.tripped {
+            let msg = format!("divergence guard tripped: {why}; safe state: home command (legs at the operating pressure), integral reset; a new set-point re-arms");
+            sh.diagnose(t, DiagnosticStatus::ERROR, &msg, &[]);
+        }
+        let (cmd, clamped) = (step.command.unwrap_or_else(Vector6::zeros), step.clamped);
         clamped_periods += u64::from(clamped && active);
         if clamped && active && !was_clamped {
             let msg = format!("pose command {:?} clamped to the legs' strokes less travel_margin_pa; integral held ({clamped_periods} periods clamped so far)", cmd.as_slice());
             sh.diagnose(t, DiagnosticStatus::WARN, &msg, &[]);
         }
         was_clamped = clamped && active;
-        m.flags = match fresh.is_some() && m.guard.tripped().is_none() {
-            true => m.on_target.update(&m.error, m.slew.arrived(&m.target), dt),
-            false => m.on_target.update(&[f64::NAN; 6], false, dt),
-        };
         if active && pose.is_some() {
             sh.sent(cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),

@@ -1,6 +1,7 @@
 //! `controller`: the flatness feedforward/feedback of paper 001 (Eqs. 32–33) on the fused
 //! state, from `setpoint` and `state_estimate` to the flat command on `task_command` (the
-//! model inversion is `kinematics`). Every set-point is checked (`super::limits`: finite,
+//! model inversion is `kinematics`; the law is the core's `tripod_3axis::motion_law`, run by
+//! `limits::motion::Motion::step`). Every set-point is checked (`super::limits`: finite,
 //! inside the workspace box, reachable within the APA strokes) and every refusal counted on
 //! /diagnostics; the accepted target is approached at `slew_rate`, then through the C³
 //! smoother (`reference_smoother_hz`: the law needs y⃛_ref). A stale estimate
@@ -14,12 +15,11 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use flexstage_core::limits::motion::{Motion, MotionLimits};
-use flexstage_core::stages::tripod_3axis::flatness::{
-    FlatnessController, FlatnessGains, StateEstimate,
-};
+use flexstage_core::limits::motion::{Law as _, Motion};
+use flexstage_core::motion_limits;
+use flexstage_core::stages::tripod_3axis::flatness::{FlatnessGains, StateEstimate};
+use flexstage_core::stages::tripod_3axis::motion_law::TripodLaw;
 use flexstage_core::stages::tripod_3axis::params::ControllerParams;
-use flexstage_core::stages::tripod_3axis::reference::C3Smoother;
 use flexstage_msgs::{
     ActuatorState, DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand,
 };
@@ -38,70 +38,6 @@ pub(crate) fn validate(p: &ControllerParams) -> Result<(), String> {
     super::checked("controller", |n| p.validate_node(n))
 }
 
-fn motion_limits(p: &ControllerParams) -> MotionLimits<'_> {
-    MotionLimits {
-        slew_rate: &p.slew_rate,
-        window: &p.on_target_window,
-        settle_time_s: p.settle_time_s,
-        divergence_error: &p.divergence_error,
-        divergence_periods: p.divergence_periods,
-    }
-}
-
-/// The control law and its reference smoother, rebuilt on a retune, a trip or a re-arm.
-struct Law {
-    gains: FlatnessGains,
-    ctrl: FlatnessController,
-    smoother: C3Smoother,
-}
-
-impl Law {
-    fn new(gains: FlatnessGains, p: &ControllerParams) -> Result<Self, NodeError> {
-        Ok(Law {
-            gains,
-            ctrl: FlatnessController::new(gains, p.node_k_fl_per_s)?,
-            smoother: C3Smoother::new(p.reference_smoother_hz, 1.0 / p.rate_hz)?,
-        })
-    }
-}
-
-/// One period's flat command: the rest command while tripped (the safe state), else the law on
-/// the slewed, smoothed reference; None while the estimate is stale (hold the last).
-fn command(
-    sh: &Shell,
-    t: f64,
-    p: &ControllerParams,
-    est: Option<&StateEstimate>,
-    clamped: bool,
-    (m, law): (&mut Motion, &mut Law),
-) -> Result<Option<Vec<f64>>, NodeError> {
-    let dt = 1.0 / p.rate_hz;
-    let s = m.slew.step(&m.target, dt);
-    let r = law.smoother.update(&Vector3::new(s[0], s[1], s[2]));
-    let rest = vec![0.0; FLAT_AXES.len()];
-    if m.guard.tripped().is_some() {
-        return Ok(Some(rest));
-    }
-    let Some(e) = est else { return Ok(None) };
-    for i in 0..3 {
-        m.error[i] = m.target[i] - e.x[i];
-    }
-    let track: Vec<f64> = (0..3).map(|i| r.y[i] - e.x[i]).collect();
-    let x = [e.x[0], e.x[1], e.x[2]];
-    if let Some(why) = m.guard.update(&track, TripodLimits::outside(p, &x)) {
-        sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: rest command (0 V), law reset; a new set-point re-arms"), &[]);
-        *law = Law::new(law.gains, p)?;
-        return Ok(Some(rest));
-    }
-    match law.ctrl.flat_command(dt, &r, e, !clamped) {
-        Ok(w) => Ok(Some(to_values(&w))),
-        Err(err) => {
-            sh.diagnose(t, DiagnosticStatus::ERROR, &err.to_string(), &[]);
-            Ok(None)
-        }
-    }
-}
-
 /// The estimate in `m` if it has the nine finite values (z, θx, θy and two derivatives).
 fn estimate(m: &SensorReadings) -> Option<StateEstimate> {
     (m.value.len() == 9 && m.value.iter().all(|v| v.is_finite())).then(|| {
@@ -116,17 +52,13 @@ fn estimate(m: &SensorReadings) -> Option<StateEstimate> {
 
 /// Run until `stop`.
 pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
-    let (mut sh, params) =
-        Shell::start::<ControllerParams>("controller", super::NAMESPACE, argv, validate, stop)?;
-    sh.manage()?;
-    let (mut p, mut version) = params.get();
+    let (mut sh, params, (mut p, mut version)) =
+        Shell::start_controller(super::NAMESPACE, argv, validate, stop)?;
     let s = super::setup()?;
-    let lim = limits::new(&s, &p)?;
-    params.set_rule(crate::params::live_rule(&lim, &p, TripodLimits::live_check));
+    let lim = params.limited(limits::new(&s, &p)?, &p, TripodLimits::live_check);
     let gains = FlatnessGains::new(&s.model)?;
-    let dt = 1.0 / p.rate_hz;
-    let mut law = Law::new(gains, &p)?;
-    let mut m = Motion::new(&motion_limits(&p)).map_err(NodeError::Core)?;
+    let mut law = TripodLaw::new(gains, &p)?;
+    let mut m = Motion::new(&motion_limits!(&p)).map_err(NodeError::Core)?;
     let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let est_sub = sh.subscription::<SensorReadings>("state_estimate", &sensor_qos())?;
@@ -135,7 +67,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let status = sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?;
     let axes: Vec<String> = FLAT_AXES.iter().map(|a| a.to_string()).collect();
     let mut est: Option<StateEstimate> = None;
-    let (mut since, mut stale_reported, mut clamped) = (0u32, false, false);
+    let (mut since, mut stale_reported) = (0u32, false);
     let mut last: Option<Vec<f64>> = None;
     let mut rate = Rate::new(p.rate_hz);
     let mut stats = LoopStats::new(p.rate_hz);
@@ -144,9 +76,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let t = sh.now();
         let (np, nv) = params.get();
         if nv != version {
-            // The smoother keeps its state: the reference goes on from where it is.
-            law.ctrl = FlatnessController::new(gains, np.node_k_fl_per_s)?;
-            m.retune(&motion_limits(&np)).map_err(NodeError::Core)?;
+            law.retune(&np)?;
+            m.retune(&motion_limits!(&np)).map_err(NodeError::Core)?;
             let gm = lim.margin(&np).unwrap_or(0.0);
             let msg = format!(
                 "K_fl now {:?} 1/s (gain margin {gm:.3})",
@@ -157,12 +88,12 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         }
         let check = |raw: &PoseStamped| limits::setpoint(&lim, &p, raw).map(|v| v.to_vec());
         if take_and_rearm(&sh, t, &sp_sub, check, &mut refusals, (&mut m, &[0.0; 3])) {
-            law = Law::new(gains, &p)?;
+            law.reset().map_err(NodeError::Core)?;
         }
         refusals.note_params(params.refused());
         refusals.report(&sh, t);
         if let Some(a) = take_last(&act_sub) {
-            clamped = a.status.iter().any(|s| *s == ActuatorState::CLAMPED);
+            law.actuators_clamped = a.status.iter().any(|s| *s == ActuatorState::CLAMPED);
         }
         // Not active (lifecycle): no estimate taken (the loop holds), no command sent.
         let active = sh.active();
@@ -179,13 +110,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             sh.diagnose(t, DiagnosticStatus::WARN, &msg, &[]);
             stale_reported = true;
         }
-        if let Some(w) = command(&sh, t, &p, fresh, clamped, (&mut m, &mut law))? {
-            last = Some(w);
+        // The law's period follows a live `rate_hz` (the loop's pacing does not yet).
+        let step = m
+            .step(&mut law, fresh, 1.0 / p.rate_hz)
+            .map_err(NodeError::Core)?;
+        if let Some(why) = &step.tripped {
+            sh.diagnose(t, DiagnosticStatus::ERROR, &format!("divergence guard tripped: {why}; safe state: rest command (0 V), law reset; a new set-point re-arms"), &[]);
         }
-        m.flags = match fresh.is_some() && m.guard.tripped().is_none() {
-            true => m.on_target.update(&m.error, m.slew.arrived(&m.target), dt),
-            false => m.on_target.update(&[f64::NAN; 3], false, dt),
-        };
+        if let Some(err) = &step.fault {
+            sh.diagnose(t, DiagnosticStatus::ERROR, err, &[]);
+        }
+        if let Some(w) = step.command {
+            last = Some(to_values(&w));
+        }
         if let (true, Some(v)) = (active, &last) {
             sh.sent(cmd_pub.publish(TaskCommand {
                 header: header(t, super::FRAME),

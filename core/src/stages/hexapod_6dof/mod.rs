@@ -44,6 +44,7 @@ pub mod params;
 mod params_check;
 pub mod plant;
 pub mod plucker;
+pub mod pose_loop;
 pub mod prediction;
 pub mod probes;
 pub mod reproduce;

@@ -39,6 +39,7 @@ pub mod geometry;
 pub mod hysteresis_comp;
 pub mod joints;
 pub mod line_network;
+pub mod motion_law;
 pub mod params;
 pub mod plant;
 pub mod random_reference;
