@@ -7,7 +7,8 @@
 //! every refusal counted on /diagnostics; the reference Δ_ref follows the accepted target at
 //! `slew_rate`. With `coarse_correction` the coarse axis' measured error (topic `coarse_axis`)
 //! is subtracted from the translation reference — the fine-feed correction of paper 002
-//! Sec. 7. A stale pose (`stale_periods`) freezes the integral and holds the command. A live
+//! Sec. 7. A stale pose (`stale_periods`) freezes the integral and holds the command; a NaN
+//! pose (a probe out of its range, flagged by fusion) trips the guard to home. A live
 //! `pose_gain_per_s` needs the loop model's gain margin. A divergence guard trips to the safe
 //! state: the home command (every leg at `bias_pressure_pa`), integral reset; a new accepted
 //! set-point re-arms it. Accepted set-points keep the model's margin inside the box (the loop's

@@ -188,6 +188,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             law.reset().map_err(core_err)?;
         }
         rec.take_inputs();
+        rec.serve(&sh, t);
         refusals.note_params(params.refused());
         refusals.report(&sh, t);
         match pose_msg {

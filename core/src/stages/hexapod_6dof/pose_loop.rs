@@ -71,7 +71,12 @@ impl Law for PoseLoop<'_> {
     }
 
     fn outside(&self, y: &[f64]) -> Option<String> {
-        HexapodLimits::outside(&self.p, &std::array::from_fn(|i| y[i]))
+        // A NaN pose is fusion's flag for a probe out of its range: the platform left the
+        // probes' range, so home (inside it) is where the readings come back.
+        match y.iter().all(|v| v.is_finite()) {
+            true => HexapodLimits::outside(&self.p, &std::array::from_fn(|i| y[i])),
+            false => Some("not measurable (a probe out of its range)".into()),
+        }
     }
 
     fn safe(&self) -> Vector6<f64> {
