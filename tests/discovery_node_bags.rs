@@ -64,13 +64,41 @@ fn overrides(dir: &Path, stage_sim: &str, amplitude: f64) -> PathBuf {
 }
 
 /// Record `stage` for `wall_s` seconds of wall time into `dir/bag`; returns the bag.
+///
+/// One retry when the launch does not end within `wall_s` + 60 s: RustDDS 0.15.1 (the latest
+/// release) can deadlock while a participant creates endpoints (its discovery thread holds the
+/// discovery database while it blocks on a full channel to the event loop, which waits for the
+/// database; Atostek/RustDDS#440, fixed after that release). A node stuck there never
+/// returns, so the launch never ends; this is reported and the recording made again.
 fn record(stage: &str, dir: &Path, over: &Path, wall_s: u32, domain: u32, regex: &str) -> PathBuf {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let bag = dir.join("bag");
+    for attempt in 0..2 {
+        let bag = dir.join(format!("bag{attempt}"));
+        if let Some(bag) = record_once(stage, &bag, over, wall_s, domain + attempt, regex) {
+            return bag;
+        }
+        eprintln!(
+            "launch {stage}: no end within {} s (RustDDS endpoint deadlock); recording again",
+            wall_s + 60
+        );
+    }
+    panic!("launch {stage}: hung twice");
+}
+
+/// One recording into `bag`; None when the launch hangs (killed).
+fn record_once(
+    stage: &str,
+    bag: &Path,
+    over: &Path,
+    wall_s: u32,
+    domain: u32,
+    regex: &str,
+) -> Option<PathBuf> {
     let dom = (domain + std::process::id() % 50).to_string();
+    let err_path = bag.with_extension("launch.err");
     let rec = Command::new(exe())
         .args(["record", "--stage", stage, "--regex", regex, "-o"])
-        .arg(&bag)
+        .arg(bag)
         .env("ROS_DOMAIN_ID", &dom)
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         .stdout(Stdio::piped())
@@ -78,7 +106,7 @@ fn record(stage: &str, dir: &Path, over: &Path, wall_s: u32, domain: u32, regex:
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_secs(1));
-    let launch = Command::new(exe())
+    let mut launch = Command::new(exe())
         .current_dir(workspace())
         .args([
             "launch",
@@ -97,23 +125,36 @@ fn record(stage: &str, dir: &Path, over: &Path, wall_s: u32, domain: u32, regex:
         .arg(over)
         .env("ROS_DOMAIN_ID", &dom)
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .output()
+        .stdout(Stdio::null())
+        // To a file: a pipe nobody reads until the end could fill and stall the launch.
+        .stderr(std::fs::File::create(&err_path).unwrap())
+        .spawn()
         .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(wall_s as u64 + 60);
+    let status = loop {
+        if let Some(st) = launch.try_wait().unwrap() {
+            break Some(st);
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = launch.kill();
+            let _ = launch.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    };
     let _ = Command::new("kill")
         .args(["-INT", &rec.id().to_string()])
         .status();
     let rec = rec.wait_with_output().unwrap();
-    assert!(
-        launch.status.success(),
-        "launch {stage}: {}",
-        String::from_utf8_lossy(&launch.stderr)
-    );
+    let status = status?;
+    let err = std::fs::read_to_string(&err_path).unwrap_or_default();
+    assert!(status.success(), "launch {stage}: {err}");
     assert!(
         rec.status.success(),
         "record {stage}: {}",
         String::from_utf8_lossy(&rec.stderr)
     );
-    bag
+    Some(bag.to_path_buf())
 }
 
 /// `discover` on `bag`: (report, stderr).
