@@ -37,4 +37,13 @@ impl FlagSpan {
         self.in_span += u64::from(flagged);
         self.total += u64::from(flagged);
     }
+
+    /// Take one set of sensor `values` at `stamp` [s] as a stage_sim publishes them: flagged
+    /// when any reads ±∞ (out of range) or NaN; the start reported with the readings, the end
+    /// as "`what` back in range".
+    pub fn readings(&mut self, sh: &Shell, stamp: f64, what: &str, values: &[f64]) {
+        let flagged = values.iter().any(|v| !v.is_finite());
+        let start = || format!("{what} out of range (readings {values:?}: ±inf flags it)");
+        self.update(sh, stamp, flagged, start, &format!("{what} back in range"));
+    }
 }

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use flexstage_core::timeseries::{ChannelKind, TimeSeries};
-use flexstage_msgs::{ActuatorCommand, PoseStamped, SensorReadings, TaskCommand};
+use flexstage_msgs::{ActuatorCommand, PoseStamped, RosMessage, SensorReadings, TaskCommand};
 use flexstage_rosbag::qos::Reliability;
 use flexstage_rosbag::{BagError, BagWriter, TopicId, WriterOptions};
 
@@ -40,6 +40,30 @@ struct Streams {
     every: Stream,
 }
 
+/// Topics of the dump are kept like the node set's topics (keep-last depth).
+const DEPTH: u32 = 1000;
+
+/// `topic` of type `M` carrying `channels` of `ts` (their names), if there are any.
+fn stream<M: RosMessage>(
+    bag: &mut BagWriter,
+    topic: &str,
+    reliability: Reliability,
+    ts: &TimeSeries,
+    channels: Vec<usize>,
+) -> Result<Option<Stream>, BagError> {
+    if channels.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(Stream {
+        topic: bag.add_topic::<M>(topic, reliability, DEPTH)?,
+        names: channels
+            .iter()
+            .map(|&i| ts.channels[i].name.clone())
+            .collect(),
+        channels,
+    }))
+}
+
 impl Streams {
     fn add(bag: &mut BagWriter, ns: &str, node: &str, ts: &TimeSeries) -> Result<Self, BagError> {
         let of = |kind: ChannelKind, pose: bool| -> Vec<usize> {
@@ -49,62 +73,28 @@ impl Streams {
                 .map(|(i, _)| i)
                 .collect()
         };
-        let names = |idx: &[usize]| idx.iter().map(|&i| ts.channels[i].name.clone()).collect();
-        let depth = 1000;
-        let stream = |topic: Result<TopicId, BagError>, channels: Vec<usize>| {
-            let names = names(&channels);
-            topic.map(|topic| Stream {
-                topic,
-                channels,
-                names,
-            })
-        };
+        let (best_effort, reliable) = (Reliability::BestEffort, Reliability::Reliable);
         let cmd = of(ChannelKind::Command, false);
-        let actuator_command = match cmd.is_empty() {
-            true => None,
-            false => {
-                let t = bag.add_topic::<ActuatorCommand>(
-                    &format!("{ns}/actuator_command"),
-                    Reliability::Reliable,
-                    depth,
-                );
-                Some(stream(t, cmd)?)
-            }
-        };
+        let actuator_command =
+            stream::<ActuatorCommand>(bag, &format!("{ns}/actuator_command"), reliable, ts, cmd)?;
         let meas = of(ChannelKind::Measurement, false);
-        let sensors = match meas.is_empty() {
-            true => None,
-            false => {
-                let t = bag.add_topic::<SensorReadings>(
-                    &format!("{ns}/sensors"),
-                    Reliability::BestEffort,
-                    depth,
-                );
-                Some(stream(t, meas)?)
-            }
-        };
+        let sensors =
+            stream::<SensorReadings>(bag, &format!("{ns}/sensors"), best_effort, ts, meas)?;
         let pose_ch = of(ChannelKind::Measurement, true);
-        let pose = match pose_ch.is_empty() {
-            true => None,
-            false => {
-                let axes = pose_ch
-                    .iter()
-                    .filter_map(|&i| pose_axis(&ts.channels[i].name))
-                    .collect();
-                let t = bag.add_topic::<PoseStamped>(
-                    &format!("{ns}/pose"),
-                    Reliability::BestEffort,
-                    depth,
-                );
-                Some((stream(t, pose_ch)?, axes))
-            }
-        };
-        let t = bag.add_topic::<TaskCommand>(
-            &format!("{ns}/{node}/recorder"),
-            Reliability::Reliable,
-            depth,
-        );
-        let mut every = stream(t, (0..ts.channels.len()).collect())?;
+        let pose = stream::<PoseStamped>(bag, &format!("{ns}/pose"), best_effort, ts, pose_ch)?
+            .map(|s| {
+                let axes = s.names.iter().filter_map(|n| pose_axis(n)).collect();
+                (s, axes)
+            });
+        let all = (0..ts.channels.len()).collect();
+        let topic = format!("{ns}/{node}/recorder");
+        let mut every =
+            stream::<TaskCommand>(bag, &topic, reliable, ts, all)?.ok_or_else(|| {
+                BagError::Message {
+                    topic: topic.clone(),
+                    message: "the record has no signals".into(),
+                }
+            })?;
         every.names = ts
             .channels
             .iter()

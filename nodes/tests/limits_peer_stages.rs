@@ -44,37 +44,19 @@ fn run_with(stage: &'static str, roles: &[&str], dom_offset: u32, script: &str, 
 
 #[test]
 fn hostile_gains_setpoints_and_floods_leave_the_dfm_stage_inside_its_stroke() {
-    let roles = [
-        "stage_sim",
-        "vcm_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
+    let roles = DFM;
     run("dfm_1dof", &roles, 22);
 }
 
 #[test]
 fn hostile_k_fl_setpoints_and_floods_leave_the_tripod_inside_its_apa_strokes() {
-    let roles = [
-        "stage_sim",
-        "apa_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
+    let roles = TRIPOD;
     run("tripod_3axis", &roles, 27);
 }
 
 #[test]
 fn hostile_pose_gains_setpoints_and_floods_leave_the_hexapod_inside_its_leg_strokes() {
-    let roles = [
-        "stage_sim",
-        "hydraulic_valve_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
+    let roles = HEXAPOD;
     run("hexapod_6dof", &roles, 33);
 }
 
@@ -99,13 +81,7 @@ fn hexapod_probe_range_for_a_4um_lift() -> f64 {
 
 #[test]
 fn a_probe_out_of_range_trips_the_hexapod_home_and_a_new_setpoint_rearms_it() {
-    let roles = [
-        "stage_sim",
-        "hydraulic_valve_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
+    let roles = HEXAPOD;
     let range = hexapod_probe_range_for_a_4um_lift();
     println!("probe_range_m {range:.4e}");
     let sim = [format!("probe_range_m:={range:e}")];
@@ -114,13 +90,7 @@ fn a_probe_out_of_range_trips_the_hexapod_home_and_a_new_setpoint_rearms_it() {
 
 #[test]
 fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rearms_it() {
-    let roles = [
-        "stage_sim",
-        "apa_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-    ];
+    let roles = TRIPOD;
     let sim = [format!(
         "accelerometer.range_m_per_s2:={TRIPOD_ACCEL_RANGE:?}"
     )];

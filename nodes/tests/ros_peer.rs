@@ -155,14 +155,7 @@ fn params_file_with_unknown_key_or_bad_type_fails_at_start_naming_file_and_key()
 fn rclpy_peer_drives_the_tripod_node_set() {
     let _one_at_a_time = serial();
     let dom = domain(7);
-    let roles = [
-        "stage_sim",
-        "apa_driver",
-        "sensor_fusion",
-        "kinematics",
-        "controller",
-        "trajectory",
-    ];
+    let roles: Vec<&str> = TRIPOD.iter().copied().chain(["trajectory"]).collect();
     let mut nodes = start(&dom, &roles, stage_args("tripod_3axis"));
     let mut env = expected_graph("tripod_3axis", &roles);
     env.push((

@@ -77,13 +77,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 value.extend(smp.gauge_pa);
                 // A sensor out of range reads ±∞ and is still published (fusion holds the
                 // pose); said when it starts and when it ends, not per sample.
-                span.update(
-                    &sh,
-                    stamp,
-                    value.iter().any(|v| !v.is_finite()),
-                    || format!("sensor out of range (readings {value:?}: ±inf flags it); fusion holds the pose"),
-                    "sensors back in range",
-                );
+                span.readings(&sh, stamp, "sensor", &value);
                 sh.sent(sensors.publish(SensorReadings {
                     header: header(stamp, "base"),
                     name: names.clone(),

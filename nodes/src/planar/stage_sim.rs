@@ -101,13 +101,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         // Out of range: the probe's reading is flagged ±∞ and still published (the others
         // are valid); the event and the return into range are reported once each.
         let r = plant.sample_probes_flagged(1.0 / rate_hz);
-        span.update(
-            &sh,
-            stamp,
-            r.iter().any(|v| !v.is_finite()),
-            || format!("probe out of range (readings {r:?}: ±inf flags the probe); fusion holds the pose"),
-            "probes back in range",
-        );
+        span.readings(&sh, stamp, "probe", &r);
         let value = (0..3).map(|i| r[i] + zero[i]).collect();
         sh.sent(sensors_pub.publish(SensorReadings {
             header: header(stamp, "base"),

@@ -76,13 +76,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 let value: Vec<f64> = m.sg.iter().chain(m.accel.iter()).copied().collect();
                 // A sensor out of range reads ±∞ and is still published; said when it starts
                 // and when it ends, not per sample.
-                span.update(
-                    &sh,
-                    stamp,
-                    value.iter().any(|v| !v.is_finite()),
-                    || format!("sensor out of range (readings {value:?}: ±inf flags it)"),
-                    "sensors back in range",
-                );
+                span.readings(&sh, stamp, "sensor", &value);
                 sh.sent(sensors.publish(SensorReadings {
                     header: header(stamp, "base"),
                     name: names.clone(),

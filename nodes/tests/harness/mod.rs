@@ -90,6 +90,24 @@ pub const DFM: [&str; 5] = [
     "controller",
 ];
 
+/// The tripod node set (without the trajectory node).
+pub const TRIPOD: [&str; 5] = [
+    "stage_sim",
+    "apa_driver",
+    "sensor_fusion",
+    "kinematics",
+    "controller",
+];
+
+/// The hexapod node set (without the trajectory node).
+pub const HEXAPOD: [&str; 5] = [
+    "stage_sim",
+    "hydraulic_valve_driver",
+    "sensor_fusion",
+    "kinematics",
+    "controller",
+];
+
 /// Start `roles` on domain `dom`, each with the arguments `args(role)`.
 pub fn start(dom: &str, roles: &[&str], args: impl Fn(&str) -> Vec<String>) -> Nodes {
     let mut nodes = Nodes(Vec::new());
