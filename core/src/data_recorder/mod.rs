@@ -82,6 +82,17 @@ pub enum State {
     Complete,
 }
 
+impl State {
+    /// The state in words: `armed`, `recording`, `complete`.
+    pub fn label(self) -> &'static str {
+        match self {
+            State::Armed => "armed",
+            State::Recording => "recording",
+            State::Complete => "complete",
+        }
+    }
+}
+
 /// The recorder.
 #[derive(Debug, Clone)]
 pub struct DataRecorder {
@@ -164,6 +175,25 @@ impl DataRecorder {
     /// Where the record stands.
     pub fn state(&self) -> State {
         self.state
+    }
+
+    /// The trigger time [s] with 9 decimals, or `none`.
+    pub fn trigger_time_text(&self) -> String {
+        self.trigger_time()
+            .map_or("none".into(), |t| format!("{t:.9}"))
+    }
+
+    /// One line saying what the record of `node` holds, as a dump's header carries it: samples,
+    /// the trigger (kind `trigger`, time [s]), state and the counts of samples not taken.
+    pub fn summary(&self, node: &str, trigger: &str) -> String {
+        format!(
+            "flexstage data recorder, {node}: {} samples, trigger {trigger} at t = {} s, state {}, {} samples offered after completion, {} refused",
+            self.len(),
+            self.trigger_time_text(),
+            self.state().label(),
+            self.not_recorded,
+            self.refused,
+        )
     }
 
     /// Time of the trigger sample [s], once triggered.

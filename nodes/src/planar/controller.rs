@@ -22,7 +22,7 @@ use flexstage_msgs::{
 };
 use ros2_client::Publisher;
 
-use super::data_recorder::{self, Inputs, Period, PlanarRecorder};
+use super::data_recorder::{self, Inputs, PlanarRecorder};
 use super::limits::{self, PlanarLimits, AXES};
 use crate::lockstep::next_input;
 use crate::on_target_status;
@@ -31,6 +31,7 @@ use crate::refusals::Refusals;
 use crate::setpoint_guard::take_and_rearm;
 use crate::shell::{header, reliable_qos, sensor_qos, setpoint_qos, Rate, Shell};
 use crate::NodeError;
+use flexstage_core::stages::planar_3dof::recorder_signals::PeriodSignals;
 
 fn core_err(e: String) -> NodeError {
     NodeError::Core(e)
@@ -111,13 +112,14 @@ fn recorder(
 
 /// What the recorder samples of a period: set-point, reference `r`, pose `y`, error,
 /// command `c` (x, y [m], θz [rad] each).
-fn period(m: &Motion, r: [f64; 3], y: [f64; 3], c: [f64; 3]) -> Period {
-    Period {
+fn period(m: &Motion, r: [f64; 3], y: [f64; 3], c: [f64; 3]) -> PeriodSignals {
+    PeriodSignals {
         setpoint: [m.target[0], m.target[1], m.target[2]],
         reference: r,
         pose: y,
         error: [m.error[0], m.error[1], m.error[2]],
         command: c,
+        ..Default::default()
     }
 }
 

@@ -7,65 +7,16 @@
 //! reads it, any other path a rosbag2 bag it reads as well. Changing any other `recorder.*`
 //! parameter re-arms.
 
-use flexstage_core::data_recorder::{DataRecorder, RecorderParams, Signal, State};
+use flexstage_core::data_recorder::{DataRecorder, RecorderParams, Signal};
 use flexstage_core::discovery::csv;
+use flexstage_core::stages::planar_3dof::recorder_signals::{catalogue, positions, PeriodSignals};
 use flexstage_core::stages::planar_3dof::setup::ControllerParams;
-use flexstage_core::timeseries::ChannelKind;
 use flexstage_msgs::{ActuatorCommand, DiagnosticArray, DiagnosticStatus, SensorReadings};
 use ros2_client::Subscription;
 
 use crate::shell::Shell;
 use crate::trigger_service::{self, TriggerServer};
 use crate::NodeError;
-
-/// What the controller knows in one period, in catalogue order: set-point, slewed
-/// reference, fused pose, error (set-point − pose), task command (x, y [m], θz [rad] each).
-pub struct Period {
-    /// Accepted set-point x, y [m], θz [rad].
-    pub setpoint: [f64; 3],
-    /// Slew-limited reference [m, m, rad].
-    pub reference: [f64; 3],
-    /// Fused pose [m, m, rad].
-    pub pose: [f64; 3],
-    /// Set-point − pose [m, m, rad].
-    pub error: [f64; 3],
-    /// Task command sent [m, m, rad].
-    pub command: [f64; 3],
-}
-
-/// Every signal the planar controller can record (name, kind, SI unit).
-pub fn catalogue() -> Vec<Signal> {
-    let mut out = Vec::new();
-    let axes = [("x", "m"), ("y", "m"), ("theta", "rad")];
-    for (group, kind) in [
-        ("setpoint", ChannelKind::Aux),
-        ("reference", ChannelKind::Aux),
-        ("pose", ChannelKind::Measurement),
-        ("error", ChannelKind::Aux),
-        ("command", ChannelKind::Aux),
-    ] {
-        for (a, unit) in axes {
-            out.push(Signal {
-                kind,
-                name: format!("{group}_{a}"),
-                unit: unit.into(),
-            });
-        }
-    }
-    for (prefix, kind) in [
-        ("ppca", ChannelKind::Command),
-        ("probe", ChannelKind::Measurement),
-    ] {
-        for i in 1..=3 {
-            out.push(Signal {
-                kind,
-                name: format!("{prefix}_{i}"),
-                unit: "m".into(),
-            });
-        }
-    }
-    out
-}
 
 /// The live-parameter check of `recorder.*` (the signal names against the catalogue).
 pub fn check(p: &ControllerParams) -> Result<(), String> {
@@ -139,6 +90,8 @@ pub struct PlanarRecorder {
     catalogue: Vec<Signal>,
     ppca: [f64; 3],
     probe: [f64; 3],
+    /// The recorded values of one period (reused: the servo rate is 1.24 kHz).
+    values: Vec<f64>,
     inputs: Inputs,
     /// `~/recorder/dump` (std_srvs/Trigger): dump to `recorder.dump_path` on request.
     dump_service: TriggerServer,
@@ -158,13 +111,8 @@ fn latest(out: &mut [f64; 3], prefix: &str, name: &[String], value: &[f64]) {
 }
 
 /// The catalogue position of each signal `rec` records.
-fn positions(rec: &Option<DataRecorder>, catalogue: &[Signal]) -> Vec<Option<usize>> {
-    rec.as_ref().map_or(Vec::new(), |r| {
-        r.signals()
-            .iter()
-            .map(|sig| catalogue.iter().position(|c| c.name == sig.name))
-            .collect()
-    })
+fn index_of(rec: &Option<DataRecorder>) -> Vec<Option<usize>> {
+    rec.as_ref().map_or(Vec::new(), |r| positions(r.signals()))
 }
 
 impl PlanarRecorder {
@@ -174,7 +122,7 @@ impl PlanarRecorder {
         let rec = p
             .build(&catalogue)
             .map_err(|e| NodeError::Core(e.to_string()))?;
-        let index = positions(&rec, &catalogue);
+        let index = index_of(&rec);
         inputs.follow(sh, &rec)?;
         let dump_service = trigger_service::server(sh, "recorder/dump")?;
         Ok(PlanarRecorder {
@@ -184,6 +132,7 @@ impl PlanarRecorder {
             catalogue,
             ppca: [0.0; 3],
             probe: [0.0; 3],
+            values: Vec::new(),
             inputs,
             dump_service,
         })
@@ -195,7 +144,7 @@ impl PlanarRecorder {
             self.rec = np
                 .build(&self.catalogue)
                 .map_err(|e| NodeError::Core(e.to_string()))?;
-            self.index = positions(&self.rec, &self.catalogue);
+            self.index = index_of(&self.rec);
             self.inputs.follow(sh, &self.rec)?;
             let what = match &self.rec {
                 Some(r) => format!(
@@ -257,25 +206,17 @@ impl PlanarRecorder {
         }
     }
 
-    /// Offer the period's sample at `t` [s] (a refused one is counted by the recorder).
-    pub fn sample(&mut self, t: f64, s: &Period) {
+    /// Offer the period's sample at `t` [s] (`s` without the PPCA commands and probe
+    /// readings, which the recorder keeps itself; a refused one is counted by the recorder).
+    pub fn sample(&mut self, t: f64, s: &PeriodSignals) {
         let Some(r) = &mut self.rec else { return };
-        let all: Vec<f64> = [
-            s.setpoint,
-            s.reference,
-            s.pose,
-            s.error,
-            s.command,
-            self.ppca,
-            self.probe,
-        ]
-        .concat();
-        let values: Vec<f64> = self
-            .index
-            .iter()
-            .map(|i| i.map_or(f64::NAN, |i| all[i]))
-            .collect();
-        let _refused_and_counted = r.push(t, &values);
+        let s = PeriodSignals {
+            ppca: self.ppca,
+            probe: self.probe,
+            ..*s
+        };
+        s.pick(&self.index, &mut self.values);
+        let _refused_and_counted = r.push(t, &self.values);
     }
 
     /// Write the record to `path`: a `.csv` file as `flexstage discover --data` reads it
@@ -288,22 +229,8 @@ impl PlanarRecorder {
             sh.diagnose(t, DiagnosticStatus::WARN, &why, &[]);
             return Err(why);
         };
-        let state = match r.state() {
-            State::Armed => "armed",
-            State::Recording => "recording",
-            State::Complete => "complete",
-        };
-        let trig = r
-            .trigger_time()
-            .map_or("none".into(), |t| format!("{t:.9}"));
         let node = format!("{}/controller", sh.namespace.trim_end_matches('/'));
-        let summary = format!(
-            "flexstage data recorder, {node}: {} samples, trigger {} at t = {trig} s, state {state}, {} samples offered after completion, {} refused",
-            r.len(),
-            self.params.trigger,
-            r.not_recorded,
-            r.refused,
-        );
+        let summary = r.summary(&node, &self.params.trigger);
         let is_csv = std::path::Path::new(path)
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
@@ -326,8 +253,8 @@ impl PlanarRecorder {
         };
         let values = [
             ("samples", r.len().to_string()),
-            ("trigger_time_s", trig),
-            ("state", state.to_string()),
+            ("trigger_time_s", r.trigger_time_text()),
+            ("state", r.state().label().to_string()),
         ];
         match done {
             Ok(()) => {

@@ -19,6 +19,7 @@ pub mod model;
 pub mod motion_law;
 mod params_check;
 pub mod plant;
+pub mod recorder_signals;
 pub mod reproduce;
 pub mod setup;
 pub mod stage;
