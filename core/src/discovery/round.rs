@@ -5,7 +5,6 @@
 //! forward and exchange steps of [`super::select`].
 
 use super::data::Prepared;
-use super::diagnostics::rms;
 use super::effect::Effect;
 use super::evidence::residual;
 use super::fit::{levenberg_marquardt, n_eff};
@@ -167,17 +166,9 @@ pub(super) fn score_round(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Vec<Scored> {
     let data = ctx.data;
-    let (a, b) = data.train;
     let s0 = sse(&ctx.held_residual(sim));
     let res = residual(data, &sim.meas);
-    let stats = DataStats {
-        dt_s: data.sig.dt_s,
-        duration_s: data.sig.time[b - 1] - data.sig.time[a],
-        cmd: data.sig.cmd.iter().map(|c| &c[a..b]).collect(),
-        actuator: sim.actuator.iter().map(|c| &c[a..b]).collect(),
-        residual: res.iter().map(|c| &c[a..b]).collect(),
-        meas_rms: data.meas.iter().map(|m| rms(&m[a..b])).collect(),
-    };
+    let stats = DataStats::of_training(data, sim, &res);
     let cands = candidates(ctx.model, &stats, base);
     let total = cands.len() + shortlist;
     let n_cands = cands.len();

@@ -10,7 +10,6 @@
 //! can only be inflated by what is not noise.
 
 use super::data::Prepared;
-use super::diagnostics::rms;
 use super::effect::Effect;
 use super::evidence::residual;
 use super::library::{candidates, DataStats};
@@ -36,16 +35,8 @@ pub fn staircase_scales(
     {
         return best;
     }
-    let (a, b) = data.train;
     let res = residual(data, &nominal.meas);
-    let stats = DataStats {
-        dt_s: data.sig.dt_s,
-        duration_s: data.sig.time[b - 1] - data.sig.time[a],
-        cmd: data.sig.cmd.iter().map(|c| &c[a..b]).collect(),
-        actuator: nominal.actuator.iter().map(|c| &c[a..b]).collect(),
-        residual: res.iter().map(|c| &c[a..b]).collect(),
-        meas_rms: data.meas.iter().map(|m| rms(&m[a..b])).collect(),
-    };
+    let stats = DataStats::of_training(data, nominal, &res);
     for c in candidates(model, &stats, fixed)
         .into_iter()
         .filter(|c| c.effect.id == "quantization")
