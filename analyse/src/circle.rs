@@ -176,8 +176,17 @@ pub fn analyse_circle(
             opts.homing_window_s
         )));
     }
-    let end = (i1 + w).min(s.len());
-    let sel: Vec<[f64; 2]> = (i0 - w..end).map(|k| [mx[k], my[k]]).collect();
+    // A closing window cut short by the record's end would average samples of the circle
+    // itself into the end position (a record stopped 0.7 s into a 1.5 s dwell gave 760 nm
+    // "homing" on a stage that homes to 3 nm).
+    if i1 + w > s.len() {
+        return Err(AnalyseError::Metric(format!(
+            "circle: the dwell after the revolution ({:.3} s) is shorter than the homing window {} s",
+            s.time[s.len() - 1] - s.time[i1.min(s.len() - 1)],
+            opts.homing_window_s
+        )));
+    }
+    let sel: Vec<[f64; 2]> = (i0 - w..i1 + w).map(|k| [mx[k], my[k]]).collect();
     let metrics = circle_metrics(&sel, c, r, w).map_err(|e| AnalyseError::Metric(e.to_string()))?;
     let first_dlm_variation_m = match opts.preload_ratio {
         Some(ratio) => dlm_variation(s, i0..i1.min(s.len()), ratio)?,

@@ -290,6 +290,29 @@ mod tests {
     }
 
     #[test]
+    fn a_record_ending_inside_a_closing_dwell_leaves_that_revolution_out() {
+        let mut s = cycles(3, 5e-9);
+        // Cycle 2's circle runs 13.0–15.0 s, its closing dwell 15.0–16.5 s; the record stops
+        // 0.6 s into it, short of the 1 s homing window.
+        let n = s.len();
+        drop_samples(&mut s, 15_600..n);
+        let opts = CircleOptions {
+            homing_window_s: 1.0,
+            preload_ratio: None,
+        };
+        let out = analyse_revolutions(&s, &opts).unwrap();
+        assert!(out.gaps.is_empty(), "{:?}", out.gaps);
+        let homing: Vec<f64> = out
+            .analysed
+            .iter()
+            .map(|a| a.metrics.homing_accuracy_m)
+            .collect();
+        assert_eq!(homing.len(), 2, "cycles 0 and 1 only: {homing:?}");
+        // Both ends of each test sit at the start point: no homing error at all.
+        assert!(homing.iter().all(|h| *h < 1e-12), "{homing:?}");
+    }
+
+    #[test]
     fn a_series_without_circles_gives_none() {
         let mut s = cycles(1, 0.0);
         for c in &mut s.channels {
