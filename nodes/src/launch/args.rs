@@ -8,7 +8,7 @@
 use crate::ros_args::{self, RosArgs};
 use crate::NodeError;
 
-use super::supervise::ExitPolicy;
+use super::policy::ExitPolicy;
 
 /// One node of a launched set.
 #[derive(Debug, Clone)]

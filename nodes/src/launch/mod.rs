@@ -8,6 +8,7 @@
 //! managed node is brought up again.
 
 mod args;
+mod policy;
 mod supervise;
 
 use std::path::PathBuf;
@@ -15,7 +16,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 pub use args::{node_specs, NodeSpec};
-pub use supervise::ExitPolicy;
+pub use policy::ExitPolicy;
 
 use crate::{dfm, hexapod, planar, tripod, NodeError, NodeMain};
 

@@ -10,34 +10,8 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::{NodeSpec, Programs};
+use super::{ExitPolicy, NodeSpec, Programs};
 use crate::NodeError;
-
-/// What happens when a node exits before the set is stopped.
-#[derive(Debug, Clone, Default)]
-pub struct ExitPolicy {
-    /// Roles restarted when they exit (`all` for every node).
-    pub respawn: Vec<String>,
-    /// Wait before a respawn [s].
-    pub respawn_delay_s: f64,
-    /// Roles whose exit stops the whole set (`all` for every node).
-    pub shutdown_on_exit: Vec<String>,
-}
-
-impl ExitPolicy {
-    fn matches(list: &[String], role: &str) -> bool {
-        list.iter().any(|r| r == role || r == "all")
-    }
-
-    /// The roles the policy names (not `all`), to be checked against the stage's nodes.
-    pub fn named_nodes(&self) -> impl Iterator<Item = &str> {
-        self.respawn
-            .iter()
-            .chain(&self.shutdown_on_exit)
-            .map(String::as_str)
-            .filter(|r| *r != "all")
-    }
-}
 
 /// Longest wait for one lifecycle transition of a bring-up (nodes may still be starting).
 const BRING_UP_STEP: Duration = Duration::from_secs(30);
