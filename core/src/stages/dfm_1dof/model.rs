@@ -15,15 +15,13 @@
 //! Coordinates q = [x_s, x_p]: absolute displacements [m] of the secondary stage and of the
 //! motion head along the joint axis. URDF joint values are relative (x_s, x_p − x_s).
 
-use std::collections::BTreeMap;
-
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::DfmError;
 use crate::flexure::beam::rect_second_moment;
 use crate::material::Material;
 use crate::modal::{modal_damping, modes, Modes};
-use crate::urdf::StageUrdf;
+use crate::urdf::{JointInfo, StageUrdf};
 
 /// The flexure kind this model understands.
 pub const FLEXURE_KIND: &str = "beam_parallelogram";
@@ -110,6 +108,139 @@ fn model_err(src: &str, element: &str, message: impl Into<String>) -> DfmError {
     }
 }
 
+/// The two prismatic joints, ground → secondary stage first, along one axis.
+fn serial_chain(urdf: &StageUrdf) -> Result<(&JointInfo, &JointInfo), DfmError> {
+    let src = urdf.source_name.as_str();
+    let movable: Vec<_> = urdf
+        .joints
+        .iter()
+        .filter(|j| !j.loop_closure && j.joint_type != "fixed")
+        .collect();
+    let robot = format!("robot \"{}\"", urdf.robot);
+    if movable.len() != 2 || movable.iter().any(|j| j.joint_type != "prismatic") {
+        return Err(model_err(
+            src,
+            &robot,
+            format!(
+                "a DFM needs exactly two prismatic flexure joints (ground→secondary stage, secondary stage→motion head); found {:?}",
+                movable.iter().map(|j| format!("{} ({})", j.name, j.joint_type)).collect::<Vec<_>>()
+            ),
+        ));
+    }
+    let children: Vec<&str> = urdf.joints.iter().map(|j| j.child.as_str()).collect();
+    let is_root = |l: &str| !children.contains(&l);
+    let (j1, j2) = if is_root(&movable[0].parent) && movable[1].parent == movable[0].child {
+        (movable[0], movable[1])
+    } else if is_root(&movable[1].parent) && movable[0].parent == movable[1].child {
+        (movable[1], movable[0])
+    } else {
+        return Err(model_err(
+            src,
+            &robot,
+            format!(
+                "joints \"{}\" and \"{}\" must form the chain root → secondary stage → motion head",
+                movable[0].name, movable[1].name
+            ),
+        ));
+    };
+    let dot: f64 = j1.axis.iter().zip(j2.axis.iter()).map(|(a, b)| a * b).sum();
+    let n1: f64 = j1.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
+    let n2: f64 = j2.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
+    if (dot / (n1 * n2) - 1.0).abs() > 1e-9 {
+        return Err(model_err(
+            src,
+            &format!("joint \"{}\"", j2.name),
+            format!(
+                "axis {:?} must be parallel to joint \"{}\" axis {:?} (a DFM moves along one line)",
+                j2.axis, j1.name, j1.axis
+            ),
+        ));
+    }
+    Ok((j1, j2))
+}
+
+/// Rigid mass of a stage [kg]: its link plus every link fixed to it, recursively.
+fn rigid_mass(u: &StageUrdf, link: &str) -> f64 {
+    let own = u.inertia(link).map(|i| i.mass).unwrap_or(0.0);
+    own + u
+        .joints
+        .iter()
+        .filter(|j| !j.loop_closure && j.joint_type == "fixed" && j.parent == link)
+        .map(|j| rigid_mass(u, &j.child))
+        .sum::<f64>()
+}
+
+/// Half the travel of joint `name` [m]: the smaller of its URDF limits, which must bracket 0.
+fn half_range(urdf: &StageUrdf, robot: &urdf_rs::Robot, name: &str) -> Result<f64, DfmError> {
+    let src = urdf.source_name.as_str();
+    let j = robot
+        .joints
+        .iter()
+        .find(|j| j.name == name)
+        .ok_or_else(|| {
+            model_err(
+                src,
+                &format!("robot \"{}\"", urdf.robot),
+                format!("joint \"{name}\" missing"),
+            )
+        })?;
+    let r = j.limit.upper.min(-j.limit.lower);
+    if r.is_nan() || r <= 0.0 {
+        return Err(model_err(
+            src,
+            &format!("joint \"{name}\" limit"),
+            format!(
+                "lower {} / upper {} must bracket 0",
+                j.limit.lower, j.limit.upper
+            ),
+        ));
+    }
+    Ok(r)
+}
+
+impl BeamParallelogram {
+    /// The parallelogram realising joint `joint`: its `<flexstage:flexure>` of kind
+    /// [`FLEXURE_KIND`], a whole number of beams with some free length left by the clamps.
+    fn from_urdf(urdf: &StageUrdf, joint: &str) -> Result<Self, DfmError> {
+        let src = urdf.source_name.as_str();
+        let f = urdf.flexure(joint)?;
+        if f.kind != FLEXURE_KIND {
+            return Err(model_err(
+                src,
+                &f.place,
+                format!("kind \"{}\" is not \"{FLEXURE_KIND}\"", f.kind),
+            ));
+        }
+        let p = BeamParallelogram {
+            joint: joint.into(),
+            material: f.material,
+            beams: f.get("beams")?,
+            length: f.get("length")?,
+            width: f.get("width")?,
+            thickness: f.get("thickness")?,
+            clamp_length: f.params.get("clamp_length").copied().unwrap_or(0.0),
+        };
+        if p.free_length() <= 0.0 {
+            return Err(model_err(
+                src,
+                &f.place,
+                format!(
+                    "clamp_length {} m leaves no free length of the {} m beam",
+                    p.clamp_length, p.length
+                ),
+            ));
+        }
+        if p.beams.fract() != 0.0 {
+            return Err(model_err(
+                src,
+                &f.place,
+                format!("beams = {} must be a whole number", p.beams),
+            ));
+        }
+        Ok(p)
+    }
+}
+
 impl DfmModel {
     /// Build from a parsed URDF. `text` is the same URDF text (joint limits are read through
     /// urdf-rs, which `StageUrdf` does not keep).
@@ -119,114 +250,15 @@ impl DfmModel {
     /// joints along the same axis. Links fixed to a stage add their mass to it.
     pub fn from_urdf(urdf: &StageUrdf, text: &str) -> Result<Self, DfmError> {
         let src = urdf.source_name.as_str();
-        let movable: Vec<_> = urdf
-            .joints
-            .iter()
-            .filter(|j| !j.loop_closure && j.joint_type != "fixed")
-            .collect();
-        let robot = format!("robot \"{}\"", urdf.robot);
-        if movable.len() != 2 || movable.iter().any(|j| j.joint_type != "prismatic") {
-            return Err(model_err(
-                src,
-                &robot,
-                format!(
-                    "a DFM needs exactly two prismatic flexure joints (ground→secondary stage, secondary stage→motion head); found {:?}",
-                    movable.iter().map(|j| format!("{} ({})", j.name, j.joint_type)).collect::<Vec<_>>()
-                ),
-            ));
-        }
-        let children: Vec<&str> = urdf.joints.iter().map(|j| j.child.as_str()).collect();
-        let is_root = |l: &str| !children.contains(&l);
-        let (j1, j2) = if is_root(&movable[0].parent) && movable[1].parent == movable[0].child {
-            (movable[0], movable[1])
-        } else if is_root(&movable[1].parent) && movable[0].parent == movable[1].child {
-            (movable[1], movable[0])
-        } else {
-            return Err(model_err(
-                src,
-                &robot,
-                format!(
-                    "joints \"{}\" and \"{}\" must form the chain root → secondary stage → motion head",
-                    movable[0].name, movable[1].name
-                ),
-            ));
-        };
-        let dot: f64 = j1.axis.iter().zip(j2.axis.iter()).map(|(a, b)| a * b).sum();
-        let n1: f64 = j1.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
-        let n2: f64 = j2.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
-        if (dot / (n1 * n2) - 1.0).abs() > 1e-9 {
-            return Err(model_err(
-                src,
-                &format!("joint \"{}\"", j2.name),
-                format!("axis {:?} must be parallel to joint \"{}\" axis {:?} (a DFM moves along one line)", j2.axis, j1.name, j1.axis),
-            ));
-        }
-        let par = |j: &str| -> Result<BeamParallelogram, DfmError> {
-            let f = urdf.flexure(j)?;
-            if f.kind != FLEXURE_KIND {
-                return Err(model_err(
-                    src,
-                    &f.place,
-                    format!("kind \"{}\" is not \"{FLEXURE_KIND}\"", f.kind),
-                ));
-            }
-            let p = BeamParallelogram {
-                joint: j.into(),
-                material: f.material,
-                beams: f.get("beams")?,
-                length: f.get("length")?,
-                width: f.get("width")?,
-                thickness: f.get("thickness")?,
-                clamp_length: f.params.get("clamp_length").copied().unwrap_or(0.0),
-            };
-            if p.free_length() <= 0.0 {
-                return Err(model_err(
-                    src,
-                    &f.place,
-                    format!(
-                        "clamp_length {} m leaves no free length of the {} m beam",
-                        p.clamp_length, p.length
-                    ),
-                ));
-            }
-            if p.beams.fract() != 0.0 {
-                return Err(model_err(
-                    src,
-                    &f.place,
-                    format!("beams = {} must be a whole number", p.beams),
-                ));
-            }
-            Ok(p)
-        };
-        let outer = par(&j1.name)?;
-        let inner = par(&j2.name)?;
-
-        // Rigid mass of a stage: its link plus every link fixed to it.
-        let mut fixed_children: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
-        for j in urdf
-            .joints
-            .iter()
-            .filter(|j| !j.loop_closure && j.joint_type == "fixed")
-        {
-            fixed_children
-                .entry(j.parent.as_str())
-                .or_default()
-                .push(j.child.as_str());
-        }
-        fn rigid_mass(u: &StageUrdf, fc: &BTreeMap<&str, Vec<&str>>, link: &str) -> f64 {
-            let own = u.inertia(link).map(|i| i.mass).unwrap_or(0.0);
-            own + fc
-                .get(link)
-                .map(|c| c.iter().map(|l| rigid_mass(u, fc, l)).sum())
-                .unwrap_or(0.0)
-        }
+        let (j1, j2) = serial_chain(urdf)?;
+        let outer = BeamParallelogram::from_urdf(urdf, &j1.name)?;
+        let inner = BeamParallelogram::from_urdf(urdf, &j2.name)?;
         // Lumped beams: half of each strip moves with each end (the consistent-mass value
         // 13/35 differs by 3 g on a 1 kg head, far below anything the paper resolves).
-        let secondary_mass = rigid_mass(urdf, &fixed_children, &j1.child)
+        let secondary_mass = rigid_mass(urdf, &j1.child)
             + 0.5 * outer.beams * outer.beam_mass()
             + 0.5 * inner.beams * inner.beam_mass();
-        let head_mass =
-            rigid_mass(urdf, &fixed_children, &j2.child) + 0.5 * inner.beams * inner.beam_mass();
+        let head_mass = rigid_mass(urdf, &j2.child) + 0.5 * inner.beams * inner.beam_mass();
         for (link, m) in [(&j1.child, secondary_mass), (&j2.child, head_mass)] {
             if m.is_nan() || m <= 0.0 {
                 return Err(model_err(
@@ -236,32 +268,13 @@ impl DfmModel {
                 ));
             }
         }
-
         let robot_rs = urdf_rs::read_from_string(text).map_err(|e| DfmError::Model {
             source_name: src.into(),
-            element: robot.clone(),
+            element: format!("robot \"{}\"", urdf.robot),
             message: e.to_string(),
         })?;
-        let half_range = |name: &str| -> Result<f64, DfmError> {
-            let j = robot_rs
-                .joints
-                .iter()
-                .find(|j| j.name == name)
-                .ok_or_else(|| model_err(src, &robot, format!("joint \"{name}\" missing")))?;
-            let r = j.limit.upper.min(-j.limit.lower);
-            if r.is_nan() || r <= 0.0 {
-                return Err(model_err(
-                    src,
-                    &format!("joint \"{name}\" limit"),
-                    format!(
-                        "lower {} / upper {} must bracket 0",
-                        j.limit.lower, j.limit.upper
-                    ),
-                ));
-            }
-            Ok(r)
-        };
-        let travel = half_range(&j1.name)? + half_range(&j2.name)?;
+        let travel =
+            half_range(urdf, &robot_rs, &j1.name)? + half_range(urdf, &robot_rs, &j2.name)?;
         Ok(DfmModel {
             source_name: src.into(),
             outer,
