@@ -29,6 +29,7 @@ pub mod identify;
 pub mod model;
 pub mod motion_law;
 pub mod params;
+mod params_check;
 pub mod plant;
 pub mod reference;
 pub mod reproduce;
