@@ -473,7 +473,7 @@ fn same_seed_is_bit_identical_and_another_stream_differs() {
 
 #[test]
 fn reproduce_rows_cover_the_papers_tables() {
-    let rows = repro::rows(setup(), report()).unwrap();
+    let rows = flexstage_core::stages::tripod_3axis::rows::rows(setup(), report()).unwrap();
     for t in [
         "App. B",
         "Table 1",
@@ -501,7 +501,7 @@ fn reproduce_rows_cover_the_papers_tables() {
 fn regenerate_docs_material() {
     let s = setup();
     let r = report();
-    let rows = repro::rows(s, r).unwrap();
+    let rows = flexstage_core::stages::tripod_3axis::rows::rows(s, r).unwrap();
     println!("{}", flexstage_analyse::tables::to_markdown(&rows));
     println!("{}", flexstage_analyse::tripod_fig16::fig16_markdown(r));
     let svg = flexstage_analyse::tripod_fig16::fig16_svg(r);

@@ -23,8 +23,9 @@
 //! - [`plant`]: the fixed-step simulator (exact discretisation + APA hysteresis + sensors).
 //! - [`spectrum`]: Welch spectra and peak picking (the simulated OMA).
 //! - [`experiments`]: OMA, the pyramid (Figs. 12/13), tracking versus frequency (Fig. 16).
-//! - [`reproduce`]: everything above → `Vec<Row>`, one function per paper table (the Fig. 16
-//!   table and plot are drawn by `flexstage_analyse::tripod_fig16`).
+//! - [`reproduce`]: everything above evaluated into one report; [`rows`]: the report →
+//!   `Vec<Row>`, one function per paper table (the Fig. 16 table and plot are drawn by
+//!   `flexstage_analyse::tripod_fig16`).
 //!
 //! Modelling decisions and the answer to docs/papers.md §2(g) are in docs/tripod_3axis.md.
 
@@ -41,11 +42,15 @@ pub mod joints;
 pub mod line_network;
 pub mod motion_law;
 pub mod params;
+mod params_check;
 pub mod plant;
 pub mod random_reference;
 pub mod reference;
 pub mod reproduce;
 pub mod restricted;
+pub mod rows;
+mod rows_experiments;
+mod rows_model;
 pub mod spectrum;
 pub mod stage;
 pub mod transform;
@@ -147,7 +152,7 @@ pub fn reproduce(
 ) -> Result<Vec<Row>, TripodError> {
     let setup = TripodSetup::load(urdf_text, urdf_source, params_text, params_source)?;
     let report = reproduce::run(&setup)?;
-    reproduce::rows(&setup, &report)
+    rows::rows(&setup, &report)
 }
 
 /// The stage as loaded: geometry from the URDF, parameters, and the nominal model (27).
