@@ -1,4 +1,4 @@
-//! The figures of `flexstage discover --report DIR` (issue 8 step 5), drawn with the analyse
+//! The figures of `flexstage discover --report DIR`, drawn with the analyse
 //! crate's line charts (SVG + PNG, embedded font) and linked from discovery.md:
 //!
 //! | file | panels (one per measured channel, at most 6) |
@@ -13,6 +13,7 @@
 //! The simulated channels are re-run here from the models (the engine does not keep them):
 //! the nominal model with its own effects, the extended model with the accepted ones.
 
+use std::ops::Range;
 use std::path::Path;
 
 use flexstage_analyse::plot::line::{thin, thin_log_x, Curve, LineChart, LogX, Panel};
@@ -155,112 +156,128 @@ fn save_png(
     })
 }
 
-/// Draw the figures of a discovery of `model` on `ts` (extended model `extended`, training
-/// fractions `train`) into `dir`; returns them for [`flexstage_core::discovery::markdown::render`].
-pub fn write_figures(
-    model: &ReplayModel,
-    extended: &ReplayModel,
-    ts: &TimeSeries,
-    train: (f64, f64),
-    dir: &Path,
-) -> Result<Vec<Figure>, String> {
-    let mut data = Prepared::new(model, ts, train).map_err(|e| e.to_string())?;
-    let unsim = |m: &ReplayModel| {
-        simulate(m, &m.effects, &data.sig)
-            .ok_or_else(|| format!("figures: model {} cannot be simulated", m.id))
-    };
-    let nominal_sim = unsim(model)?;
-    let ext = unsim(extended)?.meas;
-    let before = residual(&data, &nominal_sim.meas);
-    flexstage_core::discovery::staircase::estimate_noise(model, &mut data, &nominal_sim);
-    let nominal = nominal_sim.meas;
-    let after = residual(&data, &ext);
-    let t = &data.sig.time;
-    let (t0, t1) = (t[0], t[t.len() - 1]);
-    let shown: Vec<usize> = (0..model.sensors.len().min(MAX_PANELS)).collect();
-    let more = if model.sensors.len() > MAX_PANELS {
-        format!(" (first {MAX_PANELS} of {} channels)", model.sensors.len())
-    } else {
-        String::new()
-    };
-    let mut overlay = Vec::new();
-    // A window of ZOOM samples about the held-out start, where single cycles are visible.
-    let n = t.len();
-    let centre = if data.train.1 < n {
-        data.train.1
-    } else {
-        data.train.0
-    };
-    let lo = centre.saturating_sub(ZOOM / 2).min(n.saturating_sub(ZOOM));
-    let zoom_window = lo..(lo + ZOOM).min(n);
-    let mut zoom = Vec::new();
-    let mut resid = Vec::new();
-    let mut resid_after = Vec::new();
-    let mut acf = Vec::new();
-    let mut spec = Vec::new();
-    let mut spec_units: Vec<String> = Vec::new();
-    for &s in &shown {
-        let sensor = &model.sensors[s];
-        let (k, u) = display_scale(&sensor.unit, max_abs(&data.meas[s]));
-        let panel = |w: std::ops::Range<usize>| {
-            let m = series(&t[w.clone()], &data.meas[s][w.clone()], k);
-            let (lo, hi) = m
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                    (a.min(p.1), b.max(p.1))
-                });
-            let mut curves = vec![
-                curve("measured", m),
-                curve(
-                    "nominal model",
-                    series(&t[w.clone()], &nominal[s][w.clone()], k),
-                ),
-                curve(
-                    "extended model",
-                    series(&t[w.clone()], &ext[s][w.clone()], k),
-                ),
-            ];
-            curves.extend(boundaries(t, data.train, lo, hi).into_iter().filter(|c| {
-                let x = c.points[0].0;
-                x >= t[w.start] && x <= t[w.end - 1]
-            }));
-            Panel {
-                y_label: format!("{} [{u}]", sensor.name),
-                curves,
-            }
+/// The traces the figures draw: the prepared record (noise floor estimated from the nominal
+/// residual), both models' simulated channels and their residuals.
+struct Traces<'a> {
+    model: &'a ReplayModel,
+    data: Prepared,
+    nominal: Vec<Vec<f64>>,
+    ext: Vec<Vec<f64>>,
+    before: Vec<Vec<f64>>,
+    after: Vec<Vec<f64>>,
+}
+
+impl<'a> Traces<'a> {
+    fn new(
+        model: &'a ReplayModel,
+        extended: &ReplayModel,
+        ts: &TimeSeries,
+        train: (f64, f64),
+    ) -> Result<Self, String> {
+        let mut data = Prepared::new(model, ts, train).map_err(|e| e.to_string())?;
+        let unsim = |m: &ReplayModel| {
+            simulate(m, &m.effects, &data.sig)
+                .ok_or_else(|| format!("figures: model {} cannot be simulated", m.id))
         };
-        overlay.push(panel(0..t.len()));
-        zoom.push(panel(zoom_window.clone()));
-        let (k, u) = display_scale(&sensor.unit, max_abs(&before[s]).max(max_abs(&after[s])));
-        let sigma = data.sigma[s];
+        let nominal_sim = unsim(model)?;
+        let ext = unsim(extended)?.meas;
+        let before = residual(&data, &nominal_sim.meas);
+        flexstage_core::discovery::staircase::estimate_noise(model, &mut data, &nominal_sim);
+        let after = residual(&data, &ext);
+        Ok(Traces {
+            model,
+            data,
+            nominal: nominal_sim.meas,
+            ext,
+            before,
+            after,
+        })
+    }
+
+    fn time(&self) -> &[f64] {
+        &self.data.sig.time
+    }
+
+    /// Channel `s` measured, nominal- and extended-simulated over the samples `w`, with the
+    /// training boundaries that fall inside it.
+    fn signal_panel(&self, s: usize, w: Range<usize>) -> Panel {
+        let (t, d) = (self.time(), &self.data);
+        let sensor = &self.model.sensors[s];
+        let (k, u) = display_scale(&sensor.unit, max_abs(&d.meas[s]));
+        let m = series(&t[w.clone()], &d.meas[s][w.clone()], k);
+        let (lo, hi) = m
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let mut curves = vec![
+            curve("measured", m),
+            curve(
+                "nominal model",
+                series(&t[w.clone()], &self.nominal[s][w.clone()], k),
+            ),
+            curve(
+                "extended model",
+                series(&t[w.clone()], &self.ext[s][w.clone()], k),
+            ),
+        ];
+        curves.extend(boundaries(t, d.train, lo, hi).into_iter().filter(|c| {
+            let x = c.points[0].0;
+            x >= t[w.start] && x <= t[w.end - 1]
+        }));
+        Panel {
+            y_label: format!("{} [{u}]", sensor.name),
+            curves,
+        }
+    }
+
+    /// Channel `s`'s residual before and after over the ±2σ noise band.
+    fn residual_panel(&self, s: usize) -> Panel {
+        let (t, d) = (self.time(), &self.data);
+        let (before, after) = (&self.before[s], &self.after[s]);
+        let sensor = &self.model.sensors[s];
+        let (k, u) = display_scale(&sensor.unit, max_abs(before).max(max_abs(after)));
+        let sigma = d.sigma[s];
         // The band first, so the residuals are drawn over it.
         let mut curves = vec![
-            band("±2σ noise floor", t0, t1, 2.0 * sigma * k),
-            curve("before (nominal)", series(t, &before[s], k)),
-            curve("after (extended)", series(t, &after[s], k)),
+            band("±2σ noise floor", t[0], t[t.len() - 1], 2.0 * sigma * k),
+            curve("before (nominal)", series(t, before, k)),
+            curve("after (extended)", series(t, after, k)),
         ];
-        let r = max_abs(&before[s]) * k;
-        curves.extend(boundaries(t, data.train, -r, r));
-        resid.push(Panel {
+        let r = max_abs(before) * k;
+        curves.extend(boundaries(t, d.train, -r, r));
+        Panel {
             y_label: format!("{} [{u}]", sensor.name),
             curves,
-        });
-        // After alone, on its own scale: is what is left white noise at the floor?
-        let (k, u) = display_scale(&sensor.unit, max_abs(&after[s]).max(2.0 * sigma));
-        let mut curves = vec![
-            curve("after (extended)", series(t, &after[s], k)),
-            band("±2σ noise floor", t0, t1, 2.0 * sigma * k),
-        ];
-        let r = max_abs(&after[s]).max(2.0 * sigma) * k;
-        curves.extend(boundaries(t, data.train, -r, r));
-        resid_after.push(Panel {
-            y_label: format!("{} [{u}]", sensor.name),
-            curves,
-        });
+        }
+    }
 
-        let norm =
-            |r: &[f64]| -> Vec<f64> { held(r, data.train).iter().map(|v| v / sigma).collect() };
-        let (hb, ha) = (norm(&before[s]), norm(&after[s]));
+    /// Channel `s`'s residual after alone, on its own scale: is what is left white noise at
+    /// the floor?
+    fn residual_after_panel(&self, s: usize) -> Panel {
+        let (t, d) = (self.time(), &self.data);
+        let after = &self.after[s];
+        let sensor = &self.model.sensors[s];
+        let sigma = d.sigma[s];
+        let (k, u) = display_scale(&sensor.unit, max_abs(after).max(2.0 * sigma));
+        let mut curves = vec![
+            curve("after (extended)", series(t, after, k)),
+            band("±2σ noise floor", t[0], t[t.len() - 1], 2.0 * sigma * k),
+        ];
+        let r = max_abs(after).max(2.0 * sigma) * k;
+        curves.extend(boundaries(t, d.train, -r, r));
+        Panel {
+            y_label: format!("{} [{u}]", sensor.name),
+            curves,
+        }
+    }
+
+    /// Autocorrelation of channel `s`'s noise-normalised held-out residual before and after.
+    fn autocorrelation_panel(&self, s: usize) -> Panel {
+        let d = &self.data;
+        let sigma = d.sigma[s];
+        let norm = |r: &[f64]| -> Vec<f64> { held(r, d.train).iter().map(|v| v / sigma).collect() };
+        let (hb, ha) = (norm(&self.before[s]), norm(&self.after[s]));
         let lag_curve = |label: &str, x: &[f64]| {
             curve(
                 label,
@@ -272,8 +289,8 @@ pub fn write_figures(
                     .collect(),
             )
         };
-        acf.push(Panel {
-            y_label: format!("{} [-]", sensor.name),
+        Panel {
+            y_label: format!("{} [-]", self.model.sensors[s].name),
             curves: vec![
                 band(
                     "±1.96/√n (white)",
@@ -284,44 +301,119 @@ pub fn write_figures(
                 lag_curve("before (nominal)", &hb),
                 lag_curve("after (extended)", &ha),
             ],
-        });
-
-        // Scaled by the noise floor, so every channel of a unit kind (m, rad) shares one
-        // reference and the title can name it.
-        let (k, u) = display_scale(&sensor.unit, sigma);
-        if !spec_units.contains(&u) {
-            spec_units.push(u.clone());
         }
-        spec.push(Panel {
+    }
+
+    /// Amplitude spectrum of channel `s`'s residual before and after, and its reference unit.
+    /// Scaled by the noise floor, so every channel of a unit kind (m, rad) shares one
+    /// reference and the title can name it.
+    fn spectrum_panel(&self, s: usize) -> (Panel, String) {
+        let d = &self.data;
+        let sensor = &self.model.sensors[s];
+        let sigma = d.sigma[s];
+        let (k, u) = display_scale(&sensor.unit, sigma);
+        let panel = Panel {
             // The reference unit goes to the title: "<name> [dB re 1 µrad]" overflows the axis.
             y_label: format!("{} [dB]", sensor.name),
             curves: vec![
                 curve(
                     "before (nominal)",
-                    amplitude_db(&before[s], data.sig.dt_s, k),
+                    amplitude_db(&self.before[s], d.sig.dt_s, k),
                 ),
                 curve(
                     "after (extended)",
-                    amplitude_db(&after[s], data.sig.dt_s, k),
+                    amplitude_db(&self.after[s], d.sig.dt_s, k),
                 ),
                 // Last, so the noisy spectra do not hide it.
-                white_floor(&before[s], data.sig.dt_s, sigma, k),
+                white_floor(&self.before[s], d.sig.dt_s, sigma, k),
             ],
-        });
+        };
+        (panel, u)
     }
+
+    /// A window of [`ZOOM`] samples about the held-out start, where single cycles are visible.
+    fn zoom_window(&self) -> Range<usize> {
+        let n = self.time().len();
+        let train = self.data.train;
+        let centre = if train.1 < n { train.1 } else { train.0 };
+        let lo = centre.saturating_sub(ZOOM / 2).min(n.saturating_sub(ZOOM));
+        lo..(lo + ZOOM).min(n)
+    }
+}
+
+/// The panels of every figure, one per shown channel.
+#[derive(Default)]
+struct Panels {
+    overlay: Vec<Panel>,
+    zoom: Vec<Panel>,
+    resid: Vec<Panel>,
+    resid_after: Vec<Panel>,
+    acf: Vec<Panel>,
+    spec: Vec<Panel>,
+    /// Reference units of the spectra, in order of first appearance.
+    spec_units: Vec<String>,
+}
+
+/// Draw the figures of a discovery of `model` on `ts` (extended model `extended`, training
+/// fractions `train`) into `dir`; returns them for [`flexstage_core::discovery::markdown::render`].
+pub fn write_figures(
+    model: &ReplayModel,
+    extended: &ReplayModel,
+    ts: &TimeSeries,
+    train: (f64, f64),
+    dir: &Path,
+) -> Result<Vec<Figure>, String> {
+    let tr = Traces::new(model, extended, ts, train)?;
+    let t = tr.time();
+    let shown = model.sensors.len().min(MAX_PANELS);
+    let zoom_window = tr.zoom_window();
+    let mut p = Panels::default();
+    for s in 0..shown {
+        p.overlay.push(tr.signal_panel(s, 0..t.len()));
+        p.zoom.push(tr.signal_panel(s, zoom_window.clone()));
+        p.resid.push(tr.residual_panel(s));
+        p.resid_after.push(tr.residual_after_panel(s));
+        p.acf.push(tr.autocorrelation_panel(s));
+        let (panel, u) = tr.spectrum_panel(s);
+        if !p.spec_units.contains(&u) {
+            p.spec_units.push(u);
+        }
+        p.spec.push(panel);
+    }
+    let zoom_span = (
+        t[zoom_window.start],
+        t[zoom_window.end - 1],
+        zoom_window.len(),
+    );
+    save_all(model, p, shown, zoom_span, dir)
+}
+
+/// Save the six figures of [`write_figures`] from their panels (`shown` channels; the zoom
+/// window from, to [s] and its samples).
+fn save_all(
+    model: &ReplayModel,
+    p: Panels,
+    np: usize,
+    (zoom_from, zoom_to, zoom_samples): (f64, f64, usize),
+    dir: &Path,
+) -> Result<Vec<Figure>, String> {
+    let more = if model.sensors.len() > MAX_PANELS {
+        format!(" (first {MAX_PANELS} of {} channels)", model.sensors.len())
+    } else {
+        String::new()
+    };
     let chart = |title: String, x_label: &str, panels: Vec<Panel>| LineChart {
         title,
         x_label: x_label.into(),
         panels: legend_once(panels),
     };
     let id = &model.id;
-    let np = shown.len();
     Ok(vec![
         save_png(
             &chart(
                 format!("{id}: measured vs simulated{more}"),
                 "t [s]",
-                overlay,
+                p.overlay,
             ),
             np,
             dir,
@@ -331,25 +423,21 @@ pub fn write_figures(
         )?,
         save_png(
             &chart(
-                format!(
-                    "{id}: measured vs simulated, {:.3}–{:.3} s{more}",
-                    t[zoom_window.start],
-                    t[zoom_window.end - 1]
-                ),
+                format!("{id}: measured vs simulated, {zoom_from:.3}–{zoom_to:.3} s{more}"),
                 "t [s]",
-                zoom,
+                p.zoom,
             ),
             np,
             dir,
             "overlay_zoom",
             Section::MeasuredVsSimulated,
-            format!("The same, zoomed to {} samples about the start of the held-out part", zoom_window.len()),
+            format!("The same, zoomed to {zoom_samples} samples about the start of the held-out part"),
         )?,
         save_png(
             &chart(
                 format!("{id}: residual (measured − simulated) before and after{more}"),
                 "t [s]",
-                resid,
+                p.resid,
             ),
             np,
             dir,
@@ -361,7 +449,7 @@ pub fn write_figures(
             &chart(
                 format!("{id}: residual after (extended model){more}"),
                 "t [s]",
-                resid_after,
+                p.resid_after,
             ),
             np,
             dir,
@@ -373,7 +461,7 @@ pub fn write_figures(
             &chart(
                 format!("{id}: autocorrelation of the noise-normalised held-out residual{more}"),
                 "lag [samples]",
-                acf,
+                p.acf,
             ),
             np,
             dir,
@@ -385,10 +473,10 @@ pub fn write_figures(
             &LogX(chart(
                 format!(
                     "{id}: residual amplitude spectrum [dB re 1 {}]{more}",
-                    spec_units.join(" or 1 ")
+                    p.spec_units.join(" or 1 ")
                 ),
                 "f [Hz]",
-                spec,
+                p.spec,
             )),
             np,
             dir,
