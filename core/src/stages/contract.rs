@@ -26,6 +26,40 @@ pub struct EmbeddedFile {
     pub text: &'static str,
 }
 
+/// Declares a stage's id and its two embedded files in the stage's `mod.rs`:
+/// `stage_files!("dfm_1dof");` gives `STAGE_ID`, `URDF` (`urdf/<id>.urdf`) and `PARAMS`
+/// (`params/<id>.yaml`), the only `include_str!` of those files in the binary, so that a
+/// stage's files are named once, by its id.
+macro_rules! stage_files {
+    ($id:literal) => {
+        /// The stage id, also its ROS namespace (`/<id>`) and the stem of its file names.
+        pub const STAGE_ID: &str = $id;
+        /// The embedded URDF (the only copy of the file in the binary).
+        pub const URDF: $crate::stages::contract::EmbeddedFile =
+            $crate::stages::contract::EmbeddedFile {
+                path: concat!("urdf/", $id, ".urdf"),
+                text: include_str!(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/../urdf/",
+                    $id,
+                    ".urdf"
+                )),
+            };
+        /// The embedded params.
+        pub const PARAMS: $crate::stages::contract::EmbeddedFile =
+            $crate::stages::contract::EmbeddedFile {
+                path: concat!("params/", $id, ".yaml"),
+                text: include_str!(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/../params/",
+                    $id,
+                    ".yaml"
+                )),
+            };
+    };
+}
+pub(crate) use stage_files;
+
 /// One stage as the rest of the suite sees it, without its types.
 #[derive(Debug, Clone, Copy)]
 pub struct StageDescriptor {

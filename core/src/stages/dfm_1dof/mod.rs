@@ -41,8 +41,6 @@ pub mod ziegler_nichols;
 
 use thiserror::Error;
 
-use crate::stages::contract::EmbeddedFile;
-
 use crate::linear_dynamics::DynamicsError;
 use crate::modal::ModalError;
 use crate::params::ParamsError;
@@ -54,19 +52,7 @@ pub use model::DfmModel;
 pub use params::DfmParams;
 pub use plant::DfmPlant;
 
-/// The stage id (ROS namespace `/dfm_1dof`).
-pub const STAGE_ID: &str = "dfm_1dof";
-
-/// The embedded URDF (the only copy of the file in the binary).
-pub const URDF: EmbeddedFile = EmbeddedFile {
-    path: "urdf/dfm_1dof.urdf",
-    text: include_str!("../../../../urdf/dfm_1dof.urdf"),
-};
-/// The embedded params.
-pub const PARAMS: EmbeddedFile = EmbeddedFile {
-    path: "params/dfm_1dof.yaml",
-    text: include_str!("../../../../params/dfm_1dof.yaml"),
-};
+crate::stages::contract::stage_files!("dfm_1dof");
 
 pub use stage::Dfm1dof;
 

@@ -10,8 +10,6 @@ pub mod stage;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::stages::contract::EmbeddedFile;
-
 use crate::linear_dynamics::DynamicsError;
 use crate::params::{node_params, ParamsError};
 use crate::urdf::{StageUrdf, UrdfError};
@@ -19,19 +17,7 @@ use crate::urdf::{StageUrdf, UrdfError};
 pub use plant::FlexurePlant;
 pub use stage::Flexure1dof;
 
-/// The stage id (ROS namespace `/flexure_1dof`).
-pub const STAGE_ID: &str = "flexure_1dof";
-
-/// The embedded URDF (the only copy of the file in the binary).
-pub const URDF: EmbeddedFile = EmbeddedFile {
-    path: "urdf/flexure_1dof.urdf",
-    text: include_str!("../../../../urdf/flexure_1dof.urdf"),
-};
-/// The embedded params.
-pub const PARAMS: EmbeddedFile = EmbeddedFile {
-    path: "params/flexure_1dof.yaml",
-    text: include_str!("../../../../params/flexure_1dof.yaml"),
-};
+crate::stages::contract::stage_files!("flexure_1dof");
 
 /// Errors of the test stage; each names the file and the element or parameter.
 #[derive(Debug, Error, PartialEq)]

@@ -58,8 +58,6 @@ pub mod valve;
 
 use thiserror::Error;
 
-use crate::stages::contract::EmbeddedFile;
-
 pub use setup::HexapodSetup;
 
 use crate::actuator::hydraulic_leg::HydraulicLegError;
@@ -73,19 +71,7 @@ use crate::sensor::SensorError;
 use crate::trajectory::TrajectoryError;
 use crate::urdf::UrdfError;
 
-/// The stage id (ROS namespace `/hexapod_6dof`).
-pub const STAGE_ID: &str = "hexapod_6dof";
-
-/// The embedded URDF (the only copy of the file in the binary).
-pub const URDF: EmbeddedFile = EmbeddedFile {
-    path: "urdf/hexapod_6dof.urdf",
-    text: include_str!("../../../../urdf/hexapod_6dof.urdf"),
-};
-/// The embedded params.
-pub const PARAMS: EmbeddedFile = EmbeddedFile {
-    path: "params/hexapod_6dof.yaml",
-    text: include_str!("../../../../params/hexapod_6dof.yaml"),
-};
+crate::stages::contract::stage_files!("hexapod_6dof");
 
 pub use stage::Hexapod6dof;
 

@@ -29,18 +29,4 @@ pub mod step_run;
 pub use model::{PlanarError, PlanarModel, CHAINS};
 pub use stage::Planar3dof;
 
-use crate::stages::contract::EmbeddedFile;
-
-/// The stage id (ROS namespace `/planar_3dof`).
-pub const STAGE_ID: &str = "planar_3dof";
-
-/// The embedded URDF (the only copy of the file in the binary).
-pub const URDF: EmbeddedFile = EmbeddedFile {
-    path: "urdf/planar_3dof.urdf",
-    text: include_str!("../../../../urdf/planar_3dof.urdf"),
-};
-/// The embedded params.
-pub const PARAMS: EmbeddedFile = EmbeddedFile {
-    path: "params/planar_3dof.yaml",
-    text: include_str!("../../../../params/planar_3dof.yaml"),
-};
+crate::stages::contract::stage_files!("planar_3dof");

@@ -57,8 +57,6 @@ pub mod transform;
 
 use thiserror::Error;
 
-use crate::stages::contract::EmbeddedFile;
-
 use crate::actuator::apa::ApaParams;
 use crate::actuator::ActuatorError;
 use crate::modal::ModalError;
@@ -74,19 +72,7 @@ pub use geometry::TripodGeometry;
 pub use params::TripodParams;
 pub use plant::TripodPlant;
 
-/// The stage id (ROS namespace `/tripod_3axis`).
-pub const STAGE_ID: &str = "tripod_3axis";
-
-/// The embedded URDF (the only copy of the file in the binary).
-pub const URDF: EmbeddedFile = EmbeddedFile {
-    path: "urdf/tripod_3axis.urdf",
-    text: include_str!("../../../../urdf/tripod_3axis.urdf"),
-};
-/// The embedded params.
-pub const PARAMS: EmbeddedFile = EmbeddedFile {
-    path: "params/tripod_3axis.yaml",
-    text: include_str!("../../../../params/tripod_3axis.yaml"),
-};
+crate::stages::contract::stage_files!("tripod_3axis");
 
 pub use stage::Tripod3axis;
 
