@@ -208,31 +208,37 @@ impl StageUrdf {
     }
 }
 
+/// Geometric parameter `name` [SI] of a flexstage element from `place`, described in the
+/// error as `element`.
+fn required(
+    params: &BTreeMap<String, f64>,
+    place: &str,
+    element: String,
+    name: &str,
+) -> Result<f64, UrdfError> {
+    params.get(name).copied().ok_or_else(|| UrdfError::Missing {
+        source_name: place.into(),
+        element,
+        what: format!("attribute {name}"),
+    })
+}
+
 impl FlexureSpec {
     /// A required geometric parameter [SI]; the error names the flexure.
     pub fn get(&self, name: &str) -> Result<f64, UrdfError> {
-        self.params
-            .get(name)
-            .copied()
-            .ok_or_else(|| UrdfError::Missing {
-                source_name: self.place.clone(),
-                element: format!("kind {}", self.kind),
-                what: format!("attribute {name}"),
-            })
+        required(
+            &self.params,
+            &self.place,
+            format!("kind {}", self.kind),
+            name,
+        )
     }
 }
 
 impl BeamSpec {
     /// A required geometric parameter [SI]; the error names the beam.
     pub fn get(&self, name: &str) -> Result<f64, UrdfError> {
-        self.params
-            .get(name)
-            .copied()
-            .ok_or_else(|| UrdfError::Missing {
-                source_name: self.place.clone(),
-                element: "rect beam".into(),
-                what: format!("attribute {name}"),
-            })
+        required(&self.params, &self.place, "rect beam".into(), name)
     }
 }
 

@@ -416,6 +416,21 @@ mod tests {
         }
     }
 
+    /// Two nominal parallelograms in series, 0.1 kg secondary stage, 1 kg motion head.
+    fn nominal_pair() -> DfmModel {
+        let p = beams(0.0);
+        DfmModel {
+            source_name: "t".into(),
+            outer: p.clone(),
+            inner: p,
+            secondary_link: "s".into(),
+            head_link: "h".into(),
+            secondary_mass: 0.1,
+            head_mass: 1.0,
+            travel: 0.01,
+        }
+    }
+
     #[test]
     fn parallelogram_of_nominal_beams_is_the_papers_0_65_n_per_mm() {
         // 24·E·I/L³ with E = 130 GPa, w = 20 mm, t = 0.5 mm, L = 100 mm (docs/papers.md §4(g)2).
@@ -427,17 +442,7 @@ mod tests {
 
     #[test]
     fn series_parallelograms_halve_the_stiffness_and_the_secondary_moves_half() {
-        let p = beams(0.0);
-        let m = DfmModel {
-            source_name: "t".into(),
-            outer: p.clone(),
-            inner: p,
-            secondary_link: "s".into(),
-            head_link: "h".into(),
-            secondary_mass: 0.1,
-            head_mass: 1.0,
-            travel: 0.01,
-        };
+        let m = nominal_pair();
         assert!((m.static_stiffness() - 325.0).abs() < 1e-9);
         let [xs, xp] = m.static_deflection(1.0);
         assert!((xp - 1.0 / 325.0).abs() < 1e-12 && (xs - xp / 2.0).abs() < 1e-12);
@@ -448,17 +453,7 @@ mod tests {
 
     #[test]
     fn poles_match_receptance_peak_and_undamped_modes() {
-        let p = beams(0.0);
-        let m = DfmModel {
-            source_name: "t".into(),
-            outer: p.clone(),
-            inner: p,
-            secondary_link: "s".into(),
-            head_link: "h".into(),
-            secondary_mass: 0.1,
-            head_mass: 1.0,
-            travel: 0.01,
-        };
+        let m = nominal_pair();
         let c = m.mechanical_damping(0.02).unwrap();
         let poles = m.poles(&c);
         let md = m.modes().unwrap();
