@@ -3,11 +3,13 @@
 
 use std::collections::BTreeMap;
 
+use super::diagnostics::rms;
+use super::library::DataStats;
 use super::model::ReplayModel;
 use super::noise::{estimate_with, NoiseEstimate};
 use super::report::NoiseFloor;
 use super::resample::{jitter, to_uniform};
-use super::simulate::Signals;
+use super::simulate::{Signals, Sim};
 use super::DiscoveryError;
 use crate::timeseries::{ChannelKind, TimeSeries};
 
@@ -233,6 +235,23 @@ impl Prepared {
                     spec.name, x, spec.cmd_unit
                 ));
             }
+        }
+    }
+}
+
+// Here, not in library.rs: the library reads data statistics and knows nothing of how a
+// record is prepared (library → data would close an import cycle through the replay).
+impl<'a> DataStats<'a> {
+    /// The library's view of the training part of `data` with the replay `sim` and its `residual` (per sensor).
+    pub fn of_training(data: &'a Prepared, sim: &'a Sim, residual: &'a [Vec<f64>]) -> Self {
+        let (a, b) = data.train;
+        DataStats {
+            dt_s: data.sig.dt_s,
+            duration_s: data.sig.time[b - 1] - data.sig.time[a],
+            cmd: data.sig.cmd.iter().map(|c| &c[a..b]).collect(),
+            actuator: sim.actuator.iter().map(|c| &c[a..b]).collect(),
+            residual: residual.iter().map(|c| &c[a..b]).collect(),
+            meas_rms: data.meas.iter().map(|m| rms(&m[a..b])).collect(),
         }
     }
 }

@@ -35,25 +35,6 @@ pub struct DataStats<'a> {
     pub meas_rms: Vec<f64>,
 }
 
-impl<'a> DataStats<'a> {
-    /// The training part of `data` with the replay `sim` and its `residual` (per sensor).
-    pub fn of_training(
-        data: &'a super::data::Prepared,
-        sim: &'a super::simulate::Sim,
-        residual: &'a [Vec<f64>],
-    ) -> Self {
-        let (a, b) = data.train;
-        DataStats {
-            dt_s: data.sig.dt_s,
-            duration_s: data.sig.time[b - 1] - data.sig.time[a],
-            cmd: data.sig.cmd.iter().map(|c| &c[a..b]).collect(),
-            actuator: sim.actuator.iter().map(|c| &c[a..b]).collect(),
-            residual: residual.iter().map(|c| &c[a..b]).collect(),
-            meas_rms: data.meas.iter().map(|m| rms(&m[a..b])).collect(),
-        }
-    }
-}
-
 fn range(x: &[f64]) -> (f64, f64) {
     x.iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
