@@ -92,7 +92,17 @@ fn sample(t_s: f64) -> Result<Sample, String> {
         t_s,
         rss_kb: rss_kb()?,
         heap_used_kb: heap_used_kb(),
+        load_1min: load_1min()?,
     })
+}
+
+/// The 1-minute load average, first field of /proc/loadavg [-].
+fn load_1min() -> Result<f64, String> {
+    let s = std::fs::read_to_string("/proc/loadavg").map_err(|e| format!("/proc/loadavg: {e}"))?;
+    s.split_whitespace()
+        .next()
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| format!("/proc/loadavg: no load average in {s:?}"))
 }
 
 /// Resident set of this process [kB], from /proc/self/status.
@@ -132,15 +142,20 @@ fn sample_memory(
     stop: &AtomicBool,
 ) -> Result<Vec<Sample>, String> {
     let mut f = std::fs::File::create(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
-    writeln!(f, "t_s,rss_kb,heap_used_kb").map_err(|e| format!("{}: {e}", csv.display()))?;
+    writeln!(f, "t_s,rss_kb,heap_used_kb,load_1min")
+        .map_err(|e| format!("{}: {e}", csv.display()))?;
     let start = Instant::now();
     let mut next = start;
     let mut samples = Vec::new();
     while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
         if Instant::now() >= next {
             let s = sample(start.elapsed().as_secs_f64())?;
-            writeln!(f, "{:.1},{},{}", s.t_s, s.rss_kb, s.heap_used_kb)
-                .map_err(|e| format!("{}: {e}", csv.display()))?;
+            writeln!(
+                f,
+                "{:.1},{},{},{}",
+                s.t_s, s.rss_kb, s.heap_used_kb, s.load_1min
+            )
+            .map_err(|e| format!("{}: {e}", csv.display()))?;
             samples.push(s);
             next += interval;
         }
@@ -240,6 +255,7 @@ pub fn run(a: SoakArgs) -> Result<(), String> {
         a.homing_window,
         !a.wall_clock,
         a.max_rss_growth,
+        a.split_duration,
     )?;
     let json = a.output.join("soak.json");
     std::fs::write(&json, figures.to_json()).map_err(|e| format!("{}: {e}", json.display()))?;

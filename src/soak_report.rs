@@ -3,6 +3,7 @@
 //! writer drops, bag counts = recorder counts), no watchdog trip and no stale-input hold on
 //! /diagnostics, and the same circle metrics revolution after revolution.
 
+use crate::soak_memory::memory_windows;
 use std::path::Path;
 
 use flexstage_analyse::revolutions::analyse_revolutions;
@@ -29,6 +30,9 @@ pub struct Sample {
     /// small chunks in use + mmapped blocks). Flat while the resident set grows means the
     /// growth is the allocator's free space (fragmentation), not data kept.
     pub heap_used_kb: u64,
+    /// The machine's 1-minute load average [-] (/proc/loadavg), beside the memory because a
+    /// loaded machine holds samples longer in the DDS queues.
+    pub load_1min: f64,
 }
 
 /// One revolution's paper metrics [m] and start [s, bag series time].
@@ -72,14 +76,16 @@ pub struct SoakFigures {
     pub loss_reports: Vec<(f64, String)>,
     /// Other WARN/ERROR statuses: (message, count).
     pub other_warnings: Vec<(String, u64)>,
-    /// Resident set after the warm-up: median of the first tenth of the rest of the run [kB].
+    /// Resident set after the warm-up: median over the first of [`memory_windows`] [kB].
     pub rss_baseline_kb: u64,
-    /// Resident set at the end: median of the last tenth of the run [kB].
+    /// Resident set at the end: median over the last of [`memory_windows`] [kB].
     pub rss_end_kb: u64,
+    /// The stretches compared, first and last [s since the sampling started].
+    pub memory_windows_s: (std::ops::Range<f64>, std::ops::Range<f64>),
     /// Largest resident set after the warm-up [kB].
     pub rss_max_kb: u64,
-    /// Heap in use (see [`Sample::heap_used_kb`]), medians over the same first and last
-    /// tenths as the resident set [kB].
+    /// Heap in use (see [`Sample::heap_used_kb`]), medians over the same stretches as the
+    /// resident set [kB].
     pub heap_used_kb: (u64, u64),
     /// Warm-up [s] (memory baseline, and revolutions starting earlier are not compared).
     pub warmup_s: f64,
@@ -238,6 +244,10 @@ impl SoakFigures {
             "warmup_s": self.warmup_s,
             "warmup_series_s": self.warmup_series_s,
             "rss_baseline_kb": self.rss_baseline_kb,
+            "memory_windows_s": [
+                [self.memory_windows_s.0.start, self.memory_windows_s.0.end],
+                [self.memory_windows_s.1.start, self.memory_windows_s.1.end]
+            ],
             "rss_end_kb": self.rss_end_kb,
             "rss_max_kb": self.rss_max_kb,
             "heap_used_baseline_kb": self.heap_used_kb.0,
@@ -264,7 +274,11 @@ impl SoakFigures {
             self.stale_holds
         );
         s += &format!(
-            "resident memory (medians of the first and last tenth after the {:.0} s warm-up): {} kB, {} kB ({:+.2} %), max {} kB; heap in use {} kB, {} kB\n",
+            "resident memory (medians over {:.0}–{:.0} s and {:.0}–{:.0} s, after the {:.0} s warm-up): {} kB, {} kB ({:+.2} %), max {} kB; heap in use {} kB, {} kB\n",
+            self.memory_windows_s.0.start,
+            self.memory_windows_s.0.end,
+            self.memory_windows_s.1.start,
+            self.memory_windows_s.1.end,
             self.warmup_s,
             self.rss_baseline_kb,
             self.rss_end_kb,
@@ -404,6 +418,7 @@ pub fn evaluate(
     homing_window_s: f64,
     lockstep: bool,
     max_rss_growth_percent: f64,
+    cycle_s: f64,
 ) -> Result<SoakFigures, String> {
     let bag = read_bag(bag_dir).map_err(|e| e.to_string())?;
     let count_mismatches = summary
@@ -443,34 +458,19 @@ pub fn evaluate(
     let (Some(first), Some(last)) = (after.first(), after.last()) else {
         return Err(format!("no memory sample after the {warmup_s} s warm-up"));
     };
-    // The allocator's working set wanders by ±1–2 % from one sample to the next: compare the
-    // medians of the first and the last tenth of the run after the warm-up, not two samples.
-    let w = 0.1 * (last.t_s - first.t_s);
-    let median = |sel: Vec<u64>| -> u64 {
-        let mut v = sel;
+    let (head, tail) = memory_windows(first.t_s, last.t_s, cycle_s);
+    let median_in = |w: &std::ops::Range<f64>, of: fn(&Sample) -> u64| -> u64 {
+        let mut v: Vec<u64> = after
+            .iter()
+            .filter(|s| w.contains(&s.t_s))
+            .map(|s| of(s))
+            .collect();
         v.sort_unstable();
-        v[v.len() / 2]
+        v.get(v.len() / 2).copied().unwrap_or(0)
     };
-    let head: Vec<u64> = after
-        .iter()
-        .filter(|s| s.t_s <= first.t_s + w)
-        .map(|s| s.rss_kb)
-        .collect();
-    let tail: Vec<u64> = after
-        .iter()
-        .filter(|s| s.t_s >= last.t_s - w)
-        .map(|s| s.rss_kb)
-        .collect();
-    let heap = |from: f64, to: f64| {
-        median(
-            after
-                .iter()
-                .filter(|s| (from..=to).contains(&s.t_s))
-                .map(|s| s.heap_used_kb)
-                .collect(),
-        )
-    };
-    let heap_used_kb = (heap(first.t_s, first.t_s + w), heap(last.t_s - w, last.t_s));
+    let rss = |s: &Sample| s.rss_kb;
+    let heap = |s: &Sample| s.heap_used_kb;
+    let heap_used_kb = (median_in(&head, heap), median_in(&tail, heap));
     Ok(SoakFigures {
         duration_s: bag.duration_s(),
         counts: summary.counts.clone(),
@@ -483,8 +483,9 @@ pub fn evaluate(
         stale_holds: diag.stale,
         loss_reports: diag.losses,
         other_warnings: diag.other,
-        rss_baseline_kb: median(head),
-        rss_end_kb: median(tail),
+        rss_baseline_kb: median_in(&head, rss),
+        rss_end_kb: median_in(&tail, rss),
+        memory_windows_s: (head, tail),
         rss_max_kb: after.iter().map(|s| s.rss_kb).max().unwrap_or(0),
         heap_used_kb,
         warmup_s,
