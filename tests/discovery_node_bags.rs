@@ -65,24 +65,20 @@ fn overrides(dir: &Path, stage_sim: &str, amplitude: f64) -> PathBuf {
 
 /// Record `stage` for `wall_s` seconds of wall time into `dir/bag`; returns the bag.
 ///
-/// One retry when the launch does not end within `wall_s` + 60 s: RustDDS 0.15.1 (the latest
-/// release) can deadlock while a participant creates endpoints (its discovery thread holds the
-/// discovery database while it blocks on a full channel to the event loop, which waits for the
-/// database; Atostek/RustDDS#440, fixed after that release). A node stuck there never
-/// returns, so the launch never ends; this is reported and the recording made again.
+/// A launch that does not end within `wall_s` + 60 s is killed and fails the test: a node
+/// stuck while it starts. RustDDS 0.15.1 could deadlock creating endpoints (its discovery
+/// thread held the discovery database while blocked on a full channel to the event loop,
+/// which waited for the database); the vendored copy carries the fix (vendor/README.md), and
+/// this is where a return of it shows.
 fn record(stage: &str, dir: &Path, over: &Path, wall_s: u32, domain: u32, regex: &str) -> PathBuf {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    for attempt in 0..2 {
-        let bag = dir.join(format!("bag{attempt}"));
-        if let Some(bag) = record_once(stage, &bag, over, wall_s, domain + attempt, regex) {
-            return bag;
-        }
-        eprintln!(
-            "launch {stage}: no end within {} s (RustDDS endpoint deadlock); recording again",
+    let bag = dir.join("bag");
+    record_once(stage, &bag, over, wall_s, domain, regex).unwrap_or_else(|| {
+        panic!(
+            "launch {stage}: no end within {} s (killed): a node hung (see vendor/README.md)",
             wall_s + 60
-        );
-    }
-    panic!("launch {stage}: hung twice");
+        )
+    })
 }
 
 /// One recording into `bag`; None when the launch hangs (killed).
