@@ -488,7 +488,7 @@ pub const HEXAPOD: StageInterface = StageInterface {
             ty: ty::<ActuatorState>(),
             content: "coil current [A], LVDT [m], pressure demand [Pa], status",
             publishers: &["hydraulic_valve_driver"],
-            subscribers: &["stage_sim"],
+            subscribers: &["stage_sim", "controller"],
             rate: "1 kHz",
             qos: Qos::Sensor,
         },

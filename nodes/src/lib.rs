@@ -28,6 +28,7 @@ pub mod refusals;
 pub mod ros_args;
 pub mod setpoint_guard;
 pub mod shell;
+pub mod stage_sim_fault;
 pub mod trajectory;
 pub mod trigger_service;
 pub mod tripod;

@@ -5,7 +5,9 @@
 //! settles on target afterwards (tests/peer/limits_peer_stage.py). And a sensor taken out of
 //! its measuring range by a set-point, with stage_sim's range narrowed: flagged readings, a trip
 //! to the safe state, the readings back, re-armed by the next set-point
-//! (tests/peer/limits_range_peer.py).
+//! (tests/peer/limits_range_peer.py). And a miswired actuator (stage_sim's fault case): the
+//! saturation guard trips to the safe state, again after a re-arm, and the stage runs once the
+//! fault is removed live (tests/peer/limits_diverge_peer.py).
 
 mod harness;
 
@@ -102,3 +104,21 @@ fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rea
 /// the file's range: 5.6 and 0.65 m/s² in one run; 2 m/s² missed the move's peak in one of
 /// three runs).
 const TRIPOD_ACCEL_RANGE: f64 = 1.2;
+
+/// APA c's leads swapped (`apa_wiring` −1): the loop the model describes drives it the wrong
+/// way until `apa_driver` clamps it.
+#[test]
+fn a_swapped_apa_trips_the_tripod_to_rest_again_after_a_rearm_and_it_runs_once_rewired() {
+    let roles = TRIPOD;
+    let sim = ["apa_wiring:=[1.0, 1.0, -1.0]".to_string()];
+    run_with("tripod_3axis", &roles, 45, "limits_diverge_peer.py", &sim);
+}
+
+/// Leg 1's valve coil swapped (`valve_wiring` −1): that leg's own loop runs away to the end
+/// of its pressure range.
+#[test]
+fn a_swapped_valve_coil_trips_the_hexapod_home_again_after_a_rearm_and_it_runs_once_rewired() {
+    let roles = HEXAPOD;
+    let sim = ["valve_wiring:=[-1.0, 1.0, 1.0, 1.0, 1.0, 1.0]".to_string()];
+    run_with("hexapod_6dof", &roles, 49, "limits_diverge_peer.py", &sim);
+}

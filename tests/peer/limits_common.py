@@ -58,6 +58,7 @@ class LimitsPeer:
         self.refusals, self.status, self.failed = [], {}, []
         self.sp_pub = self.node.create_publisher(PoseStamped, ns + "/setpoint", 10)
         self.setp = self.node.create_client(SetParameters, ns + "/controller/set_parameters")
+        self.clients = {"controller": self.setp}
         self.t0 = time.time()
 
     def follow(self):
@@ -87,14 +88,29 @@ class LimitsPeer:
             self.failed.append(what)
 
     def set_double(self, name, v):
-        """The SetParameters result of `name` = `v`, or None (recorded as failed) if no answer."""
-        p = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v))
-        fut = self.setp.call_async(SetParameters.Request(parameters=[p]))
+        """The SetParameters result of the controller's `name` = `v`, or None (recorded as
+        failed) if no answer."""
+        return self.set_param(name, v)
+
+    def set_param(self, name, v, node="controller"):
+        """The SetParameters result of `name` = `v` (a double, or a double array for a list)
+        on the stage's `node`, or None (recorded as failed) if no answer."""
+        if node not in self.clients:
+            self.clients[node] = self.node.create_client(SetParameters, f"{self.ns}/{node}/set_parameters")
+        client = self.clients[node]
+        if not client.wait_for_service(timeout_sec=10):
+            self.check(False, f"set {node} {name}: no parameter service")
+            return None
+        if isinstance(v, list):
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=v)
+        else:
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v)
+        fut = client.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=pv)]))
         end = time.time() + 10
         while not fut.done() and time.time() < end:
             self.spin(0.01)
         if not fut.done():
-            self.check(False, f"set {name}: no answer")
+            self.check(False, f"set {node} {name}: no answer")
             return None
         return fut.result().results[0]
 

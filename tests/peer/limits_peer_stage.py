@@ -76,19 +76,7 @@ def pose_msg(v):
 
 def set_double(name, v):
     """`name` = `v` through the controller's service: a double, or a double array for a list."""
-    if not isinstance(v, list):
-        return P.set_double(name, v)
-    from rcl_interfaces.msg import Parameter, ParameterValue, ParameterType
-    from rcl_interfaces.srv import SetParameters
-    pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=v)
-    fut = P.setp.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=pv)]))
-    end = time.time() + 10
-    while not fut.done() and time.time() < end:
-        spin(0.01)
-    if not fut.done():
-        check(False, f"set {name}: no answer")
-        return None
-    return fut.result().results[0]
+    return P.set_param(name, v)
 
 
 def gfmt(v):

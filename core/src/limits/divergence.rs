@@ -54,6 +54,16 @@ impl DivergenceGuard {
         why
     }
 
+    /// Trip for a cause found outside this guard (a saturation guard, a measurement that is
+    /// not valid), with its reason; a trip already held is kept. Whether it tripped now.
+    pub fn trip(&mut self, why: &str) -> bool {
+        if self.tripped.is_some() {
+            return false;
+        }
+        self.tripped = Some(why.to_string());
+        true
+    }
+
     /// The reason of the trip, while tripped.
     pub fn tripped(&self) -> Option<&str> {
         self.tripped.as_deref()
@@ -87,5 +97,9 @@ mod tests {
             .update(&[0.0, 0.0], Some("r = 95 um".into()))
             .unwrap()
             .contains("95 um"));
+        // A cause found elsewhere trips once; the first reason is kept.
+        g.rearm();
+        assert!(g.trip("saturated") && !g.trip("again"));
+        assert_eq!(g.tripped(), Some("saturated"));
     }
 }

@@ -14,7 +14,9 @@ use nalgebra::Matrix6;
 use super::hexapod_loop::{HexapodLoop, LEG_HOPS};
 use super::hexapod_margin::{noise_band, overshoot};
 use super::hexapod_reach::HexapodReach;
-use super::setpoint::{not_lowered, not_raised, Refusal, SetpointLimits};
+use super::setpoint::{
+    guard_not_weakened, not_lowered, not_raised, GuardSettings, Refusal, SetpointLimits,
+};
 use super::soft::SoftLimits;
 use crate::stages::hexapod_6dof::params::ControllerParams;
 use crate::stages::hexapod_6dof::plant::PROBE_ADC_BITS;
@@ -149,6 +151,14 @@ impl HexapodLimits {
                 file.travel_margin_pa,
             ),
         ])?;
+        fn guard(c: &ControllerParams) -> GuardSettings<'_> {
+            GuardSettings {
+                divergence_error: &c.divergence_error,
+                divergence_periods: c.divergence_periods,
+                saturation_periods: c.saturation_periods,
+            }
+        }
+        guard_not_weakened(&AXIS_NAMES, guard(p), guard(file))?;
         self.setpoint_margin(p)?;
         self.margin(p).map(|_| ())
     }
@@ -278,6 +288,16 @@ mod tests {
         let e = with(&|q| q.crossover_rad_s = 1e6).unwrap_err();
         assert!(e.contains("fixed at start"), "{e}");
         assert!(with(&|q| q.slew_rate = [1e-6; 6]).is_ok());
+        // The guards may trip sooner, never later.
+        let e = with(&|q| q.saturation_periods = 1001).unwrap_err();
+        assert!(
+            e.contains("saturation_periods") && e.contains("weaken"),
+            "{e}"
+        );
+        assert!(with(&|q| q.divergence_periods = 201).is_err());
+        let e = with(&|q| q.divergence_error[4] = 60e-6).unwrap_err();
+        assert!(e.contains("divergence_error[pitch]"), "{e}");
+        assert!(with(&|q| q.saturation_periods = 500).is_ok());
         // The guard's hard limit: the box widened by the divergence error.
         let mut y = [0.0; 6];
         y[0] = 9.9e-6;

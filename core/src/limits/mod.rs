@@ -16,6 +16,7 @@ pub mod planar;
 pub mod planar_loop;
 pub mod reach;
 pub mod sampled_loop;
+pub mod saturation;
 pub mod setpoint;
 pub mod slew;
 pub mod soft;

@@ -2,11 +2,12 @@
 //! the accepted target, the on-target status and the divergence guard, kept together so that a
 //! parameter change rebuilds them without losing the reference or a trip. [`Motion::step`] is
 //! one control period of every stage in one order — slew, safe state while tripped, guard,
-//! the stage's [`Law`], command clamp, on-target — with what happened returned as data
-//! ([`Period`]), so that a node only moves messages.
+//! the stage's [`Law`], command clamp, saturation guard (when the stage has one), on-target —
+//! with what happened returned as data ([`Period`]), so that a node only moves messages.
 
 use super::divergence::DivergenceGuard;
 use super::on_target::OnTarget;
+use super::saturation::SaturationGuard;
 use super::slew::Slew;
 
 /// The per-axis settings of [`Motion`] (units of each axis: m or rad).
@@ -105,6 +106,12 @@ pub trait Law {
     fn clamp(&mut self, _command: &Self::Command) -> Option<Self::Command> {
         None
     }
+    /// Whether a driver downstream of this law reports its output at the end of its range
+    /// (a clamp outside the law, seen by the saturation guard as the law's own clamp is).
+    /// The default: no such report.
+    fn saturated(&self) -> bool {
+        false
+    }
     /// Start afresh (a trip, a re-arm): integrators and filters at rest.
     fn reset(&mut self) -> Result<(), String>;
 }
@@ -137,10 +144,15 @@ pub struct Motion {
     pub on_target: OnTarget,
     /// Divergence guard.
     pub guard: DivergenceGuard,
+    /// Following error while saturated (None: the stage has no such guard); a trip is the
+    /// divergence guard's.
+    pub saturation: Option<SaturationGuard>,
     /// On-target flag per axis (last update).
     pub flags: Vec<bool>,
     /// Last tracking error per axis (target − measured).
     pub error: Vec<f64>,
+    /// Last error per axis against the reference the law tracks (reference − measured).
+    pub track: Vec<f64>,
 }
 
 impl Motion {
@@ -152,15 +164,27 @@ impl Motion {
             slew: Slew::new(l.slew_rate, &vec![0.0; n])?,
             on_target: OnTarget::new(l.window, l.settle_time_s)?,
             guard: DivergenceGuard::new(l.divergence_error, l.divergence_periods)?,
+            saturation: None,
             flags: vec![false; n],
             error: vec![0.0; n],
+            track: vec![0.0; n],
         })
+    }
+
+    /// Add (or renew) the saturation guard: a trip after `periods` consecutive periods of a
+    /// limited command with an axis' tracking error outside its on-target `window` [m or rad].
+    pub fn guard_saturation(&mut self, window: &[f64], periods: u32) -> Result<(), String> {
+        self.saturation = Some(SaturationGuard::new(window, periods)?);
+        Ok(())
     }
 
     /// Re-arm a tripped guard with the reference restarting at `home` (the safe state's
     /// position), as a new accepted set-point does.
     pub fn rearm_at(&mut self, home: &[f64]) {
         self.guard.rearm();
+        if let Some(s) = &mut self.saturation {
+            s.reset();
+        }
         self.slew.reset(home);
     }
 
@@ -202,7 +226,7 @@ impl Motion {
                 Some(m) => self.closed(law, &reference, m, dt, (&mut tripped, &mut fault))?,
                 None => law.stale(&reference),
             };
-            match (&tripped, raw) {
+            let limited = match (&tripped, raw) {
                 (Some(_), _) => Some(law.safe()),
                 (None, raw) => raw.map(|c| match law.clamp(&c) {
                     Some(limited) => {
@@ -211,6 +235,17 @@ impl Motion {
                     }
                     None => c,
                 }),
+            };
+            let saturation = match measured.is_some() && tripped.is_none() {
+                true => self.saturation_trip(law, clamped)?,
+                false => None,
+            };
+            match saturation {
+                Some(why) => {
+                    (tripped, clamped) = (Some(why), false);
+                    Some(law.safe())
+                }
+                None => limited,
             }
         };
         self.flags = match measured.is_some() && self.guard.tripped().is_none() {
@@ -230,6 +265,26 @@ impl Motion {
         })
     }
 
+    /// The saturation guard's period after the law and its clamp (`clamped`): on a trip the
+    /// divergence guard holds it and the law is reset; the reason, at the trip.
+    fn saturation_trip<L: Law>(
+        &mut self,
+        law: &mut L,
+        clamped: bool,
+    ) -> Result<Option<String>, String> {
+        let saturated = clamped || law.saturated();
+        let Some(why) = self
+            .saturation
+            .as_mut()
+            .and_then(|s| s.update(saturated, &self.track))
+        else {
+            return Ok(None);
+        };
+        self.guard.trip(&why);
+        law.reset()?;
+        Ok(Some(why))
+    }
+
     /// The closed loop's period on measurement `m`: the error, the guard (a trip resets the
     /// law and gives the safe command, not clamped), then the law.
     fn closed<L: Law>(
@@ -244,8 +299,8 @@ impl Motion {
         for (i, e) in self.error.iter_mut().enumerate() {
             *e = self.target[i] - y[i];
         }
-        let track: Vec<f64> = reference.iter().zip(&y).map(|(r, y)| r - y).collect();
-        if let Some(why) = self.guard.update(&track, law.outside(&y)) {
+        self.track = reference.iter().zip(&y).map(|(r, y)| r - y).collect();
+        if let Some(why) = self.guard.update(&self.track, law.outside(&y)) {
             law.reset()?;
             *tripped = Some(why);
             return Ok(None);
@@ -261,192 +316,5 @@ impl Motion {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A proportional force law on one axis: u = kp·(r − y) [N], limited to ±`limit` [N].
-    struct Proportional {
-        kp: f64,
-        limit: f64,
-        resets: u32,
-    }
-
-    impl Law for Proportional {
-        type Measured = f64;
-        type Command = f64;
-        fn pose(&self, y: &f64) -> Vec<f64> {
-            vec![*y]
-        }
-        fn outside(&self, y: &[f64]) -> Option<String> {
-            (y[0].abs() > 1e-3).then(|| format!("|x| = {:.1e} m beyond 1 mm", y[0]))
-        }
-        fn safe(&self) -> f64 {
-            0.0
-        }
-        fn update(&mut self, r: &[f64], y: &f64, _dt: f64) -> Result<f64, String> {
-            Ok(self.kp * (r[0] - y))
-        }
-        fn clamp(&mut self, c: &f64) -> Option<f64> {
-            (c.abs() > self.limit).then(|| c.clamp(-self.limit, self.limit))
-        }
-        fn reset(&mut self) -> Result<(), String> {
-            self.resets += 1;
-            Ok(())
-        }
-    }
-
-    fn one_axis(slew: f64, window: f64, bound: f64) -> (Motion, Proportional) {
-        let l = MotionLimits {
-            slew_rate: &[slew],
-            window: &[window],
-            settle_time_s: 0.01,
-            divergence_error: &[bound],
-            divergence_periods: 3,
-        };
-        let law = Proportional {
-            kp: 1e4,
-            limit: 0.055,
-            resets: 0,
-        };
-        (Motion::new(&l).unwrap(), law)
-    }
-
-    #[test]
-    fn the_reference_slews_at_the_rate_and_the_command_is_clamped() {
-        // 1 mm/s at 1 kHz: 1 µm a period toward 10 µm; the stage held at 0.
-        let (mut m, mut law) = one_axis(1e-3, 1e-6, 1.0);
-        m.target = vec![10e-6];
-        let p = m.step(&mut law, Some(&0.0), 1e-3).unwrap();
-        assert!((p.reference[0] - 1e-6).abs() < 1e-15, "{:?}", p.reference);
-        // 1e4 N/m × 1 µm = 10 mN, inside the 55 mN limit.
-        assert!((p.command.unwrap() - 0.01).abs() < 1e-12 && !p.clamped);
-        for _ in 0..4 {
-            m.step(&mut law, Some(&0.0), 1e-3).unwrap();
-        }
-        // Period 6: 6 µm asks 60 mN; sent 55 mN.
-        let p = m.step(&mut law, Some(&0.0), 1e-3).unwrap();
-        assert!((p.reference[0] - 6e-6).abs() < 1e-15);
-        assert_eq!((p.command, p.clamped), (Some(0.055), true));
-        assert!(p.tripped.is_none() && p.on_target == vec![false]);
-        // A stale period: the reference goes on, the law holds.
-        let p = m.step(&mut law, None, 1e-3).unwrap();
-        assert!((p.reference[0] - 7e-6).abs() < 1e-15 && p.command.is_none());
-    }
-
-    #[test]
-    fn a_persistent_error_trips_to_the_safe_command_once_and_a_rearm_resumes() {
-        // No slew limit: the reference is at 10 µm at once, 5 µm above the 5 µm bound.
-        let (mut m, mut law) = one_axis(f64::INFINITY, 1e-6, 5e-6);
-        m.target = vec![10e-6];
-        for _ in 0..2 {
-            let p = m.step(&mut law, Some(&0.0), 1e-3).unwrap();
-            assert!((p.command.unwrap() - 0.055).abs() < 1e-15 && p.tripped.is_none());
-        }
-        let p = m.step(&mut law, Some(&0.0), 1e-3).unwrap();
-        let why = p.tripped.unwrap();
-        assert!(why.contains("3 periods"), "{why}");
-        assert_eq!((p.command, p.clamped, law.resets), (Some(0.0), false, 1));
-        // Tripped: the safe command every period, with or without a pose; no second event.
-        for y in [Some(&0.0), None] {
-            let p = m.step(&mut law, y, 1e-3).unwrap();
-            assert_eq!(
-                (p.command, p.tripped, p.on_target),
-                (Some(0.0), None, vec![false])
-            );
-        }
-        assert_eq!(law.resets, 1);
-        m.rearm_at(&[0.0]);
-        m.target = vec![2e-6];
-        let p = m.step(&mut law, Some(&0.0), 1e-3).unwrap();
-        assert!((p.command.unwrap() - 0.02).abs() < 1e-15 && p.tripped.is_none());
-        // Outside the hard limits trips at once.
-        let p = m.step(&mut law, Some(&1.5e-3), 1e-3).unwrap();
-        assert!(p.tripped.unwrap().contains("beyond 1 mm"));
-        assert_eq!(law.resets, 2);
-    }
-
-    #[test]
-    fn on_target_after_the_settle_time_counted_from_the_references_arrival() {
-        // 1 µm window, 10 ms settle at 1 kHz; the stage sits 0.5 µm off the 10 µm target.
-        let (mut m, mut law) = one_axis(f64::INFINITY, 1e-6, 1.0);
-        m.target = vec![10e-6];
-        for k in 1..=10 {
-            let p = m.step(&mut law, Some(&10.5e-6), 1e-3).unwrap();
-            assert_eq!(p.on_target, vec![k == 10], "period {k}");
-        }
-        assert!((m.error[0] + 0.5e-6).abs() < 1e-18);
-        // One stale period breaks it; ten fresh ones again.
-        assert_eq!(m.step(&mut law, None, 1e-3).unwrap().on_target, vec![false]);
-        for k in 1..=10 {
-            let p = m.step(&mut law, Some(&10.5e-6), 1e-3).unwrap();
-            assert_eq!(p.on_target, vec![k == 10], "period {k} after the break");
-        }
-        // Slewed at 1 mm/s from 0 to 10 µm: the clock starts when the reference arrives.
-        let (mut m, mut law) = one_axis(1e-3, 1e-6, 1.0);
-        m.target = vec![10e-6];
-        let (mut arrived, mut first_on) = (None, None);
-        for k in 1..=40 {
-            let p = m.step(&mut law, Some(&10e-6), 1e-3).unwrap();
-            if arrived.is_none() && m.slew.arrived(&m.target) {
-                arrived = Some(k);
-            }
-            if first_on.is_none() && p.on_target[0] {
-                first_on = Some(k);
-            }
-        }
-        let a = arrived.unwrap();
-        assert!((10..=11).contains(&a), "arrived in period {a}");
-        assert_eq!(first_on, Some(a + 9));
-    }
-
-    #[test]
-    fn motion_limits_maps_a_number_or_an_array_per_axis() {
-        struct One {
-            slew_rate: f64,
-            on_target_window: f64,
-            settle_time_s: f64,
-            divergence_error: f64,
-            divergence_periods: u32,
-        }
-        let p = One {
-            slew_rate: 2e-3,
-            on_target_window: 1e-6,
-            settle_time_s: 0.02,
-            divergence_error: 50e-6,
-            divergence_periods: 4,
-        };
-        let l = crate::motion_limits!(&p);
-        assert_eq!((l.slew_rate, l.window), (&[2e-3][..], &[1e-6][..]));
-        assert_eq!(
-            (l.divergence_error, l.divergence_periods),
-            (&[50e-6][..], 4)
-        );
-    }
-
-    #[test]
-    fn a_retune_keeps_the_reference_and_the_trip() {
-        let l = MotionLimits {
-            slew_rate: &[1e-3, 1e-3, 0.05],
-            window: &[0.2e-6, 0.2e-6, 10e-6],
-            settle_time_s: 0.02,
-            divergence_error: &[30e-6, 30e-6, 1e-3],
-            divergence_periods: 2,
-        };
-        let mut m = Motion::new(&l).unwrap();
-        m.target = vec![10e-6, 0.0, 0.0];
-        let r = m.slew.step(&m.target, 1e-3).to_vec();
-        // 1 mm/s for 1 ms: 1 µm of the 10 µm.
-        assert!((r[0] - 1e-6).abs() < 1e-15, "{r:?}");
-        for _ in 0..3 {
-            let _ = m.guard.update(&[1e-3, 0.0, 0.0], None);
-        }
-        assert!(m.guard.tripped().is_some());
-        m.retune(&MotionLimits {
-            settle_time_s: 0.05,
-            ..l
-        })
-        .unwrap();
-        assert_eq!(m.slew.reference()[0], r[0]);
-        assert!(m.guard.tripped().is_some());
-    }
-}
+#[path = "motion_tests.rs"]
+mod tests;

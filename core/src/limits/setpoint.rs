@@ -85,6 +85,53 @@ pub fn not_lowered(settings: &[(&str, f64, f64)]) -> Result<(), String> {
     Ok(())
 }
 
+/// The settings of a controller's divergence and saturation guards, per axis `m` or `rad`.
+#[derive(Debug, Clone, Copy)]
+pub struct GuardSettings<'a> {
+    /// Tracking error that counts as diverging, per axis [m or rad].
+    pub divergence_error: &'a [f64],
+    /// Consecutive periods over it that trip [-].
+    pub divergence_periods: u32,
+    /// Consecutive saturated periods off target that trip [-].
+    pub saturation_periods: u32,
+}
+
+/// The live rule on the guards' settings `now` against the params file's `file` (axes named
+/// `axes`): each may be lowered (a guard that trips sooner), never raised.
+pub fn guard_not_weakened(
+    axes: &[&str],
+    now: GuardSettings,
+    file: GuardSettings,
+) -> Result<(), String> {
+    let mut settings: Vec<(String, f64, f64)> = axes
+        .iter()
+        .zip(now.divergence_error.iter().zip(file.divergence_error))
+        .map(|(a, (n, f))| (format!("divergence_error[{a}]"), *n, *f))
+        .collect();
+    for (name, n, f) in [
+        (
+            "divergence_periods",
+            now.divergence_periods,
+            file.divergence_periods,
+        ),
+        (
+            "saturation_periods",
+            now.saturation_periods,
+            file.saturation_periods,
+        ),
+    ] {
+        settings.push((name.into(), n.into(), f.into()));
+    }
+    for (name, new, was) in settings {
+        if !(new <= was) {
+            return Err(format!(
+                "{name} {new} may not be raised above the params file's {was}: it would weaken the divergence guard"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The loop-check settings of every stage's controller, `[min_gain_margin [-],
 /// assumed_delay_periods [-], stroke_margin_m [m]]`: a live change may tighten them, never
 /// loosen them below the params file's `file`.

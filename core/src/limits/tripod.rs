@@ -6,7 +6,9 @@
 //! loop model's gain margin (`super::tripod_loop`). The node shell adds the message's
 //! finiteness.
 
-use super::setpoint::{not_raised, safety_not_lowered, Refusal, SetpointLimits};
+use super::setpoint::{
+    guard_not_weakened, not_raised, safety_not_lowered, GuardSettings, Refusal, SetpointLimits,
+};
 use super::soft::SoftLimits;
 use super::tripod_loop::check_k_fl;
 use super::tripod_reach::TripodReach;
@@ -72,6 +74,14 @@ impl TripodLimits {
             ]
         };
         safety_not_lowered(safety(p), safety(file))?;
+        fn guard(c: &ControllerParams) -> GuardSettings<'_> {
+            GuardSettings {
+                divergence_error: &c.divergence_error,
+                divergence_periods: c.divergence_periods,
+                saturation_periods: c.saturation_periods,
+            }
+        }
+        guard_not_weakened(&AXIS_NAMES, guard(p), guard(file))?;
         self.margin(p).map(|_| ())
     }
 
@@ -157,5 +167,15 @@ mod tests {
         assert!(with(&|q| q.min_gain_margin = 1.0).is_err());
         assert!(with(&|q| q.stroke_margin_m = 0.0).is_err());
         assert!(with(&|q| q.slew_rate = [1e-3, 1e-2, 1e-2]).is_ok());
+        // The guards may trip sooner, never later.
+        let e = with(&|q| q.saturation_periods = 201).unwrap_err();
+        assert!(
+            e.contains("saturation_periods") && e.contains("weaken"),
+            "{e}"
+        );
+        assert!(with(&|q| q.divergence_periods = 101).is_err());
+        let e = with(&|q| q.divergence_error[2] = 0.31e-3).unwrap_err();
+        assert!(e.contains("divergence_error[theta_y]"), "{e}");
+        assert!(with(&|q| q.saturation_periods = 50).is_ok());
     }
 }

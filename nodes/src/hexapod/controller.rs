@@ -14,7 +14,10 @@
 //! set-point re-arms it. Accepted set-points keep the model's margin inside the box (the loop's
 //! overshoot and the probe noise); the pose command is clamped so that every leg stays
 //! `travel_margin_pa` inside its stroke (the integral holds while it clamps), counted as
-//! `command_clamped_periods` on /diagnostics. On-target status on `on_target`; loop period and
+//! `command_clamped_periods` on /diagnostics. A clamp — this one, or a leg the valve driver
+//! reports clamped (`actuator_state`) — that lasts `saturation_periods` with an axis off
+//! target trips the guard (following error: a miswired valve whose own leg loop runs away).
+//! On-target status on `on_target`; loop period and
 //! overruns on `/diagnostics`.
 
 use std::sync::atomic::AtomicBool;
@@ -24,7 +27,9 @@ use flexstage_core::limits::motion::{Law as _, Motion};
 use flexstage_core::motion_limits;
 use flexstage_core::stages::hexapod_6dof::params::ControllerParams;
 use flexstage_core::stages::hexapod_6dof::pose_loop::PoseLoop;
-use flexstage_msgs::{DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand};
+use flexstage_msgs::{
+    ActuatorState, DiagnosticArray, DiagnosticStatus, PoseStamped, SensorReadings, TaskCommand,
+};
 use nalgebra::Vector6;
 
 use super::limits::{self, HexapodLimits, AXIS_NAMES};
@@ -50,11 +55,14 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut margin = lim.setpoint_margin(&p).map_err(NodeError::Params)?;
     let (mut clamped_periods, mut was_clamped) = (0u64, false);
     let mut m = Motion::new(&motion_limits!(&p)).map_err(NodeError::Core)?;
+    m.guard_saturation(&p.on_target_window, p.saturation_periods)
+        .map_err(NodeError::Core)?;
     let mut law = PoseLoop::new(&lim, &p);
     let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
     let pose_sub = sh.subscription::<PoseStamped>("pose", &sensor_qos())?;
     let coarse_sub = sh.subscription::<SensorReadings>("coarse_axis", &sensor_qos())?;
+    let legs_sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let cmd_pub = sh.publisher::<TaskCommand>("task_command", &reliable_qos())?;
     let status = sh.publisher::<DiagnosticArray>("on_target", &reliable_qos())?;
     let axes: Vec<String> = super::AXIS_NAMES.iter().map(|a| a.to_string()).collect();
@@ -69,6 +77,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if nv != version {
             law.retune(&np);
             m.retune(&motion_limits!(&np)).map_err(NodeError::Core)?;
+            m.guard_saturation(&np.on_target_window, np.saturation_periods)
+                .map_err(NodeError::Core)?;
             // The live rule checked it; the start-up margin stays if it ever fails here.
             margin = lim.setpoint_margin(&np).unwrap_or(margin);
             let gm = lim.margin(&np).unwrap_or(0.0);
@@ -95,6 +105,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             {
                 law.coarse = Vector6::new(e[0], e[1], e[2], 0.0, 0.0, 0.0);
             }
+        }
+        if let Some(a) = take_last(&legs_sub) {
+            law.legs_clamped = a.status.iter().any(|s| *s == ActuatorState::CLAMPED);
         }
         // Not active (lifecycle): no pose taken (the integral holds), no command sent.
         let active = sh.active();

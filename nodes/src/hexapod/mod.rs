@@ -7,7 +7,7 @@
 //! | `pose` | geometry_msgs/PoseStamped (from the six probes) | `sensor_fusion` → `controller`, user | 1 kHz | best effort |
 //! | `task_command` | flexstage_msgs/TaskCommand (pose command x, y, z, roll, pitch, yaw) | `controller` → `kinematics` | 1 kHz | reliable |
 //! | `actuator_command` | flexstage_msgs/ActuatorCommand (leg elongation references [m]) | `kinematics` → `hydraulic_valve_driver` | 1 kHz | reliable |
-//! | `actuator_state` | flexstage_msgs/ActuatorState (coil current [A], LVDT [m], pressure demand [Pa], status) | `hydraulic_valve_driver` → `stage_sim` | 1 kHz | best effort |
+//! | `actuator_state` | flexstage_msgs/ActuatorState (coil current [A], LVDT [m], pressure demand [Pa], status) | `hydraulic_valve_driver` → `stage_sim`, `controller` | 1 kHz | best effort |
 //! | `sensors` | flexstage_msgs/SensorReadings (lvdt_1..6, probe_1..6 [m], gauge_1..6 [Pa]) | `stage_sim` → `sensor_fusion`, `hydraulic_valve_driver` | 1 kHz | best effort |
 //! | `coarse_axis` | flexstage_msgs/SensorReadings (programmed x, y, z; error x, y, z; measured error x, y, z [m]) | `cnc_coarse_axis` → `controller` (fine-feed correction), user | 100 Hz | best effort |
 //! | `joint_states` | sensor_msgs/JointState (all 27 movable URDF joints: legN_base_weld_rx/ry/rz [rad], legN_actuator [m], leg1_top_weld_rx/ry/rz [rad]) | `stage_sim` → user | 100 Hz | best effort |

@@ -3,7 +3,7 @@
 //! probes, pressure gauges), stepped every T0 with the valve coil currents from
 //! `actuator_state`; the readings on `sensors`, every movable URDF joint (leg lengths and weld
 //! angles from the true pose, [`flexstage_core::stages::hexapod_6dof::joints`]) on
-//! `joint_states`.
+//! `joint_states`. The fault case `valve_wiring` may be set live (the only parameter that may).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -18,6 +18,7 @@ use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorR
 use crate::flag_span::FlagSpan;
 use crate::loop_stats::LoopStats;
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::stage_sim_fault::LiveFault;
 use crate::NodeError;
 
 pub(crate) fn validate(p: &StageSimParams) -> Result<(), String> {
@@ -32,6 +33,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut s = super::setup()?;
     s.params.stage_sim = p.clone();
     let mut plant = s.plant(0)?;
+    let mut live_fault = LiveFault::new(&params, "valve_wiring", |to, from| {
+        to.valve_wiring = from.valve_wiring
+    });
+    let mut wiring = p.valve_wiring;
     let rate_hz = 1.0 / s.dt_s();
     let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let sensors = sh.publisher::<SensorReadings>("sensors", &sensor_qos())?;
@@ -55,10 +60,15 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut k, mut fault) = (0u64, false);
     let mut span = FlagSpan::default();
     while !sh.stopping() {
+        if let Some(np) = live_fault.changed() {
+            wiring = np.valve_wiring;
+            let msg = format!("valve_wiring now {wiring:?}");
+            sh.diagnose(sh.now(), DiagnosticStatus::OK, &msg, &[]);
+        }
         if let Some(m) = take_last(&sub) {
             if m.output.len() == LEGS && m.output.iter().all(|v| v.is_finite()) {
                 // `valve_wiring`: a fault case's swapped or open leads (1 as designed).
-                for (c, (o, w)) in current.iter_mut().zip(m.output.iter().zip(p.valve_wiring)) {
+                for (c, (o, w)) in current.iter_mut().zip(m.output.iter().zip(wiring)) {
                     *c = o * w;
                 }
             }

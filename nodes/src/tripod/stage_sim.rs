@@ -4,6 +4,7 @@
 //! period and every movable URDF joint on `joint_states` (the core's
 //! [`flexstage_core::stages::tripod_3axis::joints`] from the true state). The physics keeps the in-process
 //! step (controller.sample_time_s / physics_substeps of the params file, 50 µs) by substepping.
+//! The fault case `apa_wiring` may be set live (the only parameter that may).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -16,6 +17,7 @@ use nalgebra::Vector3;
 use crate::flag_span::FlagSpan;
 use crate::loop_stats::LoopStats;
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
+use crate::stage_sim_fault::LiveFault;
 use crate::NodeError;
 
 pub(crate) fn validate(p: &StageSimParams) -> Result<(), String> {
@@ -37,6 +39,10 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     };
     s.params.controller.sample_time_s = dt;
     let mut plant = s.plant(0)?;
+    let mut fault = LiveFault::new(&params, "apa_wiring", |to, from| {
+        to.apa_wiring = from.apa_wiring
+    });
+    let mut wiring = p.apa_wiring;
     let sub = sh.subscription::<ActuatorState>("actuator_state", &sensor_qos())?;
     let sensors = sh.publisher::<SensorReadings>("sensors", &sensor_qos())?;
     let joints = sh.publisher::<JointState>("joint_states", &sensor_qos())?;
@@ -55,10 +61,15 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let (mut k, mut sensor_fault) = (0u64, false);
     let mut span = FlagSpan::default();
     while !sh.stopping() {
+        if let Some(np) = fault.changed() {
+            wiring = np.apa_wiring;
+            let msg = format!("apa_wiring now {wiring:?}");
+            sh.diagnose(sh.now(), DiagnosticStatus::OK, &msg, &[]);
+        }
         if let Some(m) = take_last(&sub) {
             if m.output.len() == 3 && m.output.iter().all(|x| x.is_finite()) {
                 // `apa_wiring`: a fault case's swapped or open leads (1 as designed).
-                let w = p.apa_wiring;
+                let w = wiring;
                 v = Vector3::new(w[0] * m.output[0], w[1] * m.output[1], w[2] * m.output[2]);
             }
         }

@@ -178,6 +178,10 @@ pub struct ControllerParams {
     pub divergence_error: [f64; 6],
     /// Node set, divergence guard: consecutive periods over it that trip [-].
     pub divergence_periods: u32,
+    /// Node set, saturation guard: consecutive periods of a clamped pose command or a leg's
+    /// pressure demand at the end of its range (`hydraulic_valve_driver`) with an axis outside
+    /// `on_target_window` that trip [-] (following error).
+    pub saturation_periods: u32,
 }
 
 impl Default for ControllerParams {
@@ -201,6 +205,7 @@ impl Default for ControllerParams {
             settle_time_s: 0.05,
             divergence_error: [5e-6, 5e-6, 5e-6, 50e-6, 50e-6, 50e-6],
             divergence_periods: 200,
+            saturation_periods: 1000,
         }
     }
 }

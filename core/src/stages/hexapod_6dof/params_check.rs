@@ -254,6 +254,13 @@ impl ControllerParams {
             0,
             "must be ≥ 1",
         )?;
+        let periods = self.saturation_periods.into();
+        n.check(
+            "saturation_periods",
+            periods,
+            Rule::closed(1.0, 100_000.0),
+            "periods",
+        )?;
         for i in 0..6 {
             for (k, v, unit) in [
                 ("slew_rate", self.slew_rate[i], "m/s or rad/s"),

@@ -5,7 +5,9 @@
 //! reference (the fine-feed correction of paper 002 Sec. 7). The integral is bounded by the
 //! workspace (anti-windup) and holds while the command is clamped to the legs' strokes less
 //! `travel_margin_pa`; a stale pose freezes it and the command follows the reference. The
-//! safe state is the home command (every leg at its operating pressure), integral reset.
+//! safe state is the home command (every leg at its operating pressure), integral reset. The
+//! saturation guard counts the clamp and a leg whose pressure demand sits at the end of its
+//! range in `hydraulic_valve_driver` (its own loop then has no authority left).
 
 use nalgebra::Vector6;
 
@@ -26,6 +28,9 @@ pub struct PoseLoop<'a> {
     target: Vector6<f64>,
     /// The coarse axis' measured error (x, y, z [m]; rotations 0).
     pub coarse: Vector6<f64>,
+    /// Whether the valve driver reports a leg clamped (its reference to the stroke, or its
+    /// pressure demand at 0 or p_max).
+    pub legs_clamped: bool,
 }
 
 impl<'a> PoseLoop<'a> {
@@ -38,6 +43,7 @@ impl<'a> PoseLoop<'a> {
             before: Vector6::zeros(),
             target: Vector6::zeros(),
             coarse: Vector6::zeros(),
+            legs_clamped: false,
         }
     }
 
@@ -104,6 +110,10 @@ impl Law for PoseLoop<'_> {
         // Clamped: the integral holds (it would only wind up against the stroke's end).
         self.integral = self.before;
         Some(Vector6::from(limited))
+    }
+
+    fn saturated(&self) -> bool {
+        self.legs_clamped
     }
 
     fn reset(&mut self) -> Result<(), String> {

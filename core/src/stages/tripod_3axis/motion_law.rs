@@ -2,7 +2,8 @@
 //! flatness feedforward/feedback (Eqs. 32–33) on the fused state, on the slew-limited target
 //! passed through the C³ smoother (the law needs y⃛_ref), giving the flat command the
 //! `kinematics` node inverts. The safe state is the rest command (0 V on every APA) with the
-//! law and the smoother reset. The integral is frozen while the APA driver clamps.
+//! law and the smoother reset. The integral is frozen while the APA driver clamps, and that
+//! clamp is what the saturation guard counts.
 
 use nalgebra::Vector3;
 
@@ -76,6 +77,10 @@ impl Law for TripodLaw {
         self.ctrl
             .flat_command(dt, &self.r, e, !self.actuators_clamped)
             .map_err(|err| err.to_string())
+    }
+
+    fn saturated(&self) -> bool {
+        self.actuators_clamped
     }
 
     fn reset(&mut self) -> Result<(), String> {

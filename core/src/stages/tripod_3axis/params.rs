@@ -133,6 +133,9 @@ pub struct ControllerParams {
     pub divergence_error: [f64; 3],
     /// Node set, divergence guard: consecutive periods over it that trip [-].
     pub divergence_periods: u32,
+    /// Node set, saturation guard: consecutive periods of an APA voltage clamped by
+    /// `apa_driver` with an axis outside `on_target_window` that trip [-] (following error).
+    pub saturation_periods: u32,
 }
 
 impl Default for ControllerParams {
@@ -158,6 +161,7 @@ impl Default for ControllerParams {
             settle_time_s: 0.02,
             divergence_error: [20e-6, 0.3e-3, 0.3e-3],
             divergence_periods: 100,
+            saturation_periods: 200,
         }
     }
 }
@@ -370,6 +374,13 @@ impl ControllerParams {
         ] {
             n.check(k, v.into(), Rule::closed(0.0, 100_000.0), "periods")?;
         }
+        let periods = self.saturation_periods.into();
+        n.check(
+            "saturation_periods",
+            periods,
+            Rule::closed(1.0, 100_000.0),
+            "periods",
+        )?;
         for i in 0..3 {
             n.check(
                 "slew_rate",
