@@ -119,8 +119,11 @@ def tripped_in_time(target, trip, t0):
     """The trip's reason and its time against the documented periods of its guard."""
     t, why = trip
     if "saturated" in why:
-        periods, since = C["saturation_periods"], clamp_span_start(t)
-        what = "the clamp began (actuator_state)"
+        # The set-point re-armed the guard and restarted its count, so a clamp that lasted
+        # through the trip and the re-arm counts from the set-point.
+        periods, began = C["saturation_periods"], clamp_span_start(t)
+        since = None if began is None else max(began, t0)
+        what = "the clamp began (actuator_state) or the set-point re-armed the guard"
     else:
         periods, since = C["divergence_periods"], t0
         what = "the set-point"
