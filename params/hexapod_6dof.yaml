@@ -66,7 +66,8 @@ controller:
     settle_time_s: 0.05              # [S] ... for this long
     divergence_error: [5.0e-6, 5.0e-6, 5.0e-6, 50.0e-6, 50.0e-6, 50.0e-6]  # [S] tracking error that counts as diverging
     divergence_periods: 200          # [S] ... for 200 ms: trip to home (legs at bias_pressure_pa)
-    saturation_periods: 1000         # [S] command or a leg's pressure demand clamped, an axis off target, for 1 s: trip
+    saturation_error: [1.0e-6, 1.0e-6, 1.0e-6, 10.0e-6, 10.0e-6, 10.0e-6]  # [S] error that counts while the command or a leg is clamped
+    saturation_periods: 1000         # [S] ... clamped for 1 s: trip to home (following error)
 
 kinematics:
   ros__parameters:

@@ -75,7 +75,8 @@ controller:
     settle_time_s: 0.02              # [S] ... for this long
     divergence_error: [20.0e-6, 0.3e-3, 0.3e-3]  # [S] tracking error that counts as diverging
     divergence_periods: 100          # [S] ... for 100 ms: trip to rest (0 V)
-    saturation_periods: 200          # [S] an APA clamped with an axis off target for 200 ms: trip (following error)
+    saturation_error: [2.0e-6, 30.0e-6, 30.0e-6]  # [S] error that counts while an APA is clamped (the stroke margin covers model error)
+    saturation_periods: 200          # [S] ... clamped for 200 ms: trip to rest (following error)
 
 kinematics:
   ros__parameters:

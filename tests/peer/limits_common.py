@@ -55,7 +55,7 @@ class LimitsPeer:
         rclpy.init()
         self.ns = ns
         self.node = rclpy.create_node(name)
-        self.refusals, self.status, self.failed = [], {}, []
+        self.refusals, self.status, self.failed, self.trips = [], {}, [], []
         self.sp_pub = self.node.create_publisher(PoseStamped, ns + "/setpoint", 10)
         self.setp = self.node.create_client(SetParameters, ns + "/controller/set_parameters")
         self.clients = {"controller": self.setp}
@@ -72,6 +72,8 @@ class LimitsPeer:
         for s in a.status:
             if s.name == self.ns + "/controller" and s.message.startswith("refused"):
                 self.refusals.append({kv.key: kv.value for kv in s.values})
+            elif s.name == self.ns + "/controller" and "guard tripped" in s.message:
+                self.trips.append((time.time(), s.message))
 
     def _on_status(self, a):
         for s in a.status:

@@ -107,11 +107,14 @@ def trip_after(t0, timeout):
 def clamp_span_start(t_trip):
     """When the actuators' clamp that ended in the trip at `t_trip` began, as the peer saw
     `actuator_state` (the start of the last unbroken run of clamped states before the trip)."""
-    start = None
-    for t, _, _, clamped in states:
-        if t > t_trip:
+    clamped = [t for t, _, _, c in states if c and t <= t_trip]
+    if not clamped:
+        return None
+    start = clamped[-1]
+    for t, _, _, c in reversed([s for s in states if s[0] <= clamped[-1]]):
+        if not c:
             break
-        start = (start or t) if clamped else None
+        start = t
     return start
 
 

@@ -163,5 +163,6 @@ check(refused("parameter") >= n_par, f"parameter refusals on /diagnostics: {refu
 target = C["moves"][1]
 t_on = move_and_wait(target, C.get("move_timeout", 3.0))
 check(t_on is not None, f"after the hostile cases: move to {fmt(target)} on target after {t_on if t_on is None else round(t_on, 3)} s")
+print(f"figure: {len(P.trips)} guard trips during the run: {[(round(t - P.t0, 2), m[:110]) for t, m in P.trips]}", flush=True)
 
 P.finish()

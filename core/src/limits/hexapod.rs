@@ -155,6 +155,7 @@ impl HexapodLimits {
             GuardSettings {
                 divergence_error: &c.divergence_error,
                 divergence_periods: c.divergence_periods,
+                saturation_error: &c.saturation_error,
                 saturation_periods: c.saturation_periods,
             }
         }
@@ -297,6 +298,7 @@ mod tests {
         assert!(with(&|q| q.divergence_periods = 201).is_err());
         let e = with(&|q| q.divergence_error[4] = 60e-6).unwrap_err();
         assert!(e.contains("divergence_error[pitch]"), "{e}");
+        assert!(with(&|q| q.saturation_error[2] = 2e-6).is_err());
         assert!(with(&|q| q.saturation_periods = 500).is_ok());
         // The guard's hard limit: the box widened by the divergence error.
         let mut y = [0.0; 6];

@@ -172,9 +172,9 @@ impl Motion {
     }
 
     /// Add (or renew) the saturation guard: a trip after `periods` consecutive periods of a
-    /// limited command with an axis' tracking error outside its on-target `window` [m or rad].
-    pub fn guard_saturation(&mut self, window: &[f64], periods: u32) -> Result<(), String> {
-        self.saturation = Some(SaturationGuard::new(window, periods)?);
+    /// limited command with an axis' tracking error above its `error` [m or rad].
+    pub fn guard_saturation(&mut self, error: &[f64], periods: u32) -> Result<(), String> {
+        self.saturation = Some(SaturationGuard::new(error, periods)?);
         Ok(())
     }
 

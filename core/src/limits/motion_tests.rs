@@ -197,7 +197,7 @@ fn a_retune_keeps_the_reference_and_the_trip() {
 
 #[test]
 fn a_clamped_loop_held_off_its_reference_trips_the_saturation_guard_and_a_rearm_restarts_it() {
-    // The divergence bound (1 m) never trips; the saturation guard: window 1 µm, 5 periods.
+    // The divergence bound (1 m) never trips; the saturation guard: 1 µm, 5 periods.
     let (mut m, mut law) = one_axis(f64::INFINITY, 1e-6, 1.0);
     m.guard_saturation(&[1e-6], 5).unwrap();
     // A stage that does not follow (a swapped actuator held at 0): 10 µm asks 100 mN of the

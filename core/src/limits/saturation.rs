@@ -4,31 +4,33 @@
 //! has no authority left to correct an error; a plant the model does not cover — an actuator
 //! with its leads swapped — then sits against the limit, and the limit itself keeps the
 //! tracking error inside `divergence_error`, so that guard never trips. A healthy loop
-//! saturates only for the transient of a move. This guard trips when the command has been
-//! limited for `periods` consecutive periods while an axis' tracking error stays outside its
-//! on-target window: the loop cannot reach its reference.
+//! saturates only for the transient of a move, and at the edge of the reachable set only by
+//! the model error the reach check's stroke margin leaves room for. This guard trips when the
+//! command has been limited for `periods` consecutive periods while an axis' tracking error
+//! stays above its `saturation_error` (a drive's following-error window, apart from its
+//! in-position window): the loop cannot reach its reference.
 
 /// Consecutive saturated periods with an axis off its reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SaturationGuard {
-    /// Per-axis tracking error within which an axis counts as on its reference (m or rad).
-    pub window: Vec<f64>,
+    /// Per-axis tracking error above which a saturated period counts (m or rad).
+    pub error_limit: Vec<f64>,
     /// Consecutive saturated periods off the reference that trip [-].
     pub periods: u32,
     count: u32,
 }
 
 impl SaturationGuard {
-    /// A guard with positive windows per axis and at least one period; errors name the bad
-    /// setting.
-    pub fn new(window: &[f64], periods: u32) -> Result<Self, String> {
-        if window.iter().any(|w| !(w.is_finite() && *w > 0.0)) || periods == 0 {
+    /// A guard with positive error bounds per axis and at least one period; errors name the
+    /// bad setting.
+    pub fn new(error_limit: &[f64], periods: u32) -> Result<Self, String> {
+        if error_limit.iter().any(|w| !(w.is_finite() && *w > 0.0)) || periods == 0 {
             return Err(format!(
-                "saturation guard: windows {window:?} must be positive and saturation_periods {periods} ≥ 1"
+                "saturation guard: saturation_error {error_limit:?} must be positive and saturation_periods {periods} ≥ 1"
             ));
         }
         Ok(SaturationGuard {
-            window: window.to_vec(),
+            error_limit: error_limit.to_vec(),
             periods,
             count: 0,
         })
@@ -40,7 +42,7 @@ impl SaturationGuard {
     pub fn update(&mut self, saturated: bool, error: &[f64]) -> Option<String> {
         let off = error
             .iter()
-            .zip(&self.window)
+            .zip(&self.error_limit)
             .enumerate()
             .find(|(_, (e, w))| !(e.abs() <= **w));
         let Some((i, (e, w))) = off.filter(|_| saturated) else {
@@ -53,7 +55,7 @@ impl SaturationGuard {
         }
         let n = std::mem::take(&mut self.count);
         Some(format!(
-            "command saturated for {n} periods with axis {i} tracking error {e:.3e} outside its window {w:.3e}: the loop cannot reach its reference (following error)"
+            "command saturated for {n} periods with axis {i} tracking error {e:.3e} above {w:.3e}: the loop cannot reach its reference (following error)"
         ))
     }
 
@@ -74,11 +76,12 @@ mod tests {
 
     #[test]
     fn trips_after_the_periods_of_saturation_off_target_and_not_otherwise() {
-        // The tripod's windows (0.2 µm, 5 µrad, 5 µrad) and 200 periods.
-        let mut g = SaturationGuard::new(&[0.2e-6, 5e-6, 5e-6], 200).unwrap();
-        // Saturated but on the reference (an actuator at its limit holding the target): no trip.
+        // The tripod's bounds (2 µm, 30 µrad, 30 µrad) and 200 periods.
+        let mut g = SaturationGuard::new(&[2e-6, 30e-6, 30e-6], 200).unwrap();
+        // Saturated but near the reference (an APA at its limit short of the target by what
+        // the stroke margin allows): no trip.
         for _ in 0..1000 {
-            assert!(g.update(true, &[0.1e-6, -4e-6, 0.0]).is_none());
+            assert!(g.update(true, &[1.9e-6, -29e-6, 0.0]).is_none());
         }
         // Off the reference but not saturated (a move's transient the loop still corrects).
         for _ in 0..1000 {

@@ -92,7 +92,9 @@ pub struct GuardSettings<'a> {
     pub divergence_error: &'a [f64],
     /// Consecutive periods over it that trip [-].
     pub divergence_periods: u32,
-    /// Consecutive saturated periods off target that trip [-].
+    /// Tracking error that counts while the command is clamped, per axis [m or rad].
+    pub saturation_error: &'a [f64],
+    /// Consecutive clamped periods over it that trip [-].
     pub saturation_periods: u32,
 }
 
@@ -103,11 +105,22 @@ pub fn guard_not_weakened(
     now: GuardSettings,
     file: GuardSettings,
 ) -> Result<(), String> {
-    let mut settings: Vec<(String, f64, f64)> = axes
-        .iter()
-        .zip(now.divergence_error.iter().zip(file.divergence_error))
-        .map(|(a, (n, f))| (format!("divergence_error[{a}]"), *n, *f))
-        .collect();
+    let per_axis = |name: &str, now: &[f64], file: &[f64]| -> Vec<(String, f64, f64)> {
+        let both = now.iter().zip(file);
+        let rows = axes.iter().zip(both);
+        rows.map(|(a, (n, f))| (format!("{name}[{a}]"), *n, *f))
+            .collect()
+    };
+    let mut settings = per_axis(
+        "divergence_error",
+        now.divergence_error,
+        file.divergence_error,
+    );
+    settings.extend(per_axis(
+        "saturation_error",
+        now.saturation_error,
+        file.saturation_error,
+    ));
     for (name, n, f) in [
         (
             "divergence_periods",

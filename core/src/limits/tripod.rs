@@ -78,6 +78,7 @@ impl TripodLimits {
             GuardSettings {
                 divergence_error: &c.divergence_error,
                 divergence_periods: c.divergence_periods,
+                saturation_error: &c.saturation_error,
                 saturation_periods: c.saturation_periods,
             }
         }
@@ -176,6 +177,7 @@ mod tests {
         assert!(with(&|q| q.divergence_periods = 101).is_err());
         let e = with(&|q| q.divergence_error[2] = 0.31e-3).unwrap_err();
         assert!(e.contains("divergence_error[theta_y]"), "{e}");
+        assert!(with(&|q| q.saturation_error[0] = 3e-6).is_err());
         assert!(with(&|q| q.saturation_periods = 50).is_ok());
     }
 }

@@ -15,10 +15,10 @@
 //! overshoot and the probe noise); the pose command is clamped so that every leg stays
 //! `travel_margin_pa` inside its stroke (the integral holds while it clamps), counted as
 //! `command_clamped_periods` on /diagnostics. A clamp — this one, or a leg the valve driver
-//! reports clamped (`actuator_state`) — that lasts `saturation_periods` with an axis off
-//! target trips the guard (following error: a miswired valve whose own leg loop runs away).
-//! On-target status on `on_target`; loop period and
-//! overruns on `/diagnostics`.
+//! reports clamped (`actuator_state`) — that lasts `saturation_periods` with an axis more
+//! than `saturation_error` off trips the guard (following error: a miswired valve whose own
+//! leg loop runs away). On-target status on `on_target`; loop period and overruns on
+//! `/diagnostics`.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -55,7 +55,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut margin = lim.setpoint_margin(&p).map_err(NodeError::Params)?;
     let (mut clamped_periods, mut was_clamped) = (0u64, false);
     let mut m = Motion::new(&motion_limits!(&p)).map_err(NodeError::Core)?;
-    m.guard_saturation(&p.on_target_window, p.saturation_periods)
+    m.guard_saturation(&p.saturation_error, p.saturation_periods)
         .map_err(NodeError::Core)?;
     let mut law = PoseLoop::new(&lim, &p);
     let mut refusals = Refusals::default();
@@ -77,7 +77,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if nv != version {
             law.retune(&np);
             m.retune(&motion_limits!(&np)).map_err(NodeError::Core)?;
-            m.guard_saturation(&np.on_target_window, np.saturation_periods)
+            m.guard_saturation(&np.saturation_error, np.saturation_periods)
                 .map_err(NodeError::Core)?;
             // The live rule checked it; the start-up margin stays if it ever fails here.
             margin = lim.setpoint_margin(&np).unwrap_or(margin);

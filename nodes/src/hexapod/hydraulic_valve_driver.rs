@@ -56,6 +56,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut lvdt = Vector6::zeros();
     let mut demand = [0.0; LEGS];
     let mut was_clamped = false;
+    // Whether each held reference is a clamped one: a period without a new command holds it,
+    // and so its clamp (the controller's saturation guard counts it).
+    let mut clamped = [false; LEGS];
     let mut rate = Rate::new(1.0 / s.dt_s());
     while !sh.stopping() {
         let t = sh.now();
@@ -64,7 +67,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 lvdt = Vector6::from_fn(|i, _| m.value[i]);
             }
         }
-        let mut clamped = [false; LEGS];
         match take_last(&cmd_sub).filter(|_| sh.active()) {
             Some(m) if m.setpoint.len() == LEGS && m.setpoint.iter().all(|v| v.is_finite()) => {
                 let r = Vector6::from_fn(|i, _| m.setpoint[i].clamp(d_lo, d_hi));

@@ -34,6 +34,9 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let mut dog = Watchdog::new(p.watchdog_periods, p.hold_s, p.ramp_s);
     let mut applied = [0.0; 3];
     let mut was_clamped = false;
+    // Whether each held output is a clamped demand: a period without a new command holds it,
+    // and so its clamp (the controller's saturation guard counts it).
+    let mut clamped = [false; 3];
     let mut rate = Rate::new(p.rate_hz);
     while !sh.stopping() {
         let t = sh.now();
@@ -44,7 +47,6 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             dog = Watchdog::new(np.watchdog_periods, np.hold_s, np.ramp_s);
             (p, version) = (np, nv);
         }
-        let mut clamped = [false; 3];
         match take_last(&sub).filter(|_| sh.active()) {
             Some(m) if m.setpoint.len() == 3 => {
                 for i in 0..3 {

@@ -7,10 +7,10 @@
 //! smoother (`reference_smoother_hz`: the law needs y⃛_ref). A stale estimate
 //! (`stale_periods`) freezes the command; a NaN estimate (a sensor out of its range, flagged
 //! by fusion) trips the guard to rest; the integral is frozen while `apa_driver` clamps
-//! (anti-windup), and a clamp that lasts `saturation_periods` with an axis off target trips
-//! the guard (following error: a miswired APA the clamp holds inside `divergence_error`).
-//! K_fl (`node_k_fl_per_s`, below Table 1's 200 1/s because of the DDS chain's
-//! delay) set live needs the loop model's gain margin. A divergence guard trips to the safe
+//! (anti-windup), and a clamp that lasts `saturation_periods` with an axis more than
+//! `saturation_error` off trips the guard (following error: a miswired APA, whose error the
+//! clamp holds inside `divergence_error`). K_fl (`node_k_fl_per_s`, below Table 1's 200 1/s
+//! because of the DDS chain's delay) set live needs the loop model's gain margin. A divergence guard trips to the safe
 //! state: the rest command (0 V on every APA), law and smoother reset; a new accepted
 //! set-point re-arms it. On-target status on `on_target`; loop period and overruns on
 //! `/diagnostics`.
@@ -62,7 +62,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     let gains = FlatnessGains::new(&s.model)?;
     let mut law = TripodLaw::new(gains, &p)?;
     let mut m = Motion::new(&motion_limits!(&p)).map_err(NodeError::Core)?;
-    m.guard_saturation(&p.on_target_window, p.saturation_periods)
+    m.guard_saturation(&p.saturation_error, p.saturation_periods)
         .map_err(NodeError::Core)?;
     let mut refusals = Refusals::default();
     let sp_sub = sh.subscription::<PoseStamped>("setpoint", &setpoint_qos())?;
@@ -83,7 +83,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         if nv != version {
             law.retune(&np)?;
             m.retune(&motion_limits!(&np)).map_err(NodeError::Core)?;
-            m.guard_saturation(&np.on_target_window, np.saturation_periods)
+            m.guard_saturation(&np.saturation_error, np.saturation_periods)
                 .map_err(NodeError::Core)?;
             let gm = lim.margin(&np).unwrap_or(0.0);
             let msg = format!(

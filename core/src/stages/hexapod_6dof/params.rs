@@ -178,9 +178,12 @@ pub struct ControllerParams {
     pub divergence_error: [f64; 6],
     /// Node set, divergence guard: consecutive periods over it that trip [-].
     pub divergence_periods: u32,
-    /// Node set, saturation guard: consecutive periods of a clamped pose command or a leg's
-    /// pressure demand at the end of its range (`hydraulic_valve_driver`) with an axis outside
-    /// `on_target_window` that trip [-] (following error).
+    /// Node set, saturation guard: tracking error that counts while the pose command is
+    /// clamped or a leg is (its pressure demand at the end of its range in
+    /// `hydraulic_valve_driver`) [m, rad] (following error; the travel margin covers model
+    /// error).
+    pub saturation_error: [f64; 6],
+    /// Node set, saturation guard: consecutive clamped periods over it that trip [-].
     pub saturation_periods: u32,
 }
 
@@ -205,6 +208,7 @@ impl Default for ControllerParams {
             settle_time_s: 0.05,
             divergence_error: [5e-6, 5e-6, 5e-6, 50e-6, 50e-6, 50e-6],
             divergence_periods: 200,
+            saturation_error: [1e-6, 1e-6, 1e-6, 10e-6, 10e-6, 10e-6],
             saturation_periods: 1000,
         }
     }

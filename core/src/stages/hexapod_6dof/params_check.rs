@@ -266,6 +266,7 @@ impl ControllerParams {
                 ("slew_rate", self.slew_rate[i], "m/s or rad/s"),
                 ("on_target_window", self.on_target_window[i], "m or rad"),
                 ("divergence_error", self.divergence_error[i], "m or rad"),
+                ("saturation_error", self.saturation_error[i], "m or rad"),
             ] {
                 n.check(k, v, Rule::Positive, unit)?;
             }

@@ -133,8 +133,10 @@ pub struct ControllerParams {
     pub divergence_error: [f64; 3],
     /// Node set, divergence guard: consecutive periods over it that trip [-].
     pub divergence_periods: u32,
-    /// Node set, saturation guard: consecutive periods of an APA voltage clamped by
-    /// `apa_driver` with an axis outside `on_target_window` that trip [-] (following error).
+    /// Node set, saturation guard: tracking error that counts while an APA voltage is clamped
+    /// by `apa_driver` [m, rad, rad] (following error; the stroke margin covers model error).
+    pub saturation_error: [f64; 3],
+    /// Node set, saturation guard: consecutive clamped periods over it that trip [-].
     pub saturation_periods: u32,
 }
 
@@ -161,6 +163,7 @@ impl Default for ControllerParams {
             settle_time_s: 0.02,
             divergence_error: [20e-6, 0.3e-3, 0.3e-3],
             divergence_periods: 100,
+            saturation_error: [2e-6, 30e-6, 30e-6],
             saturation_periods: 200,
         }
     }
@@ -397,6 +400,12 @@ impl ControllerParams {
             n.check(
                 "divergence_error",
                 self.divergence_error[i],
+                Rule::Positive,
+                "m or rad",
+            )?;
+            n.check(
+                "saturation_error",
+                self.saturation_error[i],
                 Rule::Positive,
                 "m or rad",
             )?;
