@@ -21,9 +21,22 @@ fn run(stage: &'static str, roles: &[&str], dom_offset: u32) {
 
 /// `script` against `stage`'s node set, stage_sim with the extra `-p` rules `sim`.
 fn run_with(stage: &'static str, roles: &[&str], dom_offset: u32, script: &str, sim: &[String]) {
+    run_env(stage, roles, dom_offset, script, sim, &[]);
+}
+
+/// [`run_with`], the peer given the environment `extra` too.
+fn run_env(
+    stage: &'static str,
+    roles: &[&str],
+    dom_offset: u32,
+    script: &str,
+    sim: &[String],
+    extra: &[(&'static str, String)],
+) {
     let _one_at_a_time = serial();
     let mut env = interfaces_env();
     env.push(("FLEXSTAGE_STAGE", stage.to_string()));
+    env.extend(extra.iter().cloned());
     let mut dom = domain(dom_offset);
     if dom == "177" {
         // The lead engineer's soak domain this session.
@@ -121,4 +134,49 @@ fn a_swapped_valve_coil_trips_the_hexapod_home_again_after_a_rearm_and_it_runs_o
     let roles = HEXAPOD;
     let sim = ["valve_wiring:=[-1.0, 1.0, 1.0, 1.0, 1.0, 1.0]".to_string()];
     run_with("hexapod_6dof", &roles, 49, "limits_diverge_peer.py", &sim);
+}
+
+/// The edge of the hexapod's reach along a 4 µm lift with pitch = yaw = t [rad]: the largest t
+/// the controller's own set-point check (`HexapodLimits::check_setpoint`, with the params
+/// file's margin) accepts, by bisection to 1 nrad; and the check's refusal just past it.
+fn hexapod_reach_edge_for_a_4um_lift() -> f64 {
+    use flexstage_core::limits::hexapod::HexapodLimits;
+    let s = hexapod::setup().expect("hexapod setup");
+    let p = s.params.controller.clone();
+    let l = HexapodLimits::new(&s, &p).expect("limits");
+    let margin = l.setpoint_margin(&p).expect("margin");
+    let at = |t: f64| l.check_setpoint(&p, &margin, [0.0, 0.0, 4e-6, 0.0, t, t]);
+    let (mut lo, mut hi) = (0.0, 44e-6);
+    assert!(at(lo).is_ok());
+    assert_eq!(at(hi).unwrap_err().0, "unreachable");
+    while hi - lo > 1e-9 {
+        let mid = 0.5 * (lo + hi);
+        match at(mid) {
+            Ok(_) => lo = mid,
+            Err(_) => hi = mid,
+        }
+    }
+    assert_eq!(at(lo + 2e-9).unwrap_err().0, "unreachable");
+    lo
+}
+
+/// A set-point the reach check accepts at the edge of the legs' usable strokes: the pose
+/// command (reference + the integral of the model error) then needs more than that stroke.
+#[test]
+fn a_setpoint_at_the_edge_of_reach_clamps_the_hexapod_command_inside_the_leg_strokes() {
+    let roles = HEXAPOD;
+    let edge = hexapod_reach_edge_for_a_4um_lift();
+    println!(
+        "edge of reach: pitch = yaw = {:.3} µrad with a 4 µm lift",
+        edge * 1e6
+    );
+    let env = [("FLEXSTAGE_REACH_EDGE_RAD", format!("{edge:e}"))];
+    run_env(
+        "hexapod_6dof",
+        &roles,
+        53,
+        "limits_clamp_peer.py",
+        &[],
+        &env,
+    );
 }
