@@ -112,10 +112,11 @@ fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rea
     run_with("tripod_3axis", &roles, 41, "limits_range_peer.py", &sim);
 }
 
-/// The accelerometers' range for the tripod case [m/s²] (the file's is 490): under the peak
-/// acceleration of a 40 µm move from rest, over that of a 2 µm move (measured on `sensors` with
-/// the file's range: 5.6 and 0.65 m/s² in one run; 2 m/s² missed the move's peak in one of
-/// three runs).
+/// The accelerometers' range for the tripod case [m/s²] (the file's is 490). A move's peak
+/// acceleration on `sensors` does not scale with its step: 2 µm and 40 µm moves both peaked
+/// at 0.6–1.3 m/s² as the peer received them, and with 3 m/s² a 40 µm move flagged nothing in
+/// 5 of 5 runs. So the range stays 1.2 m/s², which the 40 µm move crosses, and the move after
+/// the re-arm is 0.5 µm (2 µm once crossed 1.2 as well).
 const TRIPOD_ACCEL_RANGE: f64 = 1.2;
 
 /// APA c's leads swapped (`apa_wiring` −1): the loop the model describes drives it the wrong

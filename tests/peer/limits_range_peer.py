@@ -15,7 +15,7 @@ import sys
 import time
 
 import rclpy
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from diagnostic_msgs.msg import DiagnosticArray
 from flexstage_msgs.msg import ActuatorCommand, SensorReadings
 
@@ -35,12 +35,12 @@ STAGES = {
         edge=[0.0, 0.0, 4e-6, 0.0, 0.0, 0.0], after=[-1e-6, 1e-6, -1e-6, 0.0, 5e-6, 0.0],
         command=(0.0, 22.97e-6), home_within=[0.5e-6] * 3 + [5e-6] * 3, timeout=10.0,
     ),
-    # The accelerometers' range is narrowed under the acceleration of a 40 µm move through the
-    # 50 Hz C³ smoother; a 2 µm move stays under it (the acceleration scales with the step).
-    # At rest (0 V) the APAs' hysteresis leaves a remanent lift of a few % of the last move.
+    # The accelerometers' range (1.2 m/s², limits_peer_stages.rs) is narrowed under the peak
+    # acceleration of a 40 µm move; the move after the re-arm is 0.5 µm. At rest (0 V) the
+    # APAs' hysteresis leaves a remanent lift of a few % of the last move.
     "tripod_3axis": dict(
         axes=["z", "theta_x", "theta_y"], flagged=slice(3, 6),
-        edge=[40e-6, 0.0, 0.0], after=[2e-6, 0.0, 0.0],
+        edge=[40e-6, 0.0, 0.0], after=[0.5e-6, 0.0, 0.0],
         command=(-20.0, 150.0), home_within=[5e-6, 20e-6, 20e-6], timeout=3.0,
     ),
 }
@@ -58,13 +58,21 @@ def on_sensors(m):
     readings.append((time.time(), v))
 
 
+sim_spans = []
+
+
 def on_diag(a):
     for s in a.status:
         if s.name == NS + "/controller" and level(s) == 2:
             errors.append((time.time(), s.message))
+        elif s.name == NS + "/stage_sim" and ("out of range" in s.message or "back in range" in s.message):
+            sim_spans.append((time.time(), s.message))
 
 
-P.node.create_subscription(SensorReadings, NS + "/sensors", on_sensors, qos_profile_sensor_data)
+# A deep best-effort queue: the peer takes the 1 kHz stream late on a loaded machine, and a
+# keep-last-5 queue would drop the few flagged samples before it reads them.
+DEEP = QoSProfile(depth=2000, reliability=ReliabilityPolicy.BEST_EFFORT)
+P.node.create_subscription(SensorReadings, NS + "/sensors", on_sensors, DEEP)
 P.node.create_subscription(ActuatorCommand, NS + "/actuator_command", lambda m: commands.append((time.time(), list(m.setpoint))), 100)
 P.node.create_subscription(PoseStamped, NS + "/pose", lambda m: poses.append((time.time(), pose_axes(AXES, m.pose))), qos_profile_sensor_data)
 P.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 1000)
@@ -95,7 +103,13 @@ while time.time() < end and not errors:
 spin(0.05)
 flagged = [(t, v) for t, v in readings if t >= t0 and any(math.isinf(x) for x in v)]
 t_flag = flagged[0][0] if flagged else None
-check(bool(flagged), f"set-point {fmt(C['edge'])}: {len(flagged)} flagged (±inf) samples on sensors, first {flagged[0][1] if flagged else None}")
+# The flagged readings as stage_sim reports the span's start on /diagnostics (reliable: the
+# best-effort `sensors` stream may lose the few samples before the trip ends the move).
+starts = [m for t, m in sim_spans if t >= t0 and "out of range" in m]
+check(bool(starts) and "inf" in starts[0], f"set-point {fmt(C['edge'])}: stage_sim reports flagged (±inf) readings: {starts[0][:120] if starts else None}")
+print(f"figure: {len(flagged)} flagged (±inf) samples on sensors seen by the peer, first {flagged[0][1] if flagged else None}", flush=True)
+peak = max((abs(x) for t, v in readings if t0 <= t <= (t_flag or time.time()) for x in v if math.isfinite(x)), default=float("nan"))
+print(f"figure: peak |reading| before the first flag {peak:.4g} (narrowed sensors)", flush=True)
 trip = [(t, m) for t, m in errors if "not measurable" in m]
 check(bool(trip), f"controller ERROR on /diagnostics: {trip[0][1][:140] if trip else errors[:1]}")
 if trip and t_flag:
@@ -114,7 +128,10 @@ while time.time() < end:
         break
 check(t_valid is not None, f"safe state: readings valid again and the pose within {fmt(C['home_within'])} of it after {None if t_valid is None else round(t_valid - t0, 2)} s (last pose {fmt(poses[-1][1])})")
 n_flag_total = sum(1 for t, v in readings if t >= t0 and any(math.isinf(x) for x in v))
-print(f"figure: {n_flag_total} flagged samples in all", flush=True)
+spans = [m for t, m in sim_spans if t >= t0]
+check(any("out of range" in m for m in spans) and any("back in range after" in m for m in spans),
+      f"stage_sim on /diagnostics: the flagged span's start and end ({[m[:90] for m in spans[:2]]})")
+print(f"figure: {n_flag_total} flagged samples seen by the peer in all", flush=True)
 
 # Re-arm: a new accepted set-point, inside the narrowed range, is reached and settled.
 t_move = time.time()
@@ -122,7 +139,8 @@ t_on = P.move_and_wait(axes_pose(AXES, C["after"]), dict(zip(AXES, C["after"])),
 check(t_on is not None, f"re-armed by {fmt(C['after'])}: on target after {t_on if t_on is None else round(t_on, 3)} s")
 spin(0.2)
 late = [v for t, v in readings if t >= t_move]
-check(all(math.isfinite(x) for v in late for x in v), f"no flagged reading during the move after re-arming ({len(late)} samples)")
+peak = max((abs(x) for v in late for x in v if math.isfinite(x)), default=float("nan"))
+check(all(math.isfinite(x) for v in late for x in v), f"no flagged reading during the move after re-arming ({len(late)} samples, peak |reading| {peak:.4g})")
 
 lo, hi = C["command"]
 cmds = since(commands, t0)
