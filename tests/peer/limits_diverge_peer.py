@@ -132,10 +132,13 @@ def tripped_in_time(target, trip, t0):
         what = "the set-point"
     bound = periods * C["dt"]
     late = None if since is None else t - since
-    # The state the peer sees and the ERROR it receives both pass DDS, through a 1 kHz chain
-    # on a loaded 2-core machine: 0.15 s of slack.
-    check(late is not None and late <= bound + 0.15,
-          f"set-point {fmt(target)}: tripped {late if late is None else round(late, 3)} s after {what} (guard: {periods} periods = {bound:g} s, 0.15 s slack): {why[:170]}")
+    # The state the peer sees and the ERROR it receives both pass DDS, and the guard counts
+    # the controller's periods, which stretch when a loaded 2-core machine makes the 1 kHz
+    # loop overrun (1000 periods took 1.21 s at a load average of 11): a quarter of the bound
+    # and 0.15 s of slack.
+    slack = 0.25 * bound + 0.15
+    check(late is not None and late <= bound + slack,
+          f"set-point {fmt(target)}: tripped {late if late is None else round(late, 3)} s after {what} (guard: {periods} periods = {bound:g} s, {slack:.2f} s slack): {why[:170]}")
 
 
 for i, target in enumerate(C["moves"]):
