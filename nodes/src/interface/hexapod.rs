@@ -28,7 +28,7 @@ pub const HEXAPOD: StageInterface = StageInterface {
         task_command("pose command", "1 kHz"),
         on_target("per axis x, y, z, roll, pitch, yaw: on_target, error, target, inside_s (window + settle time)", "100 Hz"),
         actuator_command("leg1..6_actuator elongation [m]", &["hydraulic_valve_driver"], "1 kHz"),
-        actuator_state("coil current [A], LVDT [m], pressure demand [Pa], status", &["hydraulic_valve_driver"], &["stage_sim"], "1 kHz"),
+        actuator_state("coil current [A], LVDT [m], pressure demand [Pa], status", &["hydraulic_valve_driver"], &["stage_sim", "controller"], "1 kHz"),
         sensors("lvdt_1..6 [m], probe_1..6 [m], gauge_1..6 [Pa]", &["sensor_fusion", "hydraulic_valve_driver"], "1 kHz"),
         Topic {
             name: "coarse_axis",

@@ -254,11 +254,19 @@ impl ControllerParams {
             0,
             "must be ≥ 1",
         )?;
+        let periods = self.saturation_periods.into();
+        n.check(
+            "saturation_periods",
+            periods,
+            Rule::closed(1.0, 100_000.0),
+            "periods",
+        )?;
         for i in 0..6 {
             for (k, v, unit) in [
                 ("slew_rate", self.slew_rate[i], "m/s or rad/s"),
                 ("on_target_window", self.on_target_window[i], "m or rad"),
                 ("divergence_error", self.divergence_error[i], "m or rad"),
+                ("saturation_error", self.saturation_error[i], "m or rad"),
             ] {
                 n.check(k, v, Rule::Positive, unit)?;
             }

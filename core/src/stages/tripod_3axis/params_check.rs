@@ -112,6 +112,13 @@ impl ControllerParams {
         ] {
             n.check(k, v.into(), Rule::closed(0.0, 100_000.0), "periods")?;
         }
+        let periods = self.saturation_periods.into();
+        n.check(
+            "saturation_periods",
+            periods,
+            Rule::closed(1.0, 100_000.0),
+            "periods",
+        )?;
         for i in 0..3 {
             n.check(
                 "slew_rate",
@@ -128,6 +135,12 @@ impl ControllerParams {
             n.check(
                 "divergence_error",
                 self.divergence_error[i],
+                Rule::Positive,
+                "m or rad",
+            )?;
+            n.check(
+                "saturation_error",
+                self.saturation_error[i],
                 Rule::Positive,
                 "m or rad",
             )?;
