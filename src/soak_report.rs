@@ -455,10 +455,12 @@ pub fn evaluate(
         })
         .collect();
     let after: Vec<&Sample> = samples.iter().filter(|s| s.t_s >= warmup_s).collect();
-    let (Some(first), Some(last)) = (after.first(), after.last()) else {
+    let (Some(_), Some(last)) = (after.first(), after.last()) else {
         return Err(format!("no memory sample after the {warmup_s} s warm-up"));
     };
-    let (head, tail) = memory_windows(first.t_s, last.t_s, cycle_s);
+    // From the warm-up itself, not its first sample (a few ms later, which would skip to the
+    // next file boundary).
+    let (head, tail) = memory_windows(warmup_s, last.t_s, cycle_s);
     let median_in = |w: &std::ops::Range<f64>, of: fn(&Sample) -> u64| -> u64 {
         let mut v: Vec<u64> = after
             .iter()
