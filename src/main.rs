@@ -11,6 +11,7 @@ mod cli_docs;
 mod cli_eval_discovery;
 mod cli_record;
 mod cli_soak;
+mod soak_bag;
 mod soak_memory;
 mod soak_report;
 

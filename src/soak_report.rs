@@ -3,14 +3,14 @@
 //! writer drops, bag counts = recorder counts), no watchdog trip and no stale-input hold on
 //! /diagnostics, and the same circle metrics revolution after revolution.
 
+use crate::soak_bag::{diagnostics, lockstep_misses, pose_gaps, warmup_stamp};
 use crate::soak_memory::memory_windows;
 use std::path::Path;
 
 use flexstage_analyse::revolutions::analyse_revolutions;
 use flexstage_analyse::{bag_to_series, CircleOptions};
-use flexstage_msgs::DiagnosticStatus;
 use flexstage_nodes::recorder::RecordSummary;
-use flexstage_rosbag::{read_bag, Decoded};
+use flexstage_rosbag::read_bag;
 use serde_json::json;
 
 /// Largest spread of one metric over the revolutions after the warm-up, (max − min) as a
@@ -62,6 +62,15 @@ pub struct SoakFigures {
     /// Pose samples missing after the warm-up: gaps in the pose stamps, which under lockstep
     /// advance by exactly one period per step (None on the wall clock, where they need not).
     pub pose_gaps_after_warmup: Option<u64>,
+    /// Where the pose stamps skip after the warm-up: the stamp before each gap [s] (the
+    /// first [`crate::soak_bag::MAX_GAPS_LISTED`]).
+    pub pose_gap_stamps_s: Vec<f64>,
+    /// Steps stage_sim took after the warm-up without the answer to the previous one, after
+    /// waiting the lockstep's 50 ms (its `lockstep_misses` on /diagnostics, last report after
+    /// the warm-up minus the first; None without such reports). A sample lost anywhere in the
+    /// loop's chain shows here, so it tells a loss inside the node set from one at the
+    /// recorder.
+    pub lockstep_misses_after_warmup: Option<u64>,
     /// The most the recorder's message cache held at once [bytes]: how far the disk fell
     /// behind the topics.
     pub cache_peak_bytes: u64,
@@ -236,6 +245,8 @@ impl SoakFigures {
             "lost": self.lost,
             "recorder_cache_peak_bytes": self.cache_peak_bytes,
             "pose_gaps_after_warmup": self.pose_gaps_after_warmup,
+            "pose_gap_stamps_s": self.pose_gap_stamps_s,
+            "lockstep_misses_after_warmup": self.lockstep_misses_after_warmup,
             "bag_warnings": self.bag_warnings,
             "watchdog_trips": self.watchdog_trips,
             "stale_holds": self.stale_holds,
@@ -264,11 +275,12 @@ impl SoakFigures {
     /// The figures for a person.
     pub fn to_text(&self) -> String {
         let mut s = format!(
-            "soak: {:.0} s recorded, {} messages, {} lost ({:?} pose samples after the warm-up; recorder cache peak {} kB), {} watchdog trips, {} stale holds\n",
+            "soak: {:.0} s recorded, {} messages, {} lost ({:?} pose samples after the warm-up, {:?} lockstep misses; recorder cache peak {} kB), {} watchdog trips, {} stale holds\n",
             self.duration_s,
             self.counts.iter().map(|c| c.1).sum::<u64>(),
             self.lost,
             self.pose_gaps_after_warmup,
+            self.lockstep_misses_after_warmup,
             self.cache_peak_bytes / 1024,
             self.watchdog_trips,
             self.stale_holds
@@ -300,6 +312,9 @@ impl SoakFigures {
                 hi * 1e9
             );
         }
+        for t in &self.pose_gap_stamps_s {
+            s += &format!("  pose stamps skip after {t:.6} s\n");
+        }
         for (t, w) in &self.loss_reports {
             s += &format!("  recorder at {t:.1} s (log time): {w}\n");
         }
@@ -314,89 +329,6 @@ impl SoakFigures {
         }
         s
     }
-}
-
-/// The /diagnostics statuses of `bag`, classified.
-struct Diagnostics {
-    trips: u64,
-    stale: u64,
-    losses: Vec<(f64, String)>,
-    other: Vec<(String, u64)>,
-}
-
-/// Classify the /diagnostics statuses of `bag`.
-fn diagnostics(bag: &flexstage_rosbag::Bag) -> Diagnostics {
-    let (mut trips, mut stale) = (0, 0);
-    let mut other: Vec<(String, u64)> = Vec::new();
-    let mut losses = Vec::new();
-    let t0 = bag.messages.first().map_or(0, |m| m.log_time_ns);
-    for m in &bag.messages {
-        let Decoded::Diagnostics(d) = &m.msg else {
-            continue;
-        };
-        for st in d
-            .status
-            .iter()
-            .filter(|s| s.level >= DiagnosticStatus::WARN)
-        {
-            if st.message.starts_with("watchdog:") {
-                trips += 1;
-            } else if st.message.contains("stale") {
-                stale += 1;
-            } else if st.name.ends_with("/recorder") && st.message.starts_with("lost ") {
-                let t = m.log_time_ns.saturating_sub(t0) as f64 * 1e-9;
-                losses.push((t, st.message.clone()));
-            } else {
-                let key = format!("{}: {}", st.name, st.message);
-                match other.iter_mut().find(|(k, _)| *k == key) {
-                    Some((_, n)) => *n += 1,
-                    None => other.push((key, 1)),
-                }
-            }
-        }
-    }
-    Diagnostics {
-        trips,
-        stale,
-        losses,
-        other,
-    }
-}
-
-/// Stamp [s] of the first pose logged `warmup_s` of wall (log) time after the bag's first
-/// message: the warm-up's end on the stamps' clock. None if the bag is shorter.
-fn warmup_stamp(bag: &flexstage_rosbag::Bag, warmup_s: f64) -> Option<f64> {
-    let topic = bag.topics.iter().position(|t| t.name.ends_with("/pose"))?;
-    let end = bag.messages.first()?.log_time_ns + (warmup_s * 1e9) as u64;
-    bag.messages
-        .iter()
-        .find(|m| m.topic == topic && m.log_time_ns >= end)
-        .and_then(|m| m.msg.stamp_s())
-}
-
-/// Pose samples missing after stamp `from_s`: Σ (round(Δt / period) − 1) over the stamp
-/// steps, the period the median step.
-fn pose_gaps(bag: &flexstage_rosbag::Bag, from_s: f64) -> u64 {
-    let Some(topic) = bag.topics.iter().position(|t| t.name.ends_with("/pose")) else {
-        return 0;
-    };
-    let stamps: Vec<f64> = bag
-        .messages
-        .iter()
-        .filter(|m| m.topic == topic)
-        .filter_map(|m| m.msg.stamp_s())
-        .collect();
-    let mut steps: Vec<f64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
-    if steps.is_empty() {
-        return 0;
-    }
-    steps.sort_by(f64::total_cmp);
-    let period = steps[steps.len() / 2];
-    stamps
-        .windows(2)
-        .filter(|w| w[0] >= from_s && period > 0.0)
-        .map(|w| (((w[1] - w[0]) / period).round() as u64).saturating_sub(1))
-        .sum()
 }
 
 /// Median step of the time base [s] (the pose period; 1 s if there are fewer than two samples).
@@ -473,13 +405,16 @@ pub fn evaluate(
     let rss = |s: &Sample| s.rss_kb;
     let heap = |s: &Sample| s.heap_used_kb;
     let heap_used_kb = (median_in(&head, heap), median_in(&tail, heap));
+    let gaps = lockstep.then(|| pose_gaps(&bag, warm_stamp));
     Ok(SoakFigures {
         duration_s: bag.duration_s(),
         counts: summary.counts.clone(),
         count_mismatches,
         lost: summary.lost,
         cache_peak_bytes: summary.cache_peak_bytes,
-        pose_gaps_after_warmup: lockstep.then(|| pose_gaps(&bag, warm_stamp)),
+        pose_gaps_after_warmup: gaps.as_ref().map(|g| g.0),
+        pose_gap_stamps_s: gaps.map(|g| g.1).unwrap_or_default(),
+        lockstep_misses_after_warmup: lockstep_misses(&bag, warm_stamp),
         bag_warnings: bag.warnings.clone(),
         watchdog_trips: diag.trips,
         stale_holds: diag.stale,

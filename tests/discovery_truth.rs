@@ -162,14 +162,34 @@ fn two_independent_effects_are_both_found() {
     let res = run_all(cases);
     let ok = res.iter().filter(|r| r.correct).count();
     for r in &res {
+        // Where a search stopped short: the held-out RMS over the floor after the last cause
+        // (at the floor: the stop test; above it: no candidate was significant) and the floor
+        // the record gave beside the params' noise.
+        let after = r
+            .report
+            .residual_after
+            .diagnostics
+            .get("heldout_rms_over_noise");
+        let floors: Vec<_> = r
+            .report
+            .noise
+            .iter()
+            .map(|f| (f.data_rms, f.params_rms))
+            .collect();
         eprintln!(
-            "{} {} hidden {:?} found {:?}",
-            r.model, r.excitation, r.truth, r.found
+            "{} {} hidden {:?} found {:?}; z {:.3} → {:?}; floor (data, params) {:?}",
+            r.model,
+            r.excitation,
+            r.truth,
+            r.found,
+            z_before(r),
+            after,
+            floors
         );
     }
-    // Issue target 80 %. NOT MET: measured 3/10 (4/10 on the Tustin replay, 2/10 before the
-    // in-mode forces): the head's friction beside a current limit, an offset or under steps,
-    // the APA's Preisach loop under an offset (only the offset named), the hydraulic leg's
-    // friction beside a delay (only the delay named). Guarded at the measured level.
-    assert!(rate(ok, n) >= 0.3, "both effects found in {ok}/{n}");
+    // Issue target 80 %. NOT MET: measured 5/10 with the floor refined after each cause (3/10
+    // before): the head's friction beside a current limit (VCM circle: only the limit) or
+    // under steps (DFM, VCM: nothing named, n_eff ≈ 2), the APA's Preisach loop under an
+    // offset (only the offset named). Guarded at the measured level.
+    assert!(rate(ok, n) >= 0.5, "both effects found in {ok}/{n}");
 }

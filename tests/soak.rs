@@ -56,6 +56,10 @@ fn short_soak_keeps_memory_flat_loses_nothing_and_repeats_its_metrics() {
     let f = |k: &str| json[k].as_f64().unwrap_or_else(|| panic!("{k} in {json}"));
     assert!(f("rss_growth_percent") <= 3.0, "{json}");
     assert_eq!(f("pose_gaps_after_warmup"), 0.0, "{json}");
+    // stage_sim reports its lockstep misses; the count after the warm-up is in the figures
+    // (a pose gap inside the node set shows as a miss there, one at the recorder does not).
+    assert!(f("lockstep_misses_after_warmup") >= 0.0, "{json}");
+    assert_eq!(json["pose_gap_stamps_s"].as_array().map(Vec::len), Some(0));
     assert_eq!(f("watchdog_trips"), 0.0);
     assert_eq!(f("stale_holds"), 0.0);
     // 75 s at 0.3–1× real time: at least 3 cycles of 7.1 s, 2 of them after the warm-up.

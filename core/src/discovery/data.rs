@@ -13,6 +13,10 @@ use super::simulate::{Signals, Sim};
 use super::DiscoveryError;
 use crate::timeseries::{ChannelKind, TimeSeries};
 
+/// A channel's floor is lowered after an accepted cause only where the new estimate is below
+/// this fraction of the one in use [-] ([`Prepared::refine_noise`]).
+pub const REFINE_RATIO: f64 = 0.5;
+
 /// The data of one discovery run.
 #[derive(Debug, Clone)]
 pub struct Prepared {
@@ -159,6 +163,31 @@ impl Prepared {
             } else {
                 self.sigma_params[s].max(1e-300)
             };
+        }
+    }
+
+    /// Estimate the floor again on `residual`, the replay with the causes accepted so far
+    /// (`after`, named in the warning; `model` names the sensors), and lower a channel's floor
+    /// where the new estimate is below [`REFINE_RATIO`] × the one in use. The first estimate takes the nominal replay's
+    /// residual, and a model error fast enough to survive third differences (a delay of the
+    /// dither, a quantised command) passes for noise there: once its cause is in the model the
+    /// floor falls by far more than the estimate's scatter (a delayed dither left a 10 nm LVDT
+    /// judged at 234–276 nm). A small fall is the leftover of a cause whose form matches the
+    /// physics only in part, not noise: lowering the floor for it would make that leftover
+    /// look significant and name causes that are not there.
+    pub fn refine_noise(&mut self, model: &ReplayModel, residual: &[Vec<f64>], after: &str) {
+        for (s, (m, r)) in self.meas.iter().zip(residual).enumerate() {
+            let e = estimate_with(m, r, None);
+            if e.rms > 0.0 && e.rms < REFINE_RATIO * self.sigma[s] {
+                self.warnings.push(format!(
+                    "meas:{}: noise floor {:.3e} from the nominal replay's residual, {:.3e} once {after} is in the model: the first estimate held model error, not noise; judged against the second",
+                    model.sensors[s].name, self.sigma[s], e.rms
+                ));
+                self.sigma[s] = e.rms;
+                if let Some(n) = self.noise.get_mut(s) {
+                    *n = e;
+                }
+            }
         }
     }
 

@@ -13,7 +13,7 @@ use super::evidence::{residual, sentences, summarise};
 use super::fit::{levenberg_marquardt, n_eff};
 use super::library::Candidate;
 use super::model::ReplayModel;
-use super::report::{Cause, DiscoveryReport, Estimate, Gain};
+use super::report::{Cause, DiscoveryReport, Estimate, Gain, ResidualSummary};
 use super::round::{rival_sentence, score_round, sse, Ctx};
 use super::simulate::{simulate, Sim};
 use super::staircase::estimate_noise;
@@ -99,27 +99,71 @@ pub fn discover(
     }
     data.check_magnitudes(model, &nominal.meas);
     estimate_noise(model, &mut data, &nominal);
-    let mut ctx = Ctx::new(model, &data);
-    let failed = || DiscoveryError::Model {
+    let mut accepted = select(model, &mut data, &fixed, &nominal, opts, progress)?;
+    let ctx = Ctx::new(model, &data);
+    let dropped = prune(&ctx, &fixed, &mut accepted);
+    order_by_share(&ctx, &fixed, &mut accepted);
+    let before = summarise(model, &data, &residual(&data, &nominal.meas), &nominal.meas);
+    if !before.heldout_rms.is_finite() {
+        return Err(DiscoveryError::Data(
+            "the held-out residual of the nominal replay is not finite".into(),
+        ));
+    }
+    let (causes, after) = report_causes(&ctx, &fixed, &accepted, &before, nominal)?;
+    let mut extended = model.clone();
+    extended.effects = current(&fixed, &accepted);
+    Ok(Outcome {
+        report: DiscoveryReport {
+            model: model.id.clone(),
+            // Wrong beyond the noise floor even if no library effect explains it.
+            discrepancy_detected: !causes.is_empty()
+                || before
+                    .diagnostics
+                    .get("heldout_rms_over_noise")
+                    .is_some_and(|&z| z > opts.unexplained_factor),
+            causes,
+            residual_before: before,
+            residual_after: after,
+            noise: data.noise_floors(model),
+            dropped,
+            warnings: data.warnings.clone(),
+        },
+        extended,
+    })
+}
+
+/// The error of an extended model that no longer simulates.
+fn failed(model: &ReplayModel) -> DiscoveryError {
+    DiscoveryError::Model {
         model: model.id.clone(),
         what: "extended model failed to simulate".into(),
-    };
+    }
+}
+
+/// The forward selection on top of the model's own effects `fixed` (whose replay is
+/// `nominal`): round by round the best significant candidate is accepted, the accepted ones
+/// refitted jointly and exchanged, until the held-out residual is at the noise floor, nothing
+/// significant remains or `opts.max_causes` are accepted.
+fn select(
+    model: &ReplayModel,
+    data: &mut Prepared,
+    fixed: &[Effect],
+    nominal: &Sim,
+    opts: &Options,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<Accepted>, DiscoveryError> {
     let mut accepted: Vec<Accepted> = Vec::new();
     let mut sim = nominal.clone();
     for _round in 0..opts.max_causes {
+        let ctx = &mut Ctx::new(model, data);
         let held0 = ctx.held_residual(&sim);
         let s0 = sse(&held0);
         if (s0 / held0.len() as f64).sqrt() < opts.noise_factor {
             break;
         }
-        ctx.rebase(&current(&fixed, &accepted));
-        let scored = score_round(
-            &ctx,
-            &current(&fixed, &accepted),
-            &sim,
-            opts.shortlist,
-            progress,
-        );
+        let base = current(fixed, &accepted);
+        ctx.rebase(&base);
+        let scored = score_round(ctx, &base, &sim, opts.shortlist, progress);
         let rivals = rival_sentence(&scored);
         // The best-ranked candidate that is significant on its own held-out residual.
         let Some(best) = scored
@@ -136,10 +180,12 @@ pub fn discover(
             rivals,
         });
         if accepted.len() > 1 {
-            joint_refit(&ctx, &fixed, &mut accepted);
-            exchange(&mut ctx, &fixed, &mut accepted, opts, progress);
+            joint_refit(ctx, fixed, &mut accepted);
+            exchange(ctx, fixed, &mut accepted, opts, progress);
         }
-        let new_sim = ctx.full(&current(&fixed, &accepted)).ok_or_else(failed)?;
+        let new_sim = ctx
+            .full(&current(fixed, &accepted))
+            .ok_or_else(|| failed(ctx.model))?;
         // The joint refit is on the training part: if the whole set no longer improves the
         // held-out part by the acceptance margin, undo this round and stop.
         if sse(&ctx.held_residual(&new_sim)) >= 0.97 * s0 {
@@ -147,24 +193,33 @@ pub fn discover(
             break;
         }
         sim = new_sim;
+        // With the cause in the model the floor may turn out lower than the nominal residual
+        // said: the next round's stop test is judged against that ([`Prepared::refine_noise`]).
+        let last = &accepted[accepted.len() - 1].cand.effect;
+        let after = format!("`{}` at {}", last.id, last.component_label());
+        data.refine_noise(model, &residual(data, &sim.meas), &after);
     }
-    let dropped = prune(&ctx, &fixed, &mut accepted);
-    order_by_share(&ctx, &fixed, &mut accepted);
-    // The causes largest share first, each with the gain it brings on top of the ones
-    // before it (final parameters).
-    let before = summarise(model, &data, &residual(&data, &nominal.meas), &nominal.meas);
-    if !before.heldout_rms.is_finite() {
-        return Err(DiscoveryError::Data(
-            "the held-out residual of the nominal replay is not finite".into(),
-        ));
-    }
+    Ok(accepted)
+}
+
+/// The causes largest share first, each with the gain it brings on top of the ones before it
+/// (final parameters), from the nominal replay `nominal` whose residual `before` summarises;
+/// and the summary after the last.
+fn report_causes(
+    ctx: &Ctx,
+    fixed: &[Effect],
+    accepted: &[Accepted],
+    before: &ResidualSummary,
+    nominal: Sim,
+) -> Result<(Vec<Cause>, ResidualSummary), DiscoveryError> {
+    let (model, data) = (ctx.model, ctx.data);
     let mut summary = before.clone();
     let mut prev = nominal;
     let mut causes = Vec::new();
     for k in 0..accepted.len() {
         let next = ctx
-            .full(&current(&fixed, &accepted[..=k]))
-            .ok_or_else(failed)?;
+            .full(&current(fixed, &accepted[..=k]))
+            .ok_or_else(|| failed(model))?;
         let change: Vec<Vec<f64>> = next
             .meas
             .iter()
@@ -175,17 +230,12 @@ pub fn discover(
         let e = &acc.cand.effect;
         let mut evidence = sentences(model, e, &summary, &change);
         evidence.push(acc.rivals.clone());
-        let after = summarise(model, &data, &residual(&data, &next.meas), &next.meas);
+        let after = summarise(model, data, &residual(data, &next.meas), &next.meas);
         causes.push(Cause {
             id: e.id.clone(),
             component: e.component_label(),
-            attribution: attribution(model, &data, e, &next),
-            parameters: parameters(
-                &ctx,
-                &current(&fixed, &accepted[..=k]),
-                fixed.len() + k,
-                acc,
-            ),
+            attribution: attribution(model, data, e, &next),
+            parameters: parameters(ctx, &current(fixed, &accepted[..=k]), fixed.len() + k, acc),
             evidence,
             gain: Gain {
                 heldout_rms_before: summary.heldout_rms,
@@ -195,26 +245,7 @@ pub fn discover(
         prev = next;
         summary = after;
     }
-    let mut extended = model.clone();
-    extended.effects = current(&fixed, &accepted);
-    Ok(Outcome {
-        report: DiscoveryReport {
-            model: model.id.clone(),
-            // Wrong beyond the noise floor even if no library effect explains it.
-            discrepancy_detected: !causes.is_empty()
-                || before
-                    .diagnostics
-                    .get("heldout_rms_over_noise")
-                    .is_some_and(|&z| z > opts.unexplained_factor),
-            causes,
-            residual_before: before,
-            residual_after: summary,
-            noise: data.noise_floors(model),
-            dropped,
-            warnings: data.warnings.clone(),
-        },
-        extended,
-    })
+    Ok((causes, summary))
 }
 
 /// The model's own effects followed by the accepted ones.

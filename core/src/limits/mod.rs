@@ -18,6 +18,7 @@ pub mod reach;
 pub mod sampled_loop;
 pub mod saturation;
 pub mod setpoint;
+pub mod settings;
 pub mod slew;
 pub mod soft;
 pub mod stability;

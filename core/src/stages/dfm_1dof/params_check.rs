@@ -5,7 +5,11 @@ use super::params::{
     ControllerParams, DfmParams, IdentificationParams, StageSimParams, VcmDriverParams,
 };
 use super::DfmError;
+use crate::limits::soft::SoftLimits;
 use crate::rules::{BadParam, Rule, Section};
+
+/// The stage's one task axis, as the limits name it.
+const AXES: [&str; 1] = ["x"];
 
 /// Publication and loop rates of the node set [Hz].
 const RATE: Rule = Rule::above_up_to(0.0, 20_000.0);
@@ -134,47 +138,18 @@ impl ControllerParams {
             Rule::closed(0.0, 20.0),
             "periods",
         )?;
-        n.check_all(
-            Rule::Positive,
-            "m",
-            &[
-                ("max_offset_m", c.max_offset_m),
-                ("on_target_window", c.on_target_window),
-                ("divergence_error", c.divergence_error),
-            ],
-        )?;
+        n.check("max_offset_m", c.max_offset_m, Rule::Positive, "m")?;
         n.check("stroke_margin_m", c.stroke_margin_m, Rule::NonNegative, "m")?;
-        n.check("slew_rate", c.slew_rate, Rule::Positive, "m/s")?;
-        n.check(
-            "settle_time_s",
-            c.settle_time_s,
-            Rule::closed(0.0, 10.0),
-            "s",
-        )?;
         n.check(
             "min_gain_margin",
             c.min_gain_margin,
             Rule::closed(1.0, 1e6),
             "",
         )?;
-        n.require(
-            (1..=100_000).contains(&c.divergence_periods),
-            "divergence_periods",
-            c.divergence_periods,
-            "must be in 1..=100000",
-        )?;
-        let soft = c.soft_min.is_finite()
-            && c.soft_max.is_finite()
-            && c.soft_min < c.soft_max
-            && c.soft_min >= -c.max_offset_m
-            && c.soft_max <= c.max_offset_m;
-        n.require(
-            soft,
-            "soft_min",
-            c.soft_min,
-            "soft_min < soft_max, both inside ±max_offset_m",
-        )?;
-        Ok(())
+        crate::motion_limits!(c).check(&AXES, n)?;
+        SoftLimits::new(&AXES, &[c.soft_min], &[c.soft_max], &[c.max_offset_m])
+            .map(|_| ())
+            .map_err(|e| n.bad("soft_min", c.soft_min, e))
     }
 }
 

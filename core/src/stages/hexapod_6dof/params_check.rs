@@ -6,6 +6,8 @@ use super::params::{
     StageSimParams, ValveDriverParams,
 };
 use super::HexapodError;
+use crate::limits::hexapod::AXIS_NAMES;
+use crate::limits::settings::check_saturation;
 use crate::rules::{BadParam, Rule, Section};
 
 impl HexapodParams {
@@ -241,37 +243,19 @@ impl ControllerParams {
             Rule::closed(1.0, 100.0),
             "",
         )?;
-        n.check("settle_time_s", self.settle_time_s, Rule::NonNegative, "s")?;
-        for (k, v) in [
-            ("assumed_delay_periods", self.assumed_delay_periods),
-            ("divergence_periods", self.divergence_periods),
-        ] {
-            n.check(k, v.into(), Rule::closed(0.0, 100_000.0), "periods")?;
-        }
-        n.require(
-            self.divergence_periods > 0,
-            "divergence_periods",
-            0,
-            "must be ≥ 1",
-        )?;
-        let periods = self.saturation_periods.into();
         n.check(
-            "saturation_periods",
-            periods,
-            Rule::closed(1.0, 100_000.0),
+            "assumed_delay_periods",
+            self.assumed_delay_periods.into(),
+            Rule::closed(0.0, 100_000.0),
             "periods",
         )?;
-        for i in 0..6 {
-            for (k, v, unit) in [
-                ("slew_rate", self.slew_rate[i], "m/s or rad/s"),
-                ("on_target_window", self.on_target_window[i], "m or rad"),
-                ("divergence_error", self.divergence_error[i], "m or rad"),
-                ("saturation_error", self.saturation_error[i], "m or rad"),
-            ] {
-                n.check(k, v, Rule::Positive, unit)?;
-            }
-        }
-        Ok(())
+        crate::motion_limits!(self).check(&AXIS_NAMES, n)?;
+        check_saturation(
+            &AXIS_NAMES,
+            &self.saturation_error,
+            self.saturation_periods,
+            n,
+        )
     }
 }
 

@@ -59,30 +59,7 @@ impl ControllerParams {
         let hard = [self.max_offset_m, self.max_offset_m, self.max_rotation_rad];
         SoftLimits::new(&AXES, &self.soft_min, &self.soft_max, &hard)
             .map_err(|e| n.bad("soft_min/soft_max", format!("{:?}", self.soft_min), e))?;
-        for (key, v, unit) in [
-            ("slew_rate", &self.slew_rate, "m/s, m/s, rad/s"),
-            ("on_target_window", &self.on_target_window, "m, m, rad"),
-            ("divergence_error", &self.divergence_error, "m, m, rad"),
-        ] {
-            n.require(
-                v.len() == AXES.len() && v.iter().all(|&x| Rule::Positive.holds(x)),
-                key,
-                format!("{v:?}"),
-                &format!("needs 3 values (x, y, theta_z), each finite and > 0 ({unit})"),
-            )?;
-        }
-        n.check(
-            "settle_time_s",
-            self.settle_time_s,
-            Rule::closed(0.0, 10.0),
-            "s",
-        )?;
-        n.require(
-            (1..=100_000).contains(&self.divergence_periods),
-            "divergence_periods",
-            self.divergence_periods,
-            "must be in 1..=100000",
-        )?;
+        crate::motion_limits!(self).check(&AXES, n)?;
         n.require(
             self.min_gain_margin.is_finite() && self.min_gain_margin >= 1.0,
             "min_gain_margin",

@@ -6,6 +6,8 @@ use super::params::{
     ApaDriverParams, ControllerParams, ExperimentParams, FusionParams, StageSimParams, TripodParams,
 };
 use super::TripodError;
+use crate::limits::settings::check_saturation;
+use crate::limits::tripod::AXIS_NAMES;
 use crate::rules::{BadParam, Rule, Section};
 
 /// The loop rate every node of the set must keep.
@@ -105,47 +107,19 @@ impl ControllerParams {
             Rule::closed(1.0, 100.0),
             "",
         )?;
-        n.check("settle_time_s", self.settle_time_s, Rule::NonNegative, "s")?;
-        for (k, v) in [
-            ("assumed_delay_periods", self.assumed_delay_periods),
-            ("divergence_periods", self.divergence_periods),
-        ] {
-            n.check(k, v.into(), Rule::closed(0.0, 100_000.0), "periods")?;
-        }
-        let periods = self.saturation_periods.into();
         n.check(
-            "saturation_periods",
-            periods,
-            Rule::closed(1.0, 100_000.0),
+            "assumed_delay_periods",
+            self.assumed_delay_periods.into(),
+            Rule::closed(0.0, 100_000.0),
             "periods",
         )?;
-        for i in 0..3 {
-            n.check(
-                "slew_rate",
-                self.slew_rate[i],
-                Rule::Positive,
-                "m/s or rad/s",
-            )?;
-            n.check(
-                "on_target_window",
-                self.on_target_window[i],
-                Rule::Positive,
-                "m or rad",
-            )?;
-            n.check(
-                "divergence_error",
-                self.divergence_error[i],
-                Rule::Positive,
-                "m or rad",
-            )?;
-            n.check(
-                "saturation_error",
-                self.saturation_error[i],
-                Rule::Positive,
-                "m or rad",
-            )?;
-        }
-        Ok(())
+        crate::motion_limits!(self).check(&AXIS_NAMES, n)?;
+        check_saturation(
+            &AXIS_NAMES,
+            &self.saturation_error,
+            self.saturation_periods,
+            n,
+        )
     }
 
     /// Every field's range (the node-set ones included).
