@@ -21,16 +21,17 @@ fn run(stage: &'static str, roles: &[&str], dom_offset: u32) {
 
 /// `script` against `stage`'s node set, stage_sim with the extra `-p` rules `sim`.
 fn run_with(stage: &'static str, roles: &[&str], dom_offset: u32, script: &str, sim: &[String]) {
-    run_env(stage, roles, dom_offset, script, sim, &[]);
+    run_env(stage, roles, dom_offset, script, (sim, &[]), &[]);
 }
 
-/// [`run_with`], the peer given the environment `extra` too.
+/// [`run_with`] with the `-p` rules `every` given to every role too, the peer given the
+/// environment `extra`.
 fn run_env(
     stage: &'static str,
     roles: &[&str],
     dom_offset: u32,
     script: &str,
-    sim: &[String],
+    (sim, every): (&[String], &[String]),
     extra: &[(&'static str, String)],
 ) {
     let _one_at_a_time = serial();
@@ -45,10 +46,9 @@ fn run_env(
     let base = stage_args(stage);
     let args = |role: &str| {
         let mut a = base(role);
-        if role == "stage_sim" {
-            for rule in sim {
-                a.extend(["-p".to_string(), rule.clone()]);
-            }
+        let own: &[String] = if role == "stage_sim" { sim } else { &[] };
+        for rule in every.iter().chain(own) {
+            a.extend(["-p".to_string(), rule.clone()]);
         }
         a
     };
@@ -57,10 +57,24 @@ fn run_env(
     assert_alive(&mut nodes, "");
 }
 
+/// In lockstep under simulated time (crate::lockstep: stage_sim owns /clock, each node wakes on
+/// its input), so that the loop's delay is one period whatever the load: on the wall clock the
+/// 2 kHz chain of five processes beside a peer flooding at 11 kHz lost its loop now and then
+/// on a loaded 2-core machine (29 divergence trips in one CI run, none alone), and then the
+/// case measured the load, not the limits.
 #[test]
 fn hostile_gains_setpoints_and_floods_leave_the_dfm_stage_inside_its_stroke() {
     let roles = DFM;
-    run("dfm_1dof", &roles, 22);
+    let sim = ["publish_clock:=true".to_string()];
+    let every = ["use_sim_time:=true".to_string()];
+    run_env(
+        "dfm_1dof",
+        &roles,
+        22,
+        "limits_peer_stage.py",
+        (&sim, &every),
+        &[],
+    );
 }
 
 #[test]
@@ -112,12 +126,13 @@ fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rea
     run_with("tripod_3axis", &roles, 41, "limits_range_peer.py", &sim);
 }
 
-/// The accelerometers' range for the tripod case [m/s²] (the file's is 490). A move's peak
-/// acceleration on `sensors` does not scale with its step: 2 µm and 40 µm moves both peaked
-/// at 0.6–1.3 m/s² as the peer received them, and with 3 m/s² a 40 µm move flagged nothing in
-/// 5 of 5 runs. So the range stays 1.2 m/s², which the 40 µm move crosses, and the move after
-/// the re-arm is 0.5 µm (2 µm once crossed 1.2 as well).
-const TRIPOD_ACCEL_RANGE: f64 = 1.2;
+/// The accelerometers' range for the tripod case [m/s²] (the file's is 490). Peaks on `sensors`
+/// with the file's range, four rounds on an idle machine: holding 0.007, a 0.5 µm move
+/// 0.03–0.07, 2 µm 0.08–0.22, 40 µm 1.3–4.5 (the steps ring the plate's z mode, damped by the
+/// R_e shunt alone). 0.6 lies a factor ≥ 2 under the 40 µm move and ≥ 8 over the 0.5 µm move
+/// after the re-arm (tests/peer/limits_range_peer.py waits for the trip's ring to fall under a
+/// quarter of it first).
+const TRIPOD_ACCEL_RANGE: f64 = 0.6;
 
 /// APA c's leads swapped (`apa_wiring` −1): the loop the model describes drives it the wrong
 /// way until `apa_driver` clamps it.
@@ -177,7 +192,7 @@ fn a_setpoint_at_the_edge_of_reach_clamps_the_hexapod_command_inside_the_leg_str
         &roles,
         53,
         "limits_clamp_peer.py",
-        &[],
+        (&[], &[]),
         &env,
     );
 }

@@ -30,6 +30,9 @@ STAGES = {
         hard=("max_offset_m", 1.0, "may not exceed"),
         unreachable=[9.9e-3], beyond=[15e-3],
         moves=[[1e-3], [-2e-3]], flood=[10e-3],
+        # In lockstep (limits_peer_stages.rs) the simulated time runs at 0.6-0.8 x the wall
+        # clock beside the peer's flood on 2 cores; a move takes 1.1-1.5 s of wall time.
+        move_timeout=6.0,
     ),
     # Gains and the workspace box are arrays (K_fl per axis, box per axis). 75 µm lies inside
     # the box (z ≤ 80 µm) but beyond the APAs' 150 V (a pure lift tops out at 71.8 µm).

@@ -35,13 +35,13 @@ STAGES = {
         edge=[0.0, 0.0, 4e-6, 0.0, 0.0, 0.0], after=[-1e-6, 1e-6, -1e-6, 0.0, 5e-6, 0.0],
         command=(0.0, 22.97e-6), home_within=[0.5e-6] * 3 + [5e-6] * 3, timeout=10.0,
     ),
-    # The accelerometers' range (1.2 m/s², limits_peer_stages.rs) is narrowed under the peak
+    # The accelerometers' range (0.6 m/s², limits_peer_stages.rs) is narrowed under the peak
     # acceleration of a 40 µm move; the move after the re-arm is 0.5 µm. At rest (0 V) the
     # APAs' hysteresis leaves a remanent lift of a few % of the last move.
     "tripod_3axis": dict(
         axes=["z", "theta_x", "theta_y"], flagged=slice(3, 6),
         edge=[40e-6, 0.0, 0.0], after=[0.5e-6, 0.0, 0.0],
-        command=(-20.0, 150.0), home_within=[5e-6, 20e-6, 20e-6], timeout=3.0,
+        command=(-20.0, 150.0), home_within=[5e-6, 20e-6, 20e-6], timeout=3.0, quiet=0.15,
     ),
 }
 STAGE = os.environ["FLEXSTAGE_STAGE"]
@@ -133,12 +133,28 @@ check(any("out of range" in m for m in spans) and any("back in range after" in m
       f"stage_sim on /diagnostics: the flagged span's start and end ({[m[:90] for m in spans[:2]]})")
 print(f"figure: {n_flag_total} flagged samples seen by the peer in all", flush=True)
 
+# Quiet before the re-arm (`quiet`: a quarter of the tripod's narrowed range): the trip's jump
+# to the rest command rings the plate's z mode, damped by the R_e shunt alone (Table 1's real
+# parts, -7 … -9 1/s), for a few tenths of a second, and a peer starved by the node set's
+# real-time loops receives that ring late from its deep queue, after it has sent the next
+# set-point. Samples arrive in order, so once the last QUIET_N received are quiet the ring is
+# behind and what follows is the move's own.
+QUIET_N = 300
+if C.get("quiet"):
+    end = time.time() + C["timeout"]
+    quiet = False
+    while time.time() < end and not quiet:
+        spin(0.05)
+        tail = readings[-QUIET_N:]
+        quiet = len(tail) == QUIET_N and all(math.isfinite(x) and abs(x) < C["quiet"] for _, v in tail for x in v)
+    check(quiet, f"the trip's ring decayed: the last {QUIET_N} readings under {C['quiet']} within {C['timeout']} s")
+
 # Re-arm: a new accepted set-point, inside the narrowed range, is reached and settled.
-t_move = time.time()
+n_move = len(readings)
 t_on = P.move_and_wait(axes_pose(AXES, C["after"]), dict(zip(AXES, C["after"])), C["timeout"])
 check(t_on is not None, f"re-armed by {fmt(C['after'])}: on target after {t_on if t_on is None else round(t_on, 3)} s")
 spin(0.2)
-late = [v for t, v in readings if t >= t_move]
+late = [v for t, v in readings[n_move:]]
 peak = max((abs(x) for v in late for x in v if math.isfinite(x)), default=float("nan"))
 check(all(math.isfinite(x) for v in late for x in v), f"no flagged reading during the move after re-arming ({len(late)} samples, peak |reading| {peak:.4g})")
 
