@@ -194,20 +194,39 @@ fn dfm_setup() -> flexstage_core::stages::dfm_1dof::DfmSetup {
     .unwrap()
 }
 
+/// A DFM bag recorded with `over` and its discovery, recorded again (at most three times in
+/// all) while the conversion drops samples: a lockstep miss on a loaded machine repeats a
+/// command stamp, and a record with a hole is not the experiment the case is about. Whether
+/// it was whole is decided before and apart from what discovery names. Returns the report,
+/// discover's stderr and whether the record is whole.
+fn dfm_record_whole(dir: &Path, over: &Path, domain: u32) -> (DiscoveryReport, String, bool) {
+    let mut last = None;
+    for attempt in 1..=3 {
+        let bag = record("dfm_1dof", dir, over, 12, domain + attempt, DFM_REGEX);
+        let (r, err) = discover("dfm_1dof", &bag);
+        if !err.contains("samples dropped") {
+            return (r, err, true);
+        }
+        eprintln!("DFM bag, attempt {attempt}: samples dropped (a lockstep miss), recording again");
+        let _ = std::fs::remove_dir_all(&bag);
+        last = Some((r, err));
+    }
+    let (r, err) = last.expect("three attempts");
+    (r, err, false)
+}
+
 #[test]
 fn dfm_clean_bag_is_quiet() {
     let dir = scratch("dfm");
     let over = overrides(&dir, "", 50e-6);
-    let bag = record("dfm_1dof", &dir, &over, 12, 101, DFM_REGEX);
-    let (r, err) = discover("dfm_1dof", &bag);
+    let (r, err, whole) = dfm_record_whole(&dir, &over, 101);
     let (before, after) = over_noise(&r);
     eprintln!(
         "DFM clean bag: held-out {before:.3} → {after:.3} × the noise floor, causes {:?}",
         r.causes.iter().map(|c| &c.id).collect::<Vec<_>>()
     );
-    // A lockstep miss under a heavily loaded machine repeats a command stamp, which the
-    // conversion drops and reports: the record is then not whole, and only bounded.
-    if err.contains("samples dropped") {
+    // Three records with holes (a heavily loaded machine): only bounded.
+    if !whole {
         assert!(
             before <= 3.0,
             "DFM bag with drops: {before:.2} × the noise floor"
@@ -228,8 +247,11 @@ fn dfm_bag_with_injected_guide_friction_names_friction() {
     // 0.5 mN: F/k ≈ 0.77 µm of the 50 µm RMS motion, ~5 encoder counts.
     let force_n = 5.0e-4;
     let over = overrides(&dir, &format!("    guide_friction_n: {force_n:e}\n"), 50e-6);
-    let bag = record("dfm_1dof", &dir, &over, 12, 111, DFM_REGEX);
-    let (r, _) = discover("dfm_1dof", &bag);
+    let (r, err, whole) = dfm_record_whole(&dir, &over, 111);
+    assert!(
+        whole,
+        "three DFM records with holes (lockstep misses): {err}"
+    );
     let ids: Vec<(&str, &str)> = r
         .causes
         .iter()
