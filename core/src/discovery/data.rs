@@ -284,3 +284,66 @@ impl<'a> DataStats<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, Normal};
+
+    const NOMINAL: &str = include_str!("../../../data/emps/emps_nominal.yaml");
+
+    /// One channel: a slow sine with white noise of RMS `sigma` [m], judged against `floor`.
+    fn one_channel(sigma: f64, floor: f64) -> (Prepared, Vec<Vec<f64>>) {
+        let n = 20_000;
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let d = Normal::new(0.0, sigma).unwrap();
+        let noise: Vec<f64> = (0..n).map(|_| d.sample(&mut rng)).collect();
+        let meas: Vec<f64> = (0..n)
+            .map(|i| 1e-3 * (i as f64 * 1e-3).sin() + noise[i])
+            .collect();
+        let p = Prepared {
+            sig: Signals {
+                time: (0..n).map(|i| i as f64 * 1e-3).collect(),
+                dt_s: 1e-3,
+                cmd: vec![vec![0.0; n]],
+            },
+            meas: vec![meas],
+            aux: BTreeMap::new(),
+            sigma: vec![floor],
+            sigma_params: vec![0.0],
+            noise: vec![NoiseEstimate {
+                rms: floor,
+                lsb: None,
+            }],
+            warnings: Vec::new(),
+            train: (0, n / 2),
+        };
+        (p, vec![noise])
+    }
+
+    /// A floor 25 × the noise (the nominal replay's residual held model error) is lowered to
+    /// the noise within 5 % once a cause is in, with a warning naming the channel; one 1.5 ×
+    /// the noise (a small fall: the leftover of a cause that fits in part) is kept.
+    #[test]
+    fn a_floor_is_lowered_only_where_the_new_estimate_is_under_half_of_it() {
+        let model = ReplayModel::from_yaml(NOMINAL, "emps_nominal.yaml").unwrap();
+        let sigma = 2e-7;
+        let (mut p, residual) = one_channel(sigma, 25.0 * sigma);
+        p.refine_noise(&model, &residual, "friction");
+        assert!((p.sigma[0] / sigma - 1.0).abs() < 0.05, "{:e}", p.sigma[0]);
+        assert_eq!(p.noise[0].rms, p.sigma[0]);
+        assert_eq!(p.warnings.len(), 1);
+        let name = &model.sensors[0].name;
+        assert!(
+            p.warnings[0].contains(&format!("meas:{name}")) && p.warnings[0].contains("friction"),
+            "{}",
+            p.warnings[0]
+        );
+        let (mut p, residual) = one_channel(sigma, 1.5 * sigma);
+        p.refine_noise(&model, &residual, "friction");
+        assert_eq!(p.sigma[0], 1.5 * sigma);
+        assert!(p.warnings.is_empty(), "{:?}", p.warnings);
+    }
+}
