@@ -34,14 +34,13 @@ fn core_and_rosbag_have_no_cycle_but_the_known_ones_and_no_upward_arrow() {
         .lines()
         .filter(|l| l.starts_with("cycle") || l.starts_with("forbidden"))
         .collect();
-    // The discovery engine's own cycles (issue 13's area, not yet broken). A new cycle, or one
+    // The discovery engine's last cycle (the closed-loop replay and the effect library: not yet
+    // broken). A new cycle, or one
     // of these gone, changes this set: update it then.
     let known: BTreeSet<&str> = [
         "cycle in core/src: discovery::closed_loop <-> discovery::closed_loop::axis <-> \
          discovery::closed_loop::effects <-> discovery::library <-> discovery::model <-> \
          discovery::simulate",
-        "cycle in core/src: discovery::closed_loop::stepwise <-> discovery::round",
-        "cycle in core/src: discovery::eval <-> discovery::truth",
     ]
     .into_iter()
     .collect();

@@ -6,18 +6,13 @@ use rand_chacha::ChaCha8Rng;
 
 use super::effect::EFFECT_IDS;
 use super::generator::{
-    draw, excitation_len, measure, physical_models, visibility, Hidden, DT_S, DURATION_S,
-    EXCITATIONS,
+    draw, excitation_len, measure, physical_models, visibility, Generated, Hidden, DT_S,
+    DURATION_S, EXCITATIONS, MIN_VISIBILITY,
 };
-
-/// Smallest RMS of a hidden effect's signature over the sensor noise the suite hides [-].
-pub const MIN_VISIBILITY: f64 = 2.0;
-use super::model::ReplayModel;
 use super::nominal::{build, StageFiles};
 use super::report::DiscoveryReport;
 use super::select::{discover, Options};
 use super::DiscoveryError;
-use crate::timeseries::TimeSeries;
 
 /// One scored case.
 #[derive(Debug, Clone)]
@@ -44,18 +39,6 @@ pub struct CaseResult {
     pub attribution_ok: Option<bool>,
     /// The report.
     pub report: DiscoveryReport,
-}
-
-/// A generated case: model, truth, data.
-pub struct Generated {
-    /// Nominal model.
-    pub model: ReplayModel,
-    /// Hidden effects.
-    pub hidden: Vec<Hidden>,
-    /// Excitation kind.
-    pub excitation: String,
-    /// The "measured" record.
-    pub ts: TimeSeries,
 }
 
 /// Generate a record of `model_id` with the hidden effects `ids` (empty = clean) for `seed`.

@@ -16,6 +16,21 @@ use super::model::ReplayModel;
 use super::simulate::{simulate, Signals};
 use crate::timeseries::{Channel, ChannelKind, TimeSeries};
 
+/// Smallest RMS of a hidden effect's signature over the sensor noise the suite hides [-].
+pub const MIN_VISIBILITY: f64 = 2.0;
+
+/// A generated case: model, truth, data.
+pub struct Generated {
+    /// Nominal model.
+    pub model: ReplayModel,
+    /// Hidden effects.
+    pub hidden: Vec<Hidden>,
+    /// Excitation kind.
+    pub excitation: String,
+    /// The "measured" record.
+    pub ts: TimeSeries,
+}
+
 /// Sample interval of generated records [s] (1 kHz).
 pub const DT_S: f64 = 1e-3;
 /// Duration of generated records [s].

@@ -14,6 +14,7 @@ pub mod eval;
 pub mod evidence;
 pub mod filters;
 pub mod fit;
+mod fit_context;
 pub mod generator;
 pub mod library;
 pub mod markdown;

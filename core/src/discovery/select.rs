@@ -11,15 +11,16 @@ use super::data::Prepared;
 use super::effect::{Effect, Form};
 use super::evidence::{residual, sentences, summarise};
 use super::fit::{levenberg_marquardt, n_eff};
+use super::fit_context::{sse, Ctx};
 use super::library::Candidate;
 use super::model::ReplayModel;
 use super::report::{Cause, DiscoveryReport, Estimate, Gain, ResidualSummary};
-use super::round::{rival_sentence, score_round, sse, Ctx};
+use super::round::{rival_sentence, score_round};
 use super::simulate::{simulate, Sim};
 use super::staircase::estimate_noise;
 use super::support::{interval, names, unsupported};
 
-pub use super::round::FIT_SAMPLES;
+pub use super::fit_context::FIT_SAMPLES;
 use super::DiscoveryError;
 use crate::timeseries::TimeSeries;
 

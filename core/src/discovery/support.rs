@@ -8,9 +8,9 @@ use nalgebra::DMatrix;
 
 use super::effect::{chi2_95, Effect};
 use super::fit::n_eff;
+use super::fit_context::{sse, Ctx};
 use super::model::ReplayModel;
 use super::report::Estimate;
-use super::round::{sse, Ctx};
 
 /// Why a cause is not supported, or `None` when it is. `effects` is the whole extended list
 /// (the model's own first), `k` the cause's index in it, `cov` its covariance block and

@@ -9,8 +9,8 @@
 
 use crate::discovery::effect::Effect;
 use crate::discovery::fit::{levenberg_marquardt, Fit};
+use crate::discovery::fit_context::Ctx;
 use crate::discovery::library::Candidate;
-use crate::discovery::round::Ctx;
 
 /// The candidate `cand` with parameters `start`, fitted jointly with the accepted terms of
 /// `base` (those after the model's own effects): (the effect set, the fit of the candidate's

@@ -22,7 +22,7 @@ pub mod sensor;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::eval::{Generated, MIN_VISIBILITY};
+use super::generator::{Generated, MIN_VISIBILITY};
 use super::nominal::{build, StageFiles};
 use super::select::Options;
 use super::DiscoveryError;
