@@ -12,8 +12,8 @@
 //! - DFM, `stage_sim` `guide_friction_n` (an injected Coulomb friction): `friction` named at
 //!   the VCM line (its size printed; see docs/discovery.md for the measured spread).
 //! - tripod: the fused pose replaces the platform coordinates, jittered stamps are resampled
-//!   with a warning, and the plate's z mode is named (`resonance` within 5 % of Table 1's
-//!   1227 rad/s).
+//!   with a warning, and a plate mode is named (`resonance` within 5 % of Table 3's 185 / 202 /
+//!   211 Hz or Table 1's 1227 rad/s).
 //! - hexapod: the probes and the measured leg pressures are taken as the model's channels and
 //!   the replay runs; the record is far from quiet (the replay is Eq. 1 on the nominal R_d).
 //!
@@ -219,7 +219,7 @@ fn dfm_record_whole(dir: &Path, over: &Path, domain: u32) -> (DiscoveryReport, S
 fn dfm_clean_bag_is_quiet() {
     let dir = scratch("dfm");
     let over = overrides(&dir, "", 50e-6);
-    let (r, err, whole) = dfm_record_whole(&dir, &over, 101);
+    let (r, _, whole) = dfm_record_whole(&dir, &over, 101);
     let (before, after) = over_noise(&r);
     eprintln!(
         "DFM clean bag: held-out {before:.3} → {after:.3} × the noise floor, causes {:?}",
@@ -291,14 +291,25 @@ fn tripod_bag_replays_from_the_fused_pose_and_names_the_plate_mode() {
         "{err}"
     );
     assert!(err.contains("resampled onto a uniform grid"), "{err}");
-    let z_mode_hz = 1227.0 / (2.0 * std::f64::consts::PI);
+    // The plate's modes: Table 3's open-circuit 185 / 202 / 211 Hz and Table 1's z root,
+    // 1227 rad/s = 195.3 Hz. Which one the
+    // residual shows most depends on the run: the z mode at 200.9 Hz in one, the rotation
+    // modes at 207.6 Hz on platform_theta_x/_y in another (a 5 µm RMS lift excites them
+    // through the plate's asymmetry). A plate mode is named: within 5 % of one of them.
+    let plate_modes_hz = [185.0, 1227.0 / (2.0 * std::f64::consts::PI), 202.0, 211.0];
     let found = r.causes.iter().any(|c| {
         c.id == "resonance"
-            && c.parameters
-                .get("freq_hz")
-                .is_some_and(|f| (f.value / z_mode_hz - 1.0).abs() < 0.05)
+            && c.parameters.get("freq_hz").is_some_and(|f| {
+                plate_modes_hz
+                    .iter()
+                    .any(|m| (f.value / m - 1.0).abs() < 0.05)
+            })
     });
-    assert!(found, "no resonance near {z_mode_hz:.1} Hz: {:?}", r.causes);
+    assert!(
+        found,
+        "no resonance within 5 % of a plate mode {plate_modes_hz:.1?} Hz: {:?}",
+        r.causes
+    );
     let (before, after) = over_noise(&r);
     assert!(after < before, "{before:.1} → {after:.1}");
     let _ = std::fs::remove_dir_all(&dir);
