@@ -109,3 +109,66 @@ fn await_one<M: DeserializeOwned + 'static>(sub: &Subscription<M>, slice: Durati
         },
     ))
 }
+
+/// A stage_sim loop's bookkeeping, on the wall clock and in lockstep alike: overruns (a tick
+/// more than half a period late), lockstep misses (no actuator state within [`WAIT_S`]: the
+/// step went on with the last one, which leaves a hole in a recorded bag), and the "running"
+/// status on /diagnostics every half second of simulated steps with both and the simulated
+/// time.
+pub struct SimLoop {
+    /// Steps between two reports (half a second at the node's rate).
+    report_every: u64,
+    /// Wall-clock period of a step [s] (the rate times `real_time_factor`).
+    period_s: f64,
+    step: u64,
+    overruns: u64,
+    misses: u64,
+}
+
+impl SimLoop {
+    /// A loop of `rate_hz` simulated steps a second run at `real_time_factor`.
+    pub fn new(rate_hz: f64, real_time_factor: f64) -> Self {
+        SimLoop {
+            report_every: ((rate_hz / 2.0) as u64).max(1),
+            period_s: 1.0 / (rate_hz * real_time_factor),
+            step: 0,
+            overruns: 0,
+            misses: 0,
+        }
+    }
+
+    /// A lockstep wait's result: counted as a miss when nothing came.
+    pub fn waited<M>(&mut self, got: Option<M>) -> Option<M> {
+        self.misses += u64::from(got.is_none());
+        got
+    }
+
+    /// The end of a step: wait for `rate`'s next tick, count an overrun, and report at the
+    /// step's `stamp` (simulated time `t` [s]) with the node's own figures `extra`.
+    pub fn end_step(
+        &mut self,
+        sh: &Shell,
+        rate: &mut Rate,
+        (stamp, t): (f64, f64),
+        extra: &[(&str, String)],
+    ) {
+        if rate.wait() > 0.5 * self.period_s {
+            self.overruns += 1;
+        }
+        if self.step % self.report_every == 0 {
+            let mut values = vec![
+                ("overruns", self.overruns.to_string()),
+                ("lockstep_misses", self.misses.to_string()),
+            ];
+            values.extend(extra.iter().map(|(k, v)| (*k, v.clone())));
+            values.push(("sim_time_s", format!("{t:.3}")));
+            sh.diagnose(
+                stamp,
+                flexstage_msgs::DiagnosticStatus::OK,
+                "running",
+                &values,
+            );
+        }
+        self.step += 1;
+    }
+}

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use flexstage_core::stages::dfm_1dof::params::StageSimParams;
 use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
 
-use crate::lockstep::{wait_for, WAIT_S};
+use crate::lockstep::{wait_for, SimLoop, WAIT_S};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
@@ -41,7 +41,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         None
     };
     let mut rate = Rate::new(p.rate_hz * p.real_time_factor);
-    let (mut k, mut overruns, mut misses) = (0u64, 0u64, 0u64);
+    let mut k = 0u64;
+    let mut stats = SimLoop::new(p.rate_hz, p.real_time_factor);
     let mut warned = false;
     // Owning /clock = lockstep (crate::lockstep): step k + 1 waits for the actuator state
     // answering step k; real_time_factor is then a cap.
@@ -50,9 +51,12 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
         let state = if lockstep && k > 0 {
             // 1 µs tolerance: stamps pass through Time (ns) and back.
             let t_prev = plant.time() - 1e-6;
-            let m = wait_for(&sh, &sub, |m| m.header.stamp.as_secs() >= t_prev, WAIT_S);
-            misses += u64::from(m.is_none());
-            m
+            stats.waited(wait_for(
+                &sh,
+                &sub,
+                |m| m.header.stamp.as_secs() >= t_prev,
+                WAIT_S,
+            ))
         } else {
             take_last(&sub)
         };
@@ -102,23 +106,7 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 effort: vec![],
             }));
         }
-        if rate.wait() > 0.5 / (p.rate_hz * p.real_time_factor) {
-            overruns += 1;
-        }
-        // Twice a second, as the planar stage_sim: a lockstep miss (no actuator state within
-        // WAIT_S, the step went on with the last force) leaves a hole in a recorded bag.
-        if k % (p.rate_hz as u64 / 2).max(1) == 0 {
-            sh.diagnose(
-                stamp,
-                DiagnosticStatus::OK,
-                "running",
-                &[
-                    ("overruns", overruns.to_string()),
-                    ("lockstep_misses", misses.to_string()),
-                    ("sim_time_s", format!("{t:.3}")),
-                ],
-            );
-        }
+        stats.end_step(&sh, &mut rate, (stamp, t), &[]);
         k += 1;
     }
     Ok(())

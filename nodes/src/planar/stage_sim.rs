@@ -7,10 +7,10 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use flexstage_core::stages::planar_3dof::setup::StageSimParams;
-use flexstage_msgs::{ActuatorState, Clock, DiagnosticStatus, JointState, SensorReadings, Time};
+use flexstage_msgs::{ActuatorState, Clock, JointState, SensorReadings, Time};
 
 use crate::flag_span::FlagSpan;
-use crate::lockstep::{wait_for, WAIT_S};
+use crate::lockstep::{wait_for, SimLoop, WAIT_S};
 use crate::shell::{header, reliable_qos, sensor_qos, take_last, Rate, Shell};
 use crate::NodeError;
 
@@ -65,20 +65,19 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
     // Owning /clock = lockstep (crate::lockstep): step k + 1 waits for the actuator state
     // answering step k; real_time_factor is then a cap.
     let lockstep = s.sim.publish_clock;
-    let (mut k, mut overruns, mut misses) = (0u64, 0u64, 0u64);
+    let mut k = 0u64;
+    let mut stats = SimLoop::new(rate_hz, s.sim.real_time_factor);
     let mut span = FlagSpan::default();
     while !sh.stopping() {
         let state = if lockstep && k > 0 {
             // 1 µs tolerance: stamps pass through Time (ns) and back.
             let t_prev = plant.time() - 1e-6;
-            let m = wait_for(
+            stats.waited(wait_for(
                 &sh,
                 &state_sub,
                 |m| m.header.stamp.as_secs() >= t_prev,
                 WAIT_S,
-            );
-            misses += u64::from(m.is_none());
-            m
+            ))
         } else {
             take_last(&state_sub)
         };
@@ -123,22 +122,8 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
                 effort: vec![],
             }));
         }
-        if rate.wait() > 0.5 / (rate_hz * s.sim.real_time_factor) {
-            overruns += 1;
-        }
-        if k % (rate_hz as u64 / 2) == 0 {
-            sh.diagnose(
-                stamp,
-                DiagnosticStatus::OK,
-                "running",
-                &[
-                    ("overruns", overruns.to_string()),
-                    ("lockstep_misses", misses.to_string()),
-                    ("probe_out_of_range_samples", span.total.to_string()),
-                    ("sim_time_s", format!("{t:.3}")),
-                ],
-            );
-        }
+        let extra = [("probe_out_of_range_samples", span.total.to_string())];
+        stats.end_step(&sh, &mut rate, (stamp, t), &extra);
         k += 1;
     }
     Ok(())
