@@ -65,7 +65,10 @@ controller:
     soft_max: 10.0e-3
     on_target_window: 2.0e-6
     settle_time_s: 0.02
-    divergence_error: 1.0e-3
+    # [S] 3 mm: the node set's ZN-tuned loop lags a reference moving at slew_rate by about
+    # 1 mm on a 3 mm move and by up to 1.75 mm when the reference reverses (a set-point
+    # flood); 1 mm tripped healthy moves (docs/limits.md). A runaway still trips in 25 ms.
+    divergence_error: 3.0e-3
     divergence_periods: 50
     min_gain_margin: 1.2
 

@@ -185,7 +185,7 @@ impl Default for ControllerParams {
             soft_max: 10.0e-3,
             on_target_window: 2.0e-6,
             settle_time_s: 0.02,
-            divergence_error: 1.0e-3,
+            divergence_error: 3.0e-3,
             divergence_periods: 50,
             min_gain_margin: 1.2,
         }
