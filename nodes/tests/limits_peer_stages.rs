@@ -123,7 +123,16 @@ fn an_accelerometer_out_of_range_trips_the_tripod_to_rest_and_a_new_setpoint_rea
     let sim = [format!(
         "accelerometer.range_m_per_s2:={TRIPOD_ACCEL_RANGE:?}"
     )];
-    run_with("tripod_3axis", &roles, 41, "limits_range_peer.py", &sim);
+    // The peer's quiet level before the re-arm is a quarter of this range.
+    let env = [("FLEXSTAGE_SENSOR_RANGE", format!("{TRIPOD_ACCEL_RANGE:e}"))];
+    run_env(
+        "tripod_3axis",
+        &roles,
+        41,
+        "limits_range_peer.py",
+        (&sim, &[]),
+        &env,
+    );
 }
 
 /// The accelerometers' range for the tripod case [m/s²] (the file's is 490). Peaks on `sensors`

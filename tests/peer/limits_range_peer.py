@@ -41,7 +41,7 @@ STAGES = {
     "tripod_3axis": dict(
         axes=["z", "theta_x", "theta_y"], flagged=slice(3, 6),
         edge=[40e-6, 0.0, 0.0], after=[0.5e-6, 0.0, 0.0],
-        command=(-20.0, 150.0), home_within=[5e-6, 20e-6, 20e-6], timeout=3.0, quiet=0.15,
+        command=(-20.0, 150.0), home_within=[5e-6, 20e-6, 20e-6], timeout=3.0, quiet=0.25,
     ),
 }
 STAGE = os.environ["FLEXSTAGE_STAGE"]
@@ -51,11 +51,14 @@ AXES = C["axes"]
 P = LimitsPeer(NS, "flexstage_limits_range_peer")
 spin, check = P.spin, P.check
 poses, readings, commands, errors = [], [], [], []
+# The same readings by stage_sim's stamp (ROS time: the system clock, as the peer's own).
+stamped = []
 
 
 def on_sensors(m):
     v = list(m.value)[C["flagged"]]
     readings.append((time.time(), v))
+    stamped.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, v))
 
 
 sim_spans = []
@@ -133,30 +136,41 @@ check(any("out of range" in m for m in spans) and any("back in range after" in m
       f"stage_sim on /diagnostics: the flagged span's start and end ({[m[:90] for m in spans[:2]]})")
 print(f"figure: {n_flag_total} flagged samples seen by the peer in all", flush=True)
 
-# Quiet before the re-arm (`quiet`: a quarter of the tripod's narrowed range): the trip's jump
-# to the rest command rings the plate's z mode, damped by the R_e shunt alone (Table 1's real
-# parts, -7 … -9 1/s), for a few tenths of a second, and a peer starved by the node set's
-# real-time loops receives that ring late from its deep queue, after it has sent the next
-# set-point. Samples arrive in order, so once the last QUIET_N received are quiet the ring is
-# behind and what follows is the move's own.
+# Quiet before the re-arm (`quiet`: that fraction of the narrowed range FLEXSTAGE_SENSOR_RANGE
+# the Rust side sets): the trip's jump to the rest command rings the plate's z mode, damped by
+# the R_e shunt alone (Table 1's real parts, -7 … -9 1/s), for a few tenths of a second, and a
+# peer starved by the node set's real-time loops receives samples late from its deep queue.
+# So samples are judged by stage_sim's stamps: QUIET_N quiet ones stamped after the trip
+# report arrived, and "during the move" is what is stamped after the set-point was sent.
 QUIET_N = 300
+t_trip = trip[0][0] if trip else t0
 if C.get("quiet"):
+    level_quiet = C["quiet"] * float(os.environ["FLEXSTAGE_SENSOR_RANGE"])
     end = time.time() + C["timeout"]
     quiet = False
     while time.time() < end and not quiet:
         spin(0.05)
-        tail = readings[-QUIET_N:]
-        quiet = len(tail) == QUIET_N and all(math.isfinite(x) and abs(x) < C["quiet"] for _, v in tail for x in v)
-    check(quiet, f"the trip's ring decayed: the last {QUIET_N} readings under {C['quiet']} within {C['timeout']} s")
+        tail = [v for ts, v in stamped if ts >= t_trip][-QUIET_N:]
+        quiet = len(tail) == QUIET_N and all(math.isfinite(x) and abs(x) < level_quiet for v in tail for x in v)
+    check(quiet, f"the trip's ring decayed: {QUIET_N} readings stamped after the trip under {level_quiet:.3g} within {C['timeout']} s")
 
 # Re-arm: a new accepted set-point, inside the narrowed range, is reached and settled.
 n_move = len(readings)
+t_move = time.time()
 t_on = P.move_and_wait(axes_pose(AXES, C["after"]), dict(zip(AXES, C["after"])), C["timeout"])
 check(t_on is not None, f"re-armed by {fmt(C['after'])}: on target after {t_on if t_on is None else round(t_on, 3)} s")
 spin(0.2)
-late = [v for t, v in readings[n_move:]]
+if C.get("quiet"):
+    # Until the peer has caught up with its queue: samples stamped 0.3 s after the set-point.
+    end = time.time() + C["timeout"]
+    while time.time() < end and not (stamped and stamped[-1][0] >= t_move + 0.3):
+        spin(0.05)
+    print(f"figure: receive time - stamp of the last sample {readings[-1][0] - stamped[-1][0]:.3f} s", flush=True)
+    late = [v for ts, v in stamped if ts >= t_move]
+else:
+    late = [v for t, v in readings[n_move:]]
 peak = max((abs(x) for v in late for x in v if math.isfinite(x)), default=float("nan"))
-check(all(math.isfinite(x) for v in late for x in v), f"no flagged reading during the move after re-arming ({len(late)} samples, peak |reading| {peak:.4g})")
+check(late and all(math.isfinite(x) for v in late for x in v), f"no flagged reading during the move after re-arming ({len(late)} samples, peak |reading| {peak:.4g})")
 
 lo, hi = C["command"]
 cmds = since(commands, t0)
