@@ -9,8 +9,8 @@
 //! - DFM, clean: the replay has the two-mass chain's secondary mode (a fixed resonance in the
 //!   nominal model), so nothing is named and the record replays to ≤ 1.1 × its noise floor
 //!   (on a record without lockstep misses).
-//! - DFM, `stage_sim` `guide_friction_n` (an injected Coulomb friction): `friction` named at
-//!   the VCM line (its size printed; see docs/discovery.md for the measured spread).
+//! - DFM, `stage_sim` `guide_friction_n` (an injected Coulomb friction): `friction` alone named
+//!   at the VCM line, within 10 % of F/k, the record then replayed to ≤ 1.1 × its noise floor.
 //! - tripod: the fused pose replaces the platform coordinates, jittered stamps are resampled
 //!   with a warning, and a plate mode is named (`resonance` within 5 % of Table 3's 185 / 202 /
 //!   211 Hz or Table 1's 1227 rad/s).
@@ -257,19 +257,21 @@ fn dfm_bag_with_injected_guide_friction_names_friction() {
         .iter()
         .map(|c| (c.id.as_str(), c.component.as_str()))
         .collect();
-    assert!(
-        ids.contains(&("friction", "vcm")),
-        "injected friction, found {ids:?}"
-    );
-    // Its size is printed, not asserted: -6 % of F/k on a lightly loaded machine, +107 % in a
-    // run under a load of 33 on 2 cores (docs/discovery.md, "Node-suite bags").
+    // The friction alone explains the record: nothing else named, the held-out residual to the
+    // encoder's quantisation, the size within 10 % of F/k (measured: −0.2 to −0.3 %, 1.00–1.02 ×
+    // the noise floor; docs/discovery.md, "Node-suite bags").
+    assert_eq!(ids, [("friction", "vcm")], "injected friction alone");
     let truth_m = force_n / dfm_setup().model.static_stiffness();
-    let got = r
-        .causes
-        .iter()
-        .find(|c| c.id == "friction")
-        .map(|c| c.parameters["friction_m"].value);
-    eprintln!("friction_m {got:?} vs F/k {truth_m:.3e}");
+    let got = r.causes[0].parameters["friction_m"].value;
+    let (before, after) = over_noise(&r);
+    eprintln!(
+        "friction_m {got:.4e} vs F/k {truth_m:.4e}; held-out {before:.2} → {after:.3} × the floor"
+    );
+    assert!(
+        (got / truth_m - 1.0).abs() < 0.1,
+        "friction_m {got:.3e} vs F/k {truth_m:.3e}"
+    );
+    assert!(after <= 1.1, "{before:.2} → {after:.3} × the noise floor");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

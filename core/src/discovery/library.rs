@@ -2,7 +2,8 @@
 //! component where it is physical, with starting values from the residual diagnostics, a
 //! parameter scale and bounds for the fit.
 
-use super::diagnostics::{rms, spectral_peaks};
+use super::diagnostics::{rate, rms, spectral_peaks};
+use super::filters::{line_response, Mode};
 use super::effect::{Effect, Form};
 use super::model::ReplayModel;
 
@@ -52,6 +53,23 @@ fn quantiles(x: &[f64], qs: &[f64]) -> Vec<f64> {
             *s.select_nth_unstable_by(k, |a, b| a.total_cmp(b)).1
         })
         .collect()
+}
+
+/// The velocity of a line's moving part [m/s] under the actuator displacement `x` [m]: on a
+/// line with a mode in the band, the rate of the mode's response to `x`, not of `x` itself.
+/// A closed loop's command carries the sensor's quantisation steps through the controller's
+/// gains (a DFM node bag: 68 mm/s RMS of command rate for a head moving ~4 mm/s RMS), which
+/// the mass does not follow; a friction smoothed by that rate is a viscous drag, not a
+/// Coulomb friction.
+fn moving_part_velocity(spec: &super::model::ActuatorSpec, x: &[f64], dt_s: f64) -> Vec<f64> {
+    let mode = Mode {
+        freq_hz: spec.mode_hz,
+        zeta: spec.mode_zeta,
+    };
+    let q = (spec.mode_hz > 0.0)
+        .then(|| line_response(x, Some(mode), &[], dt_s))
+        .flatten();
+    rate(q.as_deref().unwrap_or(x), dt_s)
 }
 
 fn cand(
@@ -134,11 +152,10 @@ pub fn candidates(model: &ReplayModel, d: &DataStats, present: &[Effect]) -> Vec
             vec![0.05],
             vec![(-0.9, 0.9)],
         ));
-        let v = super::diagnostics::rate(x, d.dt_s);
-        let vr = rms(&v).max(1e-15);
         // On a quasi-static line friction is a stick band of half-width F/k ≥ 0 (the
         // replay's play operator); with a mode in the band a signed force on the mass.
         let quasi_static = !(spec.mode_hz > 0.0 && spec.mode_hz < 0.5 / d.dt_s);
+        let vr = rms(&moving_part_velocity(spec, x, d.dt_s)).max(1e-15);
         let fs = 0.01 * rms(x).max(1e-15);
         let (starts, lo) = if quasi_static {
             (vec![vec![0.0], vec![fs]], 0.0)
