@@ -1,6 +1,7 @@
 //! Discovery's fits: [`crate::numeric::levenberg_marquardt`] with a forward-difference
 //! Jacobian and bounds by clamping, and 95 % intervals from the covariance σ²(JᵀJ)⁻¹ inflated for correlated
-//! residuals by n/n_eff, n_eff = n(1 − ρ₁)/(1 + ρ₁) from the lag-1 autocorrelation ρ₁.
+//! residuals by n/n_eff, n_eff = n/τ with τ the residual's integrated autocorrelation time
+//! from batch means ([`n_eff`]).
 
 use nalgebra::DMatrix;
 
@@ -44,8 +45,32 @@ pub fn lag1(r: &[f64]) -> f64 {
     (num / den).clamp(0.0, 0.999)
 }
 
-/// Effective sample size of a correlated residual.
+/// Effective sample size n/τ of a correlated residual [-], in [2, n]: τ, the integrated
+/// autocorrelation time, from non-overlapping batch means (⌈√n⌉ samples per batch:
+/// τ ≈ b·var(batch means)/var(r)); the lag-1 form n(1 − ρ₁)/(1 + ρ₁) below 4 batches.
+///
+/// Why not the lag-1 form throughout: it is exact for an AR(1) residual only. A smooth
+/// residual — an effect not yet in the model, a circle's misfit — has ρ₁ → 1 at 1 kHz and
+/// the lag-1 form gives the floor of 2 samples however many cycles the record holds; every
+/// candidate's held-out ΔBIC is then ≈ 2·ln(ratio), so with two effects hidden the first one
+/// (a VCM current limit taking 96.5 % of the held-out SSE) scored −6.5 against the −10
+/// needed, and neither was named. Batch means count the record's independent stretches.
 pub fn n_eff(r: &[f64]) -> f64 {
+    let n = r.len();
+    let b = (n as f64).sqrt().ceil() as usize;
+    let batches = if b > 0 { n / b } else { 0 };
+    if batches >= 4 {
+        let m = r.iter().sum::<f64>() / n as f64;
+        let var = r.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n as f64;
+        let var_means = r
+            .chunks_exact(b)
+            .map(|c| (c.iter().sum::<f64>() / b as f64 - m).powi(2))
+            .sum::<f64>()
+            / batches as f64;
+        if var > 0.0 && var_means > 0.0 {
+            return (n as f64 * var / (b as f64 * var_means)).clamp(2.0, n as f64);
+        }
+    }
     let rho = lag1(r);
     (r.len() as f64 * (1.0 - rho) / (1.0 + rho)).max(2.0)
 }
@@ -133,5 +158,37 @@ mod tests {
         assert!((fit.params[0] - 2.0).abs() < 0.02, "{:?}", fit.params);
         assert!((fit.params[1] - 1.5).abs() < 0.05, "{:?}", fit.params);
         assert!(fit.ci_half[0] > 0.0 && fit.ci_half[0] < 0.05);
+    }
+
+    /// White noise keeps its n, an AR(1) residual its n(1 − ρ)/(1 + ρ), a smooth periodic one
+    /// about one sample per batch rather than the lag-1 form's floor of 2.
+    #[test]
+    fn effective_sample_size_of_white_ar1_and_smooth_residuals() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let n = 40_000;
+        let white: Vec<f64> = (0..n).map(|_| StandardNormal.sample(&mut rng)).collect();
+        let ne = n_eff(&white);
+        assert!((ne / n as f64 - 1.0).abs() < 0.25, "white: {ne}");
+        let rho = 0.9;
+        let mut x = 0.0;
+        let ar: Vec<f64> = white
+            .iter()
+            .map(|e| {
+                x = rho * x + e;
+                x
+            })
+            .collect();
+        let want = n as f64 * (1.0 - rho) / (1.0 + rho);
+        let ne = n_eff(&ar);
+        assert!((ne / want - 1.0).abs() < 0.3, "AR(1): {ne} vs {want:.0}");
+        // 16 cycles of a sine over 4000 samples: lag-1 ρ = 0.9994, its form says 2.
+        let sine: Vec<f64> = (0..4000)
+            .map(|i| (2.0 * std::f64::consts::PI * 16.0 * i as f64 / 4000.0).sin())
+            .collect();
+        assert!(lag1(&sine) > 0.99);
+        let ne = n_eff(&sine);
+        assert!((30.0..=100.0).contains(&ne), "sine: {ne}");
     }
 }
