@@ -200,7 +200,7 @@ impl Motion {
         let mut g = DivergenceGuard::new(l.divergence_error, l.divergence_periods)?;
         if tripped {
             let zero = vec![0.0; self.target.len()];
-            let _ = g.update(&zero, Some("kept over a parameter change".into()));
+            let _ = g.update(&zero, &zero, Some("kept over a parameter change".into()));
         }
         self.guard = g;
         Ok(())
@@ -300,7 +300,7 @@ impl Motion {
             *e = self.target[i] - y[i];
         }
         self.track = reference.iter().zip(&y).map(|(r, y)| r - y).collect();
-        if let Some(why) = self.guard.update(&self.track, law.outside(&y)) {
+        if let Some(why) = self.guard.update(&self.track, &y, law.outside(&y)) {
             law.reset()?;
             *tripped = Some(why);
             return Ok(None);

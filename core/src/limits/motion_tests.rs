@@ -183,7 +183,7 @@ fn a_retune_keeps_the_reference_and_the_trip() {
     // 1 mm/s for 1 ms: 1 µm of the 10 µm.
     assert!((r[0] - 1e-6).abs() < 1e-15, "{r:?}");
     for _ in 0..3 {
-        let _ = m.guard.update(&[1e-3, 0.0, 0.0], None);
+        let _ = m.guard.update(&[1e-3, 0.0, 0.0], &[0.0; 3], None);
     }
     assert!(m.guard.tripped().is_some());
     m.retune(&MotionLimits {
