@@ -1,5 +1,5 @@
-//! The module import graphs of core and rosbag (scripts/import_cycles.py): no cycle other than
-//! the discovery engine's known ones, and no stage importing discovery (the paper cases sit
+//! The module import graphs of core and rosbag (scripts/import_cycles.py): no cycle, and no
+//! stage importing discovery (the paper cases sit
 //! above the stages, in `flexstage_core::reproduction`).
 
 use std::collections::BTreeSet;
@@ -34,16 +34,11 @@ fn core_and_rosbag_have_no_cycle_but_the_known_ones_and_no_upward_arrow() {
         .lines()
         .filter(|l| l.starts_with("cycle") || l.starts_with("forbidden"))
         .collect();
-    // The discovery engine's last cycle (the closed-loop replay and the effect library: not yet
-    // broken). A new cycle, or one
-    // of these gone, changes this set: update it then.
-    let known: BTreeSet<&str> = [
-        "cycle in core/src: discovery::closed_loop <-> discovery::closed_loop::axis <-> \
-         discovery::closed_loop::effects <-> discovery::library <-> discovery::model <-> \
-         discovery::simulate",
-    ]
-    .into_iter()
-    .collect();
+    // None: the discovery engine's last cycle (closed-loop replay, effect library, model,
+    // simulator) was broken by giving the shared data their own modules (signals, candidate,
+    // closed_loop::spec) and the whole model check its own (model_file). A cycle or a
+    // forbidden edge shows here.
+    let known: BTreeSet<&str> = BTreeSet::new();
     assert_eq!(found, known, "{text}");
 }
 

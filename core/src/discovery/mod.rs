@@ -5,6 +5,7 @@
 
 use thiserror::Error;
 
+pub mod candidate;
 pub mod closed_loop;
 pub mod csv;
 pub mod data;
@@ -19,6 +20,7 @@ pub mod generator;
 pub mod library;
 pub mod markdown;
 pub mod model;
+pub mod model_file;
 pub mod node_bag;
 pub mod noise;
 pub mod nominal;
@@ -28,6 +30,7 @@ pub mod report;
 pub mod resample;
 mod round;
 pub mod select;
+pub mod signals;
 pub mod simulate;
 pub mod staircase;
 pub mod summary;

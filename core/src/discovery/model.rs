@@ -127,14 +127,7 @@ pub struct ReplayModel {
     /// A closed-loop axis: the stated controller is re-run from the reference instead of
     /// replaying the recorded command ([`super::closed_loop`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub closed_loop: Option<super::closed_loop::ClosedLoopSpec>,
-}
-
-/// Top-level key of a discovery params file.
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ParamsFile {
-    discovery_model: ReplayModel,
+    pub closed_loop: Option<super::closed_loop::spec::ClosedLoopSpec>,
 }
 
 impl ReplayModel {
@@ -153,8 +146,10 @@ impl ReplayModel {
         self.sensors.iter().position(|s| s.name == name)
     }
 
-    /// Checks shapes, finiteness and that every effect names a known component.
-    pub fn validate(&self) -> Result<(), DiscoveryError> {
+    /// Checks the model's own fields: shapes, finiteness, known effect ids with their
+    /// parameter counts. The whole check (closed-loop block, every effect's component
+    /// resolved by the replay) is [`ReplayModel::validate`], in [`super::model_file`].
+    pub fn validate_fields(&self) -> Result<(), DiscoveryError> {
         let bad = |what: String| DiscoveryError::Model {
             model: self.id.clone(),
             what,
@@ -244,7 +239,7 @@ impl ReplayModel {
         for (k, e) in self.effects.iter().enumerate() {
             let known = super::effect::EFFECT_IDS
                 .iter()
-                .chain(&super::closed_loop::effects::AXIS_EFFECT_IDS);
+                .chain(&super::closed_loop::spec::AXIS_EFFECT_IDS);
             if !known.clone().any(|id| *id == e.id) {
                 return Err(bad(format!(
                     "effects[{k}]: unknown effect id \"{}\"; expected one of {}",
@@ -268,35 +263,6 @@ impl ReplayModel {
                 )));
             }
         }
-        if let Some(cl) = &self.closed_loop {
-            cl.validate(self)?;
-        }
-        if super::simulate::Compiled::new(self, &self.effects).is_none() {
-            return Err(bad(
-                "jacobian is singular or an effect names an unknown component".into(),
-            ));
-        }
         Ok(())
-    }
-
-    /// Reads a discovery params file (`discovery_model:` top-level key); `source_name` names
-    /// the file in errors.
-    pub fn from_yaml(text: &str, source_name: &str) -> Result<Self, DiscoveryError> {
-        let de = serde_yaml::Deserializer::from_str(text);
-        let f: ParamsFile =
-            serde_path_to_error::deserialize(de).map_err(|e| DiscoveryError::Params {
-                source_name: source_name.into(),
-                message: format!("{}: {}", e.path(), e.inner()),
-            })?;
-        f.discovery_model.validate()?;
-        Ok(f.discovery_model)
-    }
-
-    /// The params file text of this model (with its effects).
-    pub fn to_yaml(&self) -> String {
-        serde_yaml::to_string(&ParamsFile {
-            discovery_model: self.clone(),
-        })
-        .unwrap_or_default()
     }
 }

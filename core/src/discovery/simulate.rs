@@ -16,26 +16,7 @@ use super::filters::{
     preisach, AddedMode, Mode, ModeForces,
 };
 use super::model::{ActuatorSpec, CurrentDrive, ReplayModel};
-
-/// The recorded inputs on the model's actuator order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Signals {
-    /// Sample times [s].
-    pub time: Vec<f64>,
-    /// Mean sample interval [s].
-    pub dt_s: f64,
-    /// Commands per actuator [SI cmd unit].
-    pub cmd: Vec<Vec<f64>>,
-}
-
-/// Simulated channels.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sim {
-    /// Per sensor [sensor unit].
-    pub meas: Vec<Vec<f64>>,
-    /// Per actuator, the displacement before the DLM (what an SGS reads) [m].
-    pub actuator: Vec<Vec<f64>>,
-}
+pub use super::signals::{Signals, Sim};
 
 /// One actuator's replayed line over one record.
 #[derive(Debug, Clone)]

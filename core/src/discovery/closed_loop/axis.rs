@@ -16,7 +16,7 @@ use super::effects::AxisParams;
 use super::ClosedLoopSpec;
 use crate::discovery::effect::Effect;
 use crate::discovery::model::ReplayModel;
-use crate::discovery::simulate::{Signals, Sim};
+use crate::discovery::signals::{Signals, Sim};
 
 /// (φ₁(z), φ₂(z)) = ((eᶻ − 1)/z, (eᶻ − 1 − z)/z²), by series near 0 where the quotients
 /// cancel.

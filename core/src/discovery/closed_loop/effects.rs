@@ -5,19 +5,12 @@
 //! at once, so it cannot be told apart from the others from the position and the command
 //! (the data set's g_τ is the reference the published parameters are expressed in).
 
-use super::ClosedLoopSpec;
+pub use super::spec::AXIS_EFFECT_IDS;
+use super::spec::ClosedLoopSpec;
 use crate::discovery::diagnostics::{rate, rms};
 use crate::discovery::effect::{Effect, Form};
-use crate::discovery::library::{Candidate, DataStats};
+use crate::discovery::candidate::{Candidate, DataStats};
 use crate::discovery::model::ReplayModel;
-
-/// The axis effect ids, in the order the library offers them.
-pub const AXIS_EFFECT_IDS: [&str; 4] = [
-    "mass_error",
-    "viscous_friction",
-    "coulomb_friction",
-    "force_offset",
-];
 
 /// True for the forms a closed-loop axis runs.
 pub fn is_axis_form(form: &Form) -> bool {
