@@ -77,17 +77,18 @@ fn discover_reads_the_dump(
     let report: DiscoveryReport = serde_yaml::from_str(&text).expect("discover's JSON report");
     assert_eq!(report.model, "planar_3dof");
     // The dump's probe columns are the simulator's probes: their noise, estimated from the
-    // record, is the 40 nm of the stage's params: within a factor of 2 below, 2.5 above. The
-    // dump's stamps jitter (the wall-clock loop, up to 25 % of the period) and discover
-    // resamples it by linear interpolation, which adds to the third differences of a probe
-    // that moves in the step: probe_1 read 79.9 and 84.4 nm in one CI run, probes 2 and 3
-    // 36.8–38.3 nm.
+    // record, is the 40 nm of the stage's params, within a factor 1.4 below and 1.5 above.
+    // The dump's stamps jitter (the wall-clock loop), so discover resamples it, and the
+    // sensor's noise is taken on the dump's own samples: linear interpolation averages
+    // neighbours (18–24 nm after it in one run). The step rings the plate's modes in
+    // probe_1 for ~0.2 s, which the estimate's windows leave out (87 nm with them in, 42 nm
+    // without, in a CI run's dump); probes 2, 3: 36–42 nm.
     let probes: Vec<&str> = report.noise.iter().map(|n| n.sensor.as_str()).collect();
     assert_eq!(probes, ["probe_1", "probe_2", "probe_3"], "{text}");
     for n in &report.noise {
         println!("{}: noise from the dump {:.3e} m", n.sensor, n.data_rms);
         assert!(
-            (20e-9..100e-9).contains(&n.data_rms),
+            (28e-9..60e-9).contains(&n.data_rms),
             "{}: noise {:.3e} m from the dump",
             n.sensor,
             n.data_rms

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use super::diagnostics::rms;
 use super::library::DataStats;
 use super::model::ReplayModel;
-use super::noise::{estimate_with, NoiseEstimate};
+use super::noise::{estimate, estimate_with, NoiseEstimate};
 use super::report::NoiseFloor;
 use super::resample::{jitter, to_uniform};
 use super::simulate::{Signals, Sim};
@@ -33,6 +33,12 @@ pub struct Prepared {
     pub sigma_params: Vec<f64>,
     /// The noise estimated from the record per sensor (empty before the estimate).
     pub noise: Vec<NoiseEstimate>,
+    /// Per sensor, the noise of the reading's own samples when the record was resampled
+    /// (None otherwise): what the report gives as the sensor's noise. Linear interpolation
+    /// onto the uniform grid averages neighbouring samples, so the resampled record — which
+    /// the residuals are judged against — carries less (a planar dump's 40 nm probes read
+    /// 18–24 nm after resampling, 36–37 nm on their own samples).
+    pub sensor_noise: Vec<Option<NoiseEstimate>>,
     /// What was done to the record or looks wrong in it (resampling, implausible magnitudes).
     pub warnings: Vec<String>,
     /// Training sample range [start, end).
@@ -57,7 +63,9 @@ impl Prepared {
         let mut warnings = Vec::new();
         // Jittered sample times (a wall-clock bag) go onto a uniform grid, with a warning.
         let uniform;
-        let ts = if jitter(&ts.time) > 0.01 {
+        let raw = ts;
+        let resampled = jitter(&ts.time) > 0.01;
+        let ts = if resampled {
             let (u, note) = to_uniform(ts);
             warnings.push(note);
             uniform = u;
@@ -65,6 +73,16 @@ impl Prepared {
         } else {
             ts
         };
+        let sensor_noise = model
+            .sensors
+            .iter()
+            .map(|s| {
+                let kind = super::closed_loop::sensor_channel_kind(model, &s.name);
+                raw.get(kind, &s.name)
+                    .filter(|_| resampled)
+                    .map(|c| estimate(&c.values, &c.values))
+            })
+            .collect();
         let n = ts.len();
         let dt = (ts.time[n - 1] - ts.time[0]) / (n - 1) as f64;
         let get = |kind: ChannelKind, name: &str, unit: &str| -> Result<Vec<f64>, DiscoveryError> {
@@ -140,6 +158,7 @@ impl Prepared {
             sigma: sigma_params.clone(),
             sigma_params,
             noise: Vec::new(),
+            sensor_noise,
             warnings,
             train,
         })
@@ -192,17 +211,21 @@ impl Prepared {
     }
 
     /// The noise floors for the report (after [`Prepared::set_noise_from_data`]), with a
-    /// finding where the params' sensor model and the record disagree by more than 2 ×.
+    /// finding where the params' sensor model and the record disagree by more than 2 ×: the
+    /// sensor's noise on its own samples ([`Prepared::sensor_noise`]) for a resampled record.
     pub fn noise_floors(&self, model: &ReplayModel) -> Vec<NoiseFloor> {
         model
             .sensors
             .iter()
             .enumerate()
             .map(|(s, spec)| {
-                let e = self.noise.get(s).copied().unwrap_or(NoiseEstimate {
-                    rms: 0.0,
-                    lsb: None,
-                });
+                let e = self
+                    .sensor_noise
+                    .get(s)
+                    .copied()
+                    .flatten()
+                    .or_else(|| self.noise.get(s).copied())
+                    .unwrap_or(NoiseEstimate { rms: 0.0, lsb: None });
                 let p = self.sigma_params[s];
                 let finding = (p > 0.0 && e.rms > 0.0 && (e.rms / p > 2.0 || p / e.rms > 2.0))
                     .then(|| {
@@ -317,6 +340,7 @@ mod tests {
                 rms: floor,
                 lsb: None,
             }],
+            sensor_noise: vec![None],
             warnings: Vec::new(),
             train: (0, n / 2),
         };

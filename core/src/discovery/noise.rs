@@ -24,10 +24,22 @@ pub struct NoiseEstimate {
 /// √C(6, 3): RMS of the third difference of unit white noise.
 const THIRD_DIFF_GAIN: f64 = 4.472_135_954_999_58;
 
+/// Third differences per window of [`third_difference_scale`] [samples].
+const WINDOW: usize = 64;
+
 /// RMS of the noise in `x` from its third differences (0 for fewer than 8 samples): the RMS
 /// (exact in variance for white noise of any distribution, e.g. a quantisation error) of the
 /// differences within five robust scales (1.4826 × MAD) of zero, so that the few large ones a
-/// step of the motion makes are left out.
+/// step of the motion makes are left out, over the windows of [`WINDOW`] differences whose own
+/// RMS is at most 1.5 × the windows' median, so that a stretch of fast motion is left out too.
+///
+/// Why the windows: noise is stationary, a transient is not. A set-point step rings a planar
+/// node set's plate modes (≈ 280 Hz at a 1.24 kHz loop, where a third difference passes a sine
+/// at 2.2 × its amplitude) for ~0.2 s: in a 0.5 s dump that stretch read 250–300 nm against the
+/// quiet windows' 33–46 nm, within five robust scales, and the probe's noise came out at 87 nm
+/// for its 40 nm. On stationary noise the windows' RMS spread is a few tens of percent, none
+/// is left out and the estimate is the plain trimmed RMS; where most windows read zero (a
+/// slow quantised reading) all are kept.
 pub fn third_difference_scale(x: &[f64]) -> f64 {
     if x.len() < 8 {
         return 0.0;
@@ -40,10 +52,29 @@ pub fn third_difference_scale(x: &[f64]) -> f64 {
     let mid = a.len() / 2;
     let (_, m, _) = a.select_nth_unstable_by(mid, |p, q| p.total_cmp(q));
     let cut = 5.0 * 1.4826 * *m;
-    let (sum, n) = d
+    // Per window: (sum of squares, count) of the differences within the cut.
+    let windows: Vec<(f64, usize)> = d
+        .chunks(WINDOW)
+        .map(|w| {
+            w.iter()
+                .filter(|v| cut == 0.0 || v.abs() <= cut)
+                .fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1))
+        })
+        .collect();
+    let ms = |&(s, n): &(f64, usize)| s / n.max(1) as f64;
+    let mut levels: Vec<f64> = windows.iter().map(ms).collect();
+    let half = levels.len() / 2;
+    let median = *levels
+        .select_nth_unstable_by(half, |p, q| p.total_cmp(q))
+        .1;
+    // 1.5 × the median RMS (2.25 × its mean square): on white noise a window's RMS of 64 third
+    // differences (≈ 28 independent) spreads by ≈ 13 %, so a window of noise alone is left
+    // out about once in 10⁴.
+    let keep = |w: &&(f64, usize)| median == 0.0 || ms(w) <= 2.25 * median;
+    let (sum, n) = windows
         .iter()
-        .filter(|v| cut == 0.0 || v.abs() <= cut)
-        .fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+        .filter(keep)
+        .fold((0.0, 0usize), |(s, n), w| (s + w.0, n + w.1));
     (sum / n.max(1) as f64).sqrt() / THIRD_DIFF_GAIN
 }
 
@@ -166,5 +197,40 @@ mod tests {
         let est = estimate(&meas, &e);
         assert!((est.rms / 2e-9 - 1.0).abs() < 0.03, "{}", est.rms);
         assert!(third_difference_scale(&meas) > 10.0 * 2e-9);
+    }
+
+    /// White noise with a ringing transient (a plate mode at
+    /// 0.23 × the sample rate, 15 × the noise, decaying over 100 samples): the quiet windows
+    /// give what the noise alone gives within 5 %, where the RMS over all differences reads it
+    /// 1.3 × too high.
+    #[test]
+    fn a_ringing_transient_is_left_out() {
+        let sigma = 40e-9;
+        let n = 2000;
+        let e = noise(n, sigma, 5);
+        let x: Vec<f64> = e
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let ring = if (300..1000).contains(&i) {
+                    let k = (i - 300) as f64;
+                    600e-9 * (-k / 100.0).exp() * (2.0 * std::f64::consts::PI * 0.226 * k).sin()
+                } else {
+                    0.0
+                };
+                ring + v
+            })
+            .collect();
+        let est = third_difference_scale(&x);
+        let quiet = third_difference_scale(&e);
+        assert!((est / quiet - 1.0).abs() < 0.05, "{est:e} (the noise alone: {quiet:e})");
+        assert!((quiet / sigma - 1.0).abs() < 0.05, "{quiet:e}");
+        // The windows are what does it: all differences within the cut read far more.
+        let d: Vec<f64> = x
+            .windows(4)
+            .map(|w| w[3] - 3.0 * w[2] + 3.0 * w[1] - w[0])
+            .collect();
+        let all = (d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt() / THIRD_DIFF_GAIN;
+        assert!(all > 1.3 * sigma, "{all:e}");
     }
 }

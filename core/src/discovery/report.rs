@@ -80,7 +80,8 @@ pub struct NoiseFloor {
     pub sensor: String,
     /// The params' noise RMS, if they give one [sensor unit, SI].
     pub params_rms: Option<f64>,
-    /// Estimated from the record (third differences; at least q/√12 on a lattice) [SI].
+    /// Estimated from the record (third differences; at least q/√12 on a lattice), on the
+    /// reading's own samples when the record was resampled [SI].
     pub data_rms: f64,
     /// Quantisation step of the reading, when it lies on a lattice [SI].
     #[serde(default, skip_serializing_if = "Option::is_none")]
