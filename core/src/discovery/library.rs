@@ -2,11 +2,11 @@
 //! component where it is physical, with starting values from the residual diagnostics, a
 //! parameter scale and bounds for the fit.
 
-use super::diagnostics::{rate, rms, spectral_peaks};
-use super::filters::{line_response, Mode};
-use super::effect::{Effect, Form};
-use super::model::ReplayModel;
 pub use super::candidate::{Candidate, DataStats};
+use super::diagnostics::{rate, rms, spectral_peaks};
+use super::effect::{Effect, Form};
+use super::filters::{line_response, Mode};
+use super::model::ReplayModel;
 
 fn range(x: &[f64]) -> (f64, f64) {
     x.iter()

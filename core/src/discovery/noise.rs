@@ -64,9 +64,7 @@ pub fn third_difference_scale(x: &[f64]) -> f64 {
     let ms = |&(s, n): &(f64, usize)| s / n.max(1) as f64;
     let mut levels: Vec<f64> = windows.iter().map(ms).collect();
     let half = levels.len() / 2;
-    let median = *levels
-        .select_nth_unstable_by(half, |p, q| p.total_cmp(q))
-        .1;
+    let median = *levels.select_nth_unstable_by(half, |p, q| p.total_cmp(q)).1;
     // 1.5 × the median RMS (2.25 × its mean square): on white noise a window's RMS of 64 third
     // differences (≈ 28 independent) spreads by ≈ 13 %, so a window of noise alone is left
     // out about once in 10⁴.
@@ -223,7 +221,10 @@ mod tests {
             .collect();
         let est = third_difference_scale(&x);
         let quiet = third_difference_scale(&e);
-        assert!((est / quiet - 1.0).abs() < 0.05, "{est:e} (the noise alone: {quiet:e})");
+        assert!(
+            (est / quiet - 1.0).abs() < 0.05,
+            "{est:e} (the noise alone: {quiet:e})"
+        );
         assert!((quiet / sigma - 1.0).abs() < 0.05, "{quiet:e}");
         // The windows are what does it: all differences within the cut read far more.
         let d: Vec<f64> = x

@@ -157,13 +157,12 @@ mod tests {
         let (l, n) = (1e-3, 50);
         let run = |v: f64| {
             let mut g = DivergenceGuard::new(&[l], n).unwrap();
-            (0..10 * n)
-                .find_map(|k| {
-                    // Reference at 50 mm/s, the pose `v` [m/s] from 0, 2 ms periods.
-                    let t = k as f64 * 2e-3;
-                    let (r, y) = (1.5e-3 + 50e-3 * t, v * t);
-                    g.update(&[r - y], &[y], None).map(|w| (k, w))
-                })
+            (0..10 * n).find_map(|k| {
+                // Reference at 50 mm/s, the pose `v` [m/s] from 0, 2 ms periods.
+                let t = k as f64 * 2e-3;
+                let (r, y) = (1.5e-3 + 50e-3 * t, v * t);
+                g.update(&[r - y], &[y], None).map(|w| (k, w))
+            })
         };
         // Following at the slew rate: 1.5 mm behind for 1 s, never a trip.
         assert_eq!(run(50e-3), None);

@@ -111,7 +111,11 @@ pub fn run(argv: &[String], stop: Arc<AtomicBool>) -> Result<(), NodeError> {
             .as_ref()
             .is_some_and(|e| e.value.iter().any(|v| v.is_nan()));
         let why = "not measurable (a sensor out of its range)";
-        if nan && m.guard.update(&[0.0; 3], &[0.0; 3], Some(why.into())).is_some() {
+        if nan
+            && m.guard
+                .update(&[0.0; 3], &[0.0; 3], Some(why.into()))
+                .is_some()
+        {
             let msg = format!("divergence guard tripped: {why}; safe state: rest command (0 V), law reset; a new set-point re-arms");
             sh.diagnose(t, DiagnosticStatus::ERROR, &msg, &[]);
             law.reset().map_err(NodeError::Core)?;

@@ -5,11 +5,11 @@
 //! at once, so it cannot be told apart from the others from the position and the command
 //! (the data set's g_τ is the reference the published parameters are expressed in).
 
-pub use super::spec::AXIS_EFFECT_IDS;
 use super::spec::ClosedLoopSpec;
+pub use super::spec::AXIS_EFFECT_IDS;
+use crate::discovery::candidate::{Candidate, DataStats};
 use crate::discovery::diagnostics::{rate, rms};
 use crate::discovery::effect::{Effect, Form};
-use crate::discovery::candidate::{Candidate, DataStats};
 use crate::discovery::model::ReplayModel;
 
 /// True for the forms a closed-loop axis runs.
